@@ -1,0 +1,1 @@
+//! interplay-algos: PPO and MAPPO learners.

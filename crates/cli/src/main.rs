@@ -1,0 +1,3 @@
+//! The `interplay` command-line tool.
+
+fn main() {}

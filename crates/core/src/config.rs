@@ -1,0 +1,1 @@
+//! Layered YAML configuration (filled in by the configuration work).

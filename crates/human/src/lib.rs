@@ -1,0 +1,1 @@
+//! interplay-human: body models, skinning, two-person motion clips, contact detection.

@@ -1,0 +1,1 @@
+//! interplay-robot: URDF robot models, forward kinematics and Jacobians.

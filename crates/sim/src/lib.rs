@@ -1,0 +1,1 @@
+//! interplay-sim: physics scenes of robots in rapier3d.
