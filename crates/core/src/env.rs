@@ -1,0 +1,384 @@
+//! The vectorized multi-agent environment contract that every learner trains against.
+//!
+//! One [`VecMultiAgentEnv`] holds `n_envs` independent scenes with the same `n_agents` agents each
+//! (named `humanoid_0`, `humanoid_1`, ...). All arrays are flat, row-major `f32` (or `bool`) slices
+//! in caller-owned buffers ([`StepOutput`]), so a step allocates nothing.
+//!
+//! # Layouts
+//! | buffer | shape |
+//! |---|---|
+//! | actions (input) | `[n_envs, n_agents, act_dim]` |
+//! | `policy_obs`, `final_policy_obs` | `[n_envs, n_agents, policy_dim]` |
+//! | `critic_obs`, `final_critic_obs` | `[n_envs, n_agents, critic_dim]` |
+//! | `state`, `final_state` | `[n_envs, state_dim]` (global state for a centralized critic) |
+//! | `rewards`, `terminated`, `truncated`, `active` | `[n_envs, n_agents]` |
+//! | `episode_done` | `[n_envs]` |
+//!
+//! # Step order and auto-reset
+//! `step(actions)` for each env `e`:
+//! 1. applies the actions of the agents that were active, advances the scene one control step;
+//! 2. writes `rewards[e, a]` for that transition (0 for agents that were already inactive);
+//! 3. writes `terminated[e, a]` (the agent's own episode ended in a terminal state: no bootstrap)
+//!    and `truncated[e, a]` (a time limit or external cut: bootstrap from the final observation).
+//!    Truncation is per env: when set, it is set for every agent still active in `e`;
+//! 4. the episode of `e` ends (`episode_done[e] = true`) when it is truncated or every agent has
+//!    terminated. Then the env copies the pre-reset observations into `final_policy_obs`,
+//!    `final_critic_obs`, `final_state` (rows of other envs are left unspecified), appends the
+//!    episode statistics to `episode_info`, and **auto-resets** `e`: `policy_obs`, `critic_obs`,
+//!    `state` hold the first observation of the next episode and `active[e, ·] = true`;
+//! 5. otherwise the observations are the next ones. An agent that terminated while its partner
+//!    goes on is *dead*: `active[e, a] = false` from then until the reset; its observation rows
+//!    are whatever the env chooses (learners mask them out: MAPPO's death masking).
+//!    For such an agent `final_policy_obs[e, a]` / `final_critic_obs[e, a]` hold its observation
+//!    at termination on the step it terminated.
+//!
+//! `reset(seed)` seeds every env deterministically from `seed` (env `e` from `(seed, e)`), writes
+//! the first observations, sets `active` to true and clears the flags and `episode_info`.
+
+use std::collections::BTreeMap;
+
+use thiserror::Error;
+
+use crate::spaces::BoxSpace;
+
+/// Prefix of agent names: agents are `humanoid_0`, `humanoid_1`, ...
+pub const AGENT_PREFIX: &str = "humanoid";
+
+/// Standard `episode_info` key: the episode's undiscounted return per agent.
+pub const INFO_RETURN: &str = "episode/return";
+/// Standard `episode_info` key: the episode's length in control steps.
+pub const INFO_LENGTH: &str = "episode/length";
+/// Prefix of per-reward-term episode sums in `episode_info`: `episode_reward/<term>`.
+pub const INFO_TERM_PREFIX: &str = "episode_reward/";
+
+/// The names `humanoid_0 .. humanoid_{n-1}`.
+pub fn agent_names(n_agents: usize) -> Vec<String> {
+    (0..n_agents)
+        .map(|i| format!("{AGENT_PREFIX}_{i}"))
+        .collect()
+}
+
+/// Errors an env reports from `reset` / `step`.
+#[derive(Debug, Error)]
+pub enum EnvError {
+    /// The action buffer does not have `n_envs * n_agents * act_dim` elements.
+    #[error("actions: got {got} values, expected {want} (n_envs x n_agents x act_dim)")]
+    ActionShape {
+        /// Length given.
+        got: usize,
+        /// Length expected.
+        want: usize,
+    },
+    /// An output buffer has the wrong length for this env.
+    #[error("step output buffer `{buffer}`: length {got}, expected {want}")]
+    BufferShape {
+        /// Buffer name.
+        buffer: &'static str,
+        /// Length given.
+        got: usize,
+        /// Length expected.
+        want: usize,
+    },
+    /// A NaN or infinite value was produced or received.
+    #[error("non-finite {what} in env {env}, agent {agent}")]
+    NonFinite {
+        /// What was non-finite (e.g. `"action"`, `"observation"`).
+        what: &'static str,
+        /// Env index.
+        env: usize,
+        /// Agent index.
+        agent: usize,
+    },
+    /// A failure inside the env's backend (physics, data loading, ...).
+    #[error("env backend: {0}")]
+    Backend(String),
+}
+
+/// Static description of a vectorized multi-agent env.
+#[derive(Debug, Clone)]
+pub struct EnvSpec {
+    /// Number of independent scenes.
+    pub n_envs: usize,
+    /// Agent names, `humanoid_0`, `humanoid_1`, ... (see [`agent_names`]).
+    pub agent_names: Vec<String>,
+    /// Action space of one agent (all agents share it).
+    pub action_space: BoxSpace,
+    /// Observation space of the `policy` group, per agent.
+    pub policy_obs_space: BoxSpace,
+    /// Observation space of the `critic` group (asymmetric / privileged), per agent.
+    pub critic_obs_space: BoxSpace,
+    /// Global state space per env (input of a centralized critic).
+    pub state_space: BoxSpace,
+    /// Names of the reward terms reported in `episode_info` as `episode_reward/<term>`.
+    pub reward_terms: Vec<String>,
+}
+
+impl EnvSpec {
+    /// Number of agents per env.
+    pub fn n_agents(&self) -> usize {
+        self.agent_names.len()
+    }
+    /// Flat action dimension per agent.
+    pub fn act_dim(&self) -> usize {
+        self.action_space.flat_dim()
+    }
+    /// Flat `policy` observation dimension per agent.
+    pub fn policy_dim(&self) -> usize {
+        self.policy_obs_space.flat_dim()
+    }
+    /// Flat `critic` observation dimension per agent.
+    pub fn critic_dim(&self) -> usize {
+        self.critic_obs_space.flat_dim()
+    }
+    /// Flat global-state dimension per env.
+    pub fn state_dim(&self) -> usize {
+        self.state_space.flat_dim()
+    }
+}
+
+/// Statistics of the episodes that finished on the last step.
+///
+/// A map `key → values`, one value per agent of each finished env, ordered env-major
+/// (`[env_i agent_0, env_i agent_1, env_j agent_0, ...]`). Standard keys: [`INFO_RETURN`],
+/// [`INFO_LENGTH`], and `episode_reward/<term>` per reward term. Keys persist across steps
+/// (only the value vectors are cleared) so steady-state stepping does not allocate.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct EpisodeInfo {
+    values: BTreeMap<String, Vec<f32>>,
+}
+
+impl EpisodeInfo {
+    /// Clears every value vector, keeping keys and capacity.
+    pub fn clear(&mut self) {
+        self.values.values_mut().for_each(Vec::clear);
+    }
+    /// Appends one value under `key`.
+    pub fn push(&mut self, key: &str, value: f32) {
+        match self.values.get_mut(key) {
+            Some(v) => v.push(value),
+            None => {
+                self.values.insert(key.to_owned(), vec![value]);
+            }
+        }
+    }
+    /// Values under `key` (empty if none this step).
+    pub fn get(&self, key: &str) -> &[f32] {
+        self.values.get(key).map_or(&[], Vec::as_slice)
+    }
+    /// Iterates over the keys that have values this step.
+    pub fn iter(&self) -> impl Iterator<Item = (&str, &[f32])> {
+        self.values
+            .iter()
+            .filter(|(_, v)| !v.is_empty())
+            .map(|(k, v)| (k.as_str(), v.as_slice()))
+    }
+    /// Whether no episode finished on the last step.
+    pub fn is_empty(&self) -> bool {
+        self.values.values().all(Vec::is_empty)
+    }
+}
+
+/// Caller-owned output buffers of [`VecMultiAgentEnv::reset`] and [`VecMultiAgentEnv::step`]
+/// (layouts in the [module docs](self)).
+#[derive(Debug, Clone)]
+pub struct StepOutput {
+    /// `[n_envs, n_agents, policy_dim]`: observations of the `policy` group.
+    pub policy_obs: Vec<f32>,
+    /// `[n_envs, n_agents, critic_dim]`: observations of the `critic` group.
+    pub critic_obs: Vec<f32>,
+    /// `[n_envs, state_dim]`: global state.
+    pub state: Vec<f32>,
+    /// `[n_envs, n_agents]`: reward of the last transition.
+    pub rewards: Vec<f32>,
+    /// `[n_envs, n_agents]`: the agent's episode ended in a terminal state this step.
+    pub terminated: Vec<bool>,
+    /// `[n_envs, n_agents]`: the episode was cut (time limit) this step; bootstrap.
+    pub truncated: Vec<bool>,
+    /// `[n_envs, n_agents]`: the agent is alive in the returned observation.
+    pub active: Vec<bool>,
+    /// `[n_envs]`: the env's episode ended this step and the env was auto-reset.
+    pub episode_done: Vec<bool>,
+    /// `[n_envs, n_agents, policy_dim]`: pre-reset / at-termination policy observation.
+    pub final_policy_obs: Vec<f32>,
+    /// `[n_envs, n_agents, critic_dim]`: pre-reset / at-termination critic observation.
+    pub final_critic_obs: Vec<f32>,
+    /// `[n_envs, state_dim]`: pre-reset global state (rows of envs with `episode_done`).
+    pub final_state: Vec<f32>,
+    /// Statistics of episodes that finished this step.
+    pub episode_info: EpisodeInfo,
+}
+
+impl StepOutput {
+    /// Zeroed buffers sized for `spec`.
+    pub fn new(spec: &EnvSpec) -> Self {
+        let (e, a) = (spec.n_envs, spec.n_agents());
+        Self {
+            policy_obs: vec![0.0; e * a * spec.policy_dim()],
+            critic_obs: vec![0.0; e * a * spec.critic_dim()],
+            state: vec![0.0; e * spec.state_dim()],
+            rewards: vec![0.0; e * a],
+            terminated: vec![false; e * a],
+            truncated: vec![false; e * a],
+            active: vec![true; e * a],
+            episode_done: vec![false; e],
+            final_policy_obs: vec![0.0; e * a * spec.policy_dim()],
+            final_critic_obs: vec![0.0; e * a * spec.critic_dim()],
+            final_state: vec![0.0; e * spec.state_dim()],
+            episode_info: EpisodeInfo::default(),
+        }
+    }
+
+    /// Checks every buffer length against `spec` (for envs to call on entry).
+    pub fn check(&self, spec: &EnvSpec) -> Result<(), EnvError> {
+        let (e, a) = (spec.n_envs, spec.n_agents());
+        let want = [
+            (
+                "policy_obs",
+                self.policy_obs.len(),
+                e * a * spec.policy_dim(),
+            ),
+            (
+                "critic_obs",
+                self.critic_obs.len(),
+                e * a * spec.critic_dim(),
+            ),
+            ("state", self.state.len(), e * spec.state_dim()),
+            ("rewards", self.rewards.len(), e * a),
+            ("terminated", self.terminated.len(), e * a),
+            ("truncated", self.truncated.len(), e * a),
+            ("active", self.active.len(), e * a),
+            ("episode_done", self.episode_done.len(), e),
+            (
+                "final_policy_obs",
+                self.final_policy_obs.len(),
+                e * a * spec.policy_dim(),
+            ),
+            (
+                "final_critic_obs",
+                self.final_critic_obs.len(),
+                e * a * spec.critic_dim(),
+            ),
+            ("final_state", self.final_state.len(), e * spec.state_dim()),
+        ];
+        match want.into_iter().find(|(_, got, want)| got != want) {
+            Some((buffer, got, want)) => Err(EnvError::BufferShape { buffer, got, want }),
+            None => Ok(()),
+        }
+    }
+
+    /// Clears per-step flags, rewards and `episode_info` (envs call this at the start of a step).
+    pub fn begin_step(&mut self) {
+        self.rewards.fill(0.0);
+        self.terminated.fill(false);
+        self.truncated.fill(false);
+        self.episode_done.fill(false);
+        self.episode_info.clear();
+    }
+}
+
+/// A batch of `n_envs` multi-agent scenes stepped together (contract in the [module docs](self)).
+pub trait VecMultiAgentEnv {
+    /// Spaces, sizes and agent names.
+    fn spec(&self) -> &EnvSpec;
+
+    /// Resets every env from `seed` and writes the first observations into `out`.
+    fn reset(&mut self, seed: u64, out: &mut StepOutput) -> Result<(), EnvError>;
+
+    /// Steps every env with `actions` (`[n_envs, n_agents, act_dim]`, contiguous) and writes the
+    /// results into `out`, auto-resetting envs whose episode ended.
+    fn step(&mut self, actions: &[f32], out: &mut StepOutput) -> Result<(), EnvError>;
+}
+
+/// Checks the action length and finiteness (for envs to call on entry to `step`).
+pub fn check_actions(spec: &EnvSpec, actions: &[f32]) -> Result<(), EnvError> {
+    let want = spec.n_envs * spec.n_agents() * spec.act_dim();
+    if actions.len() != want {
+        return Err(EnvError::ActionShape {
+            got: actions.len(),
+            want,
+        });
+    }
+    let per_agent = spec.act_dim().max(1);
+    match actions.iter().position(|v| !v.is_finite()) {
+        Some(i) => {
+            let agent_flat = i / per_agent;
+            let (env, agent) = (agent_flat / spec.n_agents(), agent_flat % spec.n_agents());
+            Err(EnvError::NonFinite {
+                what: "action",
+                env,
+                agent,
+            })
+        }
+        None => Ok(()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec() -> EnvSpec {
+        EnvSpec {
+            n_envs: 3,
+            agent_names: agent_names(2),
+            action_space: BoxSpace::uniform(4, -1.0, 1.0).expect("valid"),
+            policy_obs_space: BoxSpace::unbounded(5),
+            critic_obs_space: BoxSpace::unbounded(6),
+            state_space: BoxSpace::unbounded(7),
+            reward_terms: vec!["alive".into()],
+        }
+    }
+
+    #[test]
+    fn names_and_buffer_sizes() {
+        let s = spec();
+        assert_eq!(s.agent_names, ["humanoid_0", "humanoid_1"]);
+        let mut out = StepOutput::new(&s);
+        assert_eq!(out.policy_obs.len(), 3 * 2 * 5);
+        assert_eq!(out.state.len(), 3 * 7);
+        out.check(&s).expect("sizes match");
+        out.rewards.pop();
+        let err = out.check(&s).unwrap_err();
+        assert!(matches!(
+            err,
+            EnvError::BufferShape {
+                buffer: "rewards",
+                got: 5,
+                want: 6
+            }
+        ));
+    }
+
+    #[test]
+    fn action_checks_name_env_and_agent() {
+        let s = spec();
+        let mut a = vec![0.0; 3 * 2 * 4];
+        check_actions(&s, &a).expect("ok");
+        a[4 * 3 + 1] = f32::NAN; // env 1, agent 1
+        let err = check_actions(&s, &a).unwrap_err();
+        assert!(matches!(
+            err,
+            EnvError::NonFinite {
+                env: 1,
+                agent: 1,
+                ..
+            }
+        ));
+        assert!(matches!(
+            check_actions(&s, &a[1..]),
+            Err(EnvError::ActionShape { .. })
+        ));
+    }
+
+    #[test]
+    fn episode_info_keeps_keys_and_clears_values() {
+        let mut info = EpisodeInfo::default();
+        info.push(INFO_RETURN, 1.0);
+        info.push(INFO_RETURN, 2.0);
+        assert_eq!(info.get(INFO_RETURN), [1.0, 2.0]);
+        info.clear();
+        assert!(info.is_empty());
+        assert_eq!(info.iter().count(), 0);
+        assert!(info.get("missing").is_empty());
+    }
+}
