@@ -1,1 +1,0 @@
-//! Layered YAML configuration (filled in by the configuration work).
