@@ -1,0 +1,75 @@
+//! The SMPL 24-joint skeleton: names, order and parents (shared by SMPL, SMPL-X's body
+//! subset and the built-in body).
+
+/// Number of SMPL joints.
+pub const NUM_JOINTS: usize = 24;
+/// Number of body joints driven by a motion clip besides the root (joints 1..=21).
+pub const NUM_BODY_JOINTS: usize = 21;
+/// Joints driven by motion data: root + 21 body joints (SMPL's 22, 23 are padded with zeros).
+pub const NUM_POSED_JOINTS: usize = NUM_BODY_JOINTS + 1;
+
+/// SMPL joint names in order (`SMPL_BONE_ORDER_NAMES`).
+pub const JOINT_NAMES: [&str; NUM_JOINTS] = [
+    "Pelvis",
+    "L_Hip",
+    "R_Hip",
+    "Torso",
+    "L_Knee",
+    "R_Knee",
+    "Spine",
+    "L_Ankle",
+    "R_Ankle",
+    "Chest",
+    "L_Toe",
+    "R_Toe",
+    "Neck",
+    "L_Thorax",
+    "R_Thorax",
+    "Head",
+    "L_Shoulder",
+    "R_Shoulder",
+    "L_Elbow",
+    "R_Elbow",
+    "L_Wrist",
+    "R_Wrist",
+    "L_Hand",
+    "R_Hand",
+];
+
+/// Parent of each joint (−1 for the root).
+pub const PARENTS: [i32; NUM_JOINTS] = [
+    -1, 0, 0, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 9, 9, 12, 13, 14, 16, 17, 18, 19, 20, 21,
+];
+
+/// Left/right joint pairs (left, right).
+pub const LEFT_RIGHT: [(usize, usize); 9] = [
+    (1, 2),
+    (4, 5),
+    (7, 8),
+    (10, 11),
+    (13, 14),
+    (16, 17),
+    (18, 19),
+    (20, 21),
+    (22, 23),
+];
+
+/// The joint mirrored left↔right (itself for the spine, neck and head).
+pub fn mirror_joint(j: usize) -> usize {
+    for &(l, r) in &LEFT_RIGHT {
+        if j == l {
+            return r;
+        }
+        if j == r {
+            return l;
+        }
+    }
+    j
+}
+
+/// Index of a joint by its name (case-insensitive), if any.
+pub fn joint_index(name: &str) -> Option<usize> {
+    JOINT_NAMES
+        .iter()
+        .position(|n| n.eq_ignore_ascii_case(name))
+}
