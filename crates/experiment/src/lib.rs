@@ -1,0 +1,111 @@
+//! interplay-experiment: one YAML describes an experiment end to end.
+//!
+//! [`Experiment`] is the typed schema (unknown keys are errors); [`load`] resolves a
+//! file with its `extends:` chain and `--set` overrides, types it and validates what
+//! types alone cannot (files exist, the robot loads, seeds are given).
+//!
+//! Sections arrive with the parts of the pipeline they configure: today `name`,
+//! `description`, `robot` and `run`.
+
+mod schema;
+
+pub use schema::{Experiment, RobotSection, RunSection};
+
+use std::path::{Path, PathBuf};
+
+use interplay_core::config::{Config, ConfigError, Origin};
+use interplay_robot::Robot;
+
+/// Why an experiment file is not usable.
+#[derive(Debug, thiserror::Error)]
+pub enum ExperimentError {
+    /// Loading, layering or typing failed.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// The config is well-typed but a value is unusable.
+    #[error("{origin}: {key_path}: {message}")]
+    Invalid {
+        /// Where the key was set.
+        origin: String,
+        /// Dotted key path.
+        key_path: String,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// A loaded experiment: the layered config (for printing, hashing, provenance) and its typed view.
+#[derive(Debug, Clone)]
+pub struct LoadedExperiment {
+    /// The resolved, layered config.
+    pub config: Config,
+    /// The typed experiment.
+    pub experiment: Experiment,
+}
+
+/// Loads, types and validates an experiment file with `--set` overrides.
+pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedExperiment, ExperimentError> {
+    let config = Config::load_with_overrides(path, overrides)?;
+    let experiment: Experiment = config.deserialize()?;
+    let loaded = LoadedExperiment { config, experiment };
+    loaded.validate()?;
+    Ok(loaded)
+}
+
+impl LoadedExperiment {
+    /// Checks what the types cannot: the robot loads and the run section is usable.
+    pub fn validate(&self) -> Result<(), ExperimentError> {
+        self.robot()?;
+        if self.experiment.run.seeds.is_empty() {
+            return Err(self.invalid("run.seeds", "give at least one seed".into()));
+        }
+        Ok(())
+    }
+
+    /// Loads the robot the experiment names (built-in, or URDF + robot config files).
+    pub fn robot(&self) -> Result<Robot, ExperimentError> {
+        let section = &self.experiment.robot;
+        match (&section.urdf, &section.config) {
+            (None, None) => match section.name.as_str() {
+                "h1" => Ok(Robot::h1()),
+                other => Err(self.invalid(
+                    "robot.name",
+                    format!("unknown built-in robot `{other}` (known: h1); or give robot.urdf and robot.config"),
+                )),
+            },
+            (Some(urdf), Some(cfg)) => {
+                let urdf = self.resolve("robot.urdf", urdf);
+                let cfg = self.resolve("robot.config", cfg);
+                Robot::load(&urdf, &cfg).map_err(|e| self.invalid("robot.urdf", e.to_string()))
+            }
+            (Some(_), None) => Err(self.invalid("robot.urdf", "robot.urdf needs robot.config too".into())),
+            (None, Some(_)) => Err(self.invalid("robot.config", "robot.config needs robot.urdf too".into())),
+        }
+    }
+
+    /// A relative path resolved against the directory of the file that set the key.
+    pub fn resolve(&self, key_path: &str, path: &Path) -> PathBuf {
+        if path.is_absolute() {
+            return path.to_owned();
+        }
+        match self.config.origin(key_path) {
+            Some(Origin::File { file, .. }) => file.parent().unwrap_or(Path::new(".")).join(path),
+            _ => path.to_owned(),
+        }
+    }
+
+    fn invalid(&self, key_path: &str, message: String) -> ExperimentError {
+        let origin = self.config.origin(key_path).map_or_else(
+            || self.config.source().display().to_string(),
+            ToString::to_string,
+        );
+        ExperimentError::Invalid {
+            origin,
+            key_path: key_path.to_owned(),
+            message,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;

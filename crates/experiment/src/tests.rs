@@ -1,0 +1,69 @@
+//! Loading experiment files: typing errors and validation errors name file, key and line.
+
+use std::path::Path;
+
+use super::*;
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let path = dir.join(name);
+    std::fs::write(&path, text).expect("write");
+    path
+}
+
+#[test]
+fn minimal_file_gets_defaults() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let f = write(dir.path(), "e.yaml", "name: demo\n");
+    let loaded = load(&f, &[]).expect("loads");
+    assert_eq!(loaded.experiment.robot.name, "h1");
+    assert_eq!(loaded.experiment.run.seeds, vec![0]);
+}
+
+#[test]
+fn unknown_robot_is_named_with_line() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let f = write(dir.path(), "e.yaml", "name: demo\nrobot:\n  name: g1\n");
+    let text = load(&f, &[]).expect_err("g1").to_string();
+    assert!(
+        text.starts_with(&format!("{}:3: robot.name:", f.display())),
+        "{text}"
+    );
+    assert!(text.contains("`g1`"), "{text}");
+}
+
+#[test]
+fn empty_seed_list_is_rejected() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let f = write(dir.path(), "e.yaml", "name: demo\nrun:\n  seeds: []\n");
+    let text = load(&f, &[]).expect_err("no seeds").to_string();
+    assert!(text.contains("run.seeds"), "{text}");
+}
+
+#[test]
+fn urdf_paths_resolve_relative_to_the_file_that_set_them() {
+    let dir = tempfile::tempdir().expect("tmp");
+    std::fs::create_dir_all(dir.path().join("sub")).expect("mkdir");
+    let f = write(
+        dir.path(),
+        "sub/e.yaml",
+        "name: demo\nrobot:\n  urdf: model/r.urdf\n  config: model/r.yaml\n",
+    );
+    let err = load(&f, &[]).expect_err("missing urdf");
+    let text = err.to_string();
+    assert!(text.contains("robot.urdf"), "{text}");
+    let config = Config::load(&f).expect("config");
+    let loaded = LoadedExperiment {
+        experiment: config.deserialize().expect("typed"),
+        config,
+    };
+    let resolved = loaded.resolve("robot.urdf", Path::new("model/r.urdf"));
+    assert_eq!(resolved, dir.path().join("sub/model/r.urdf"));
+}
+
+#[test]
+fn override_can_fix_a_bad_value() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let f = write(dir.path(), "e.yaml", "name: demo\nrobot:\n  name: g1\n");
+    let loaded = load(&f, &["robot.name=h1".into()]).expect("override fixes it");
+    assert_eq!(loaded.experiment.robot.name, "h1");
+}

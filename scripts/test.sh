@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# The whole interplay test suite, on a machine with only the Rust toolchain and
+# Python 3 with pip: builds the workspace, runs the Rust tests, checks every
+# experiment YAML, builds the Python package into .venv and runs pytest.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+echo "== Rust tests =="
+cargo test --workspace --locked
+
+echo "== Experiment configs =="
+cargo build --locked -p interplay-cli
+found=0
+while IFS= read -r -d '' f; do
+  found=$((found + 1))
+  ./target/debug/interplay config check "$f"
+done < <(find experiments -name '*.yaml' -print0 | sort -z)
+echo "checked $found experiment files"
+
+echo "== Python package =="
+python3 -m venv .venv
+.venv/bin/python -m pip install --quiet --upgrade pip
+.venv/bin/python -m pip install --quiet "maturin>=1.16,<2" "pytest>=8" "numpy>=1.24"
+VIRTUAL_ENV="$PWD/.venv" PATH="$PWD/.venv/bin:$PATH" maturin develop --quiet --locked
+
+echo "== Python tests =="
+set +e
+.venv/bin/python -m pytest -q tests
+status=$?
+set -e
+if [ "$status" -eq 5 ]; then
+  echo "pytest collected no tests (no Python tests yet)"
+  status=0
+fi
+exit "$status"
