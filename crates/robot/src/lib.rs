@@ -14,17 +14,23 @@
 //! Joint-position vectors `q` list the actuated joints in URDF order; for H1 that is the MJCF
 //! depth-first order ([`H1_JOINT_NAMES`]).
 
+pub mod config;
 pub mod error;
 pub mod kinematics;
 pub mod model;
+mod robot;
 mod urdf;
 
+pub use config::{
+    ExtendedKeypoint, H1_CONFIG_YAML, JointConfig, ResolvedConfig, RobotConfig, SMPL_JOINT_NAMES,
+};
 pub use error::{Result, RobotError};
 pub use kinematics::{Keypoint, KeypointSet, ROOT_DOF, perturb_root};
 pub use model::{
     Collision, Inertial, Joint, JointDynamics, JointKind, JointLimit, Link, RobotModel, Shape,
     quat_from_wxyz, quat_wxyz, rotation_from_rpy,
 };
+pub use robot::Robot;
 
 /// The embedded H1 URDF (`assets/robots/h1/h1.urdf`).
 pub const H1_URDF: &str = include_str!("../../../assets/robots/h1/h1.urdf");

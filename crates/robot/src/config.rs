@@ -1,0 +1,381 @@
+//! The per-robot YAML config (`assets/robots/<robot>/<robot>.yaml`) and its validation
+//! against a [`RobotModel`] by name.
+//!
+//! Parsing rejects unknown keys (serde-saphyr reports file, line and column). Resolving checks
+//! every joint and link name against the model and reports the file, dotted key and the line
+//! where the offending name appears.
+
+use std::collections::{BTreeMap, HashSet};
+use std::path::Path;
+
+use nalgebra::Vector3;
+use serde::Deserialize;
+
+use crate::error::{Result, RobotError};
+use crate::kinematics::{Keypoint, KeypointSet};
+use crate::model::{JointKind, RobotModel};
+
+/// The 24 SMPL joint names in SMPL order (`SMPL_BONE_ORDER_NAMES` of smpl_sim / PHC).
+pub const SMPL_JOINT_NAMES: [&str; 24] = [
+    "Pelvis",
+    "L_Hip",
+    "R_Hip",
+    "Torso",
+    "L_Knee",
+    "R_Knee",
+    "Spine",
+    "L_Ankle",
+    "R_Ankle",
+    "Chest",
+    "L_Toe",
+    "R_Toe",
+    "Neck",
+    "L_Thorax",
+    "R_Thorax",
+    "Head",
+    "L_Shoulder",
+    "R_Shoulder",
+    "L_Elbow",
+    "R_Elbow",
+    "L_Wrist",
+    "R_Wrist",
+    "L_Hand",
+    "R_Hand",
+];
+
+/// The embedded H1 config (`assets/robots/h1/h1.yaml`).
+pub const H1_CONFIG_YAML: &str = include_str!("../../../assets/robots/h1/h1.yaml");
+
+/// Default position and PD gains of one actuated joint.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointConfig {
+    /// Default (nominal) joint position (rad or m); 0 when omitted.
+    #[serde(default)]
+    pub default_pos: f64,
+    /// Proportional gain (N·m/rad).
+    pub kp: f64,
+    /// Derivative gain (N·m·s/rad).
+    pub kd: f64,
+}
+
+/// A point fixed in a parent link's frame (e.g. a hand at elbow + (0.3, 0, 0)).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExtendedKeypoint {
+    /// Keypoint name; must not clash with a link name.
+    pub name: String,
+    /// Parent link name.
+    pub parent: String,
+    /// Offset in the parent link's frame (m).
+    pub offset: [f64; 3],
+}
+
+/// A robot config file as written. Names are resolved against a model by
+/// [`RobotConfig::resolve`].
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotConfig {
+    /// Robot name.
+    pub name: String,
+    /// URDF file, relative to the config file (used by [`crate::Robot::from_config_file`]).
+    #[serde(default)]
+    pub urdf: Option<String>,
+    /// Root (pelvis) height at spawn (m).
+    pub spawn_height: f64,
+    /// Link whose pose anchors tracking (e.g. `torso_link`).
+    pub anchor_body: String,
+    /// Foot links.
+    pub feet: Vec<String>,
+    /// PD target = default_pos + action_scale · action.
+    pub action_scale: f64,
+    /// Optional reflected rotor inertia for every actuated joint (kg·m²).
+    #[serde(default)]
+    pub armature: Option<f64>,
+    /// Optional viscous damping for every actuated joint (N·m·s/rad); overrides URDF dynamics.
+    #[serde(default)]
+    pub joint_damping: Option<f64>,
+    /// Per actuated joint (by name): default position and PD gains.
+    pub joints: BTreeMap<String, JointConfig>,
+    /// Lower-body joint names.
+    #[serde(default)]
+    pub lower_body_joints: Vec<String>,
+    /// Upper-body joint names.
+    #[serde(default)]
+    pub upper_body_joints: Vec<String>,
+    /// Extra keypoints fixed in link frames.
+    #[serde(default)]
+    pub extended_keypoints: Vec<ExtendedKeypoint>,
+    /// `(robot keypoint, SMPL joint)` pairs used for retargeting.
+    #[serde(default)]
+    pub smpl_correspondence: Vec<(String, String)>,
+    /// Link pairs excluded from self-collision.
+    #[serde(default)]
+    pub collision_excludes: Vec<(String, String)>,
+    #[serde(skip)]
+    source_name: String,
+    #[serde(skip)]
+    source_text: String,
+}
+
+/// A config resolved against a model: everything by index, in model order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ResolvedConfig {
+    /// Default joint positions, length dof, `q` order.
+    pub default_q: Vec<f64>,
+    /// Proportional gains, `q` order.
+    pub kp: Vec<f64>,
+    /// Derivative gains, `q` order.
+    pub kd: Vec<f64>,
+    /// dof indices of the lower body.
+    pub lower_body: Vec<usize>,
+    /// dof indices of the upper body.
+    pub upper_body: Vec<usize>,
+    /// Link index of the anchor body.
+    pub anchor_link: usize,
+    /// Link indices of the feet.
+    pub feet: Vec<usize>,
+    /// All links (in link order) followed by the extended keypoints (in file order).
+    pub keypoints: KeypointSet,
+    /// `(keypoint index, SMPL joint index)` pairs, in file order.
+    pub smpl_pairs: Vec<(usize, usize)>,
+    /// Link index pairs excluded from self-collision.
+    pub collision_excludes: Vec<(usize, usize)>,
+}
+
+impl RobotConfig {
+    /// Parses YAML text; `source_name` names the file in errors.
+    pub fn from_yaml_str(text: &str, source_name: &str) -> Result<Self> {
+        let mut config: RobotConfig =
+            serde_saphyr::from_str(text).map_err(|e| RobotError::ConfigParse {
+                file: source_name.to_owned(),
+                message: e.to_string(),
+            })?;
+        config.source_name = source_name.to_owned();
+        config.source_text = text.to_owned();
+        Ok(config)
+    }
+
+    /// Reads and parses a YAML file.
+    pub fn from_file(path: impl AsRef<Path>) -> Result<Self> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| RobotError::Io {
+            path: path.to_owned(),
+            source,
+        })?;
+        Self::from_yaml_str(&text, &path.display().to_string())
+    }
+
+    /// The embedded H1 config.
+    pub fn h1() -> Self {
+        // Covered by the test suite; failing here is a build defect.
+        #[allow(clippy::expect_used)]
+        Self::from_yaml_str(H1_CONFIG_YAML, "h1.yaml (embedded)").expect("embedded H1 config")
+    }
+
+    /// The file (or source name) this config was read from.
+    pub fn source_name(&self) -> &str {
+        &self.source_name
+    }
+
+    /// Checks every name against `model` and returns the config by index.
+    pub fn resolve(&self, model: &RobotModel) -> Result<ResolvedConfig> {
+        self.check_scalars()?;
+        let (default_q, kp, kd) = self.resolve_joints(model)?;
+        let lower_body = self.dof_list(model, "lower_body_joints", &self.lower_body_joints)?;
+        let upper_body = self.dof_list(model, "upper_body_joints", &self.upper_body_joints)?;
+        self.check_split(model, &lower_body, &upper_body)?;
+        let anchor_link = self.link(model, "anchor_body", &self.anchor_body)?;
+        let feet = self
+            .feet
+            .iter()
+            .map(|f| self.link(model, "feet", f))
+            .collect::<Result<_>>()?;
+        let keypoints = self.keypoints(model)?;
+        let smpl_pairs = self.smpl_pairs(&keypoints)?;
+        let collision_excludes = self
+            .collision_excludes
+            .iter()
+            .map(|(a, b)| {
+                let key = "collision_excludes";
+                Ok((self.link(model, key, a)?, self.link(model, key, b)?))
+            })
+            .collect::<Result<_>>()?;
+        Ok(ResolvedConfig {
+            default_q,
+            kp,
+            kd,
+            lower_body,
+            upper_body,
+            anchor_link,
+            feet,
+            keypoints,
+            smpl_pairs,
+            collision_excludes,
+        })
+    }
+
+    fn invalid(&self, key: &str, needle: &str, message: String) -> RobotError {
+        RobotError::ConfigInvalid {
+            file: self.source_name.clone(),
+            line: line_of(&self.source_text, needle),
+            key: key.to_owned(),
+            message,
+        }
+    }
+
+    fn check_scalars(&self) -> Result<()> {
+        let checks = [
+            ("action_scale", self.action_scale, self.action_scale > 0.0),
+            (
+                "spawn_height",
+                self.spawn_height,
+                self.spawn_height.is_finite(),
+            ),
+            (
+                "armature",
+                self.armature.unwrap_or(0.0),
+                self.armature.unwrap_or(0.0) >= 0.0,
+            ),
+            (
+                "joint_damping",
+                self.joint_damping.unwrap_or(0.0),
+                self.joint_damping.unwrap_or(0.0) >= 0.0,
+            ),
+        ];
+        for (key, value, ok) in checks {
+            if !ok {
+                let message = format!("value {value} is out of range");
+                return Err(self.invalid(key, &format!("{key}:"), message));
+            }
+        }
+        Ok(())
+    }
+
+    /// Default pose and gains in `q` order; every actuated joint exactly once.
+    fn resolve_joints(&self, model: &RobotModel) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>)> {
+        let n = model.dof();
+        let (mut q, mut kp, mut kd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        for (name, jc) in &self.joints {
+            let key = format!("joints.{name}");
+            let dof = self.dof(model, &key, name)?;
+            let limit = model.joints[model.actuated_joints()[dof]].limit;
+            if !(limit.lower..=limit.upper).contains(&jc.default_pos) {
+                let message = format!(
+                    "default_pos {} is outside the joint limits [{}, {}]",
+                    jc.default_pos, limit.lower, limit.upper
+                );
+                return Err(self.invalid(&key, name, message));
+            }
+            if !(jc.kp >= 0.0 && jc.kd >= 0.0) {
+                let message = format!("gains kp {} / kd {} must be >= 0", jc.kp, jc.kd);
+                return Err(self.invalid(&key, name, message));
+            }
+            (q[dof], kp[dof], kd[dof]) = (jc.default_pos, jc.kp, jc.kd);
+        }
+        if let Some(missing) = model
+            .dof_names()
+            .into_iter()
+            .find(|n| !self.joints.contains_key(*n))
+        {
+            let message = format!("actuated joint '{missing}' has no entry");
+            return Err(self.invalid("joints", "joints:", message));
+        }
+        Ok((q, kp, kd))
+    }
+
+    fn dof(&self, model: &RobotModel, key: &str, name: &str) -> Result<usize> {
+        match model.joint_index(name) {
+            None => Err(self.invalid(key, name, format!("unknown joint '{name}'"))),
+            Some(j) if model.joints[j].kind == JointKind::Fixed => {
+                Err(self.invalid(key, name, format!("joint '{name}' is fixed")))
+            }
+            Some(j) => Ok(model.dof_of_joint(j).unwrap_or(0)),
+        }
+    }
+
+    fn link(&self, model: &RobotModel, key: &str, name: &str) -> Result<usize> {
+        model
+            .link_index(name)
+            .ok_or_else(|| self.invalid(key, name, format!("unknown link '{name}'")))
+    }
+
+    fn dof_list(&self, model: &RobotModel, key: &str, names: &[String]) -> Result<Vec<usize>> {
+        names.iter().map(|n| self.dof(model, key, n)).collect()
+    }
+
+    /// When a split is given, lower and upper must partition the actuated joints.
+    fn check_split(&self, model: &RobotModel, lower: &[usize], upper: &[usize]) -> Result<()> {
+        if lower.is_empty() && upper.is_empty() {
+            return Ok(());
+        }
+        let mut count = vec![0usize; model.dof()];
+        lower.iter().chain(upper).for_each(|&d| count[d] += 1);
+        let names = model.dof_names();
+        if let Some(d) = count.iter().position(|&c| c != 1) {
+            let message = format!(
+                "joint '{}' appears {} times in lower_body_joints + upper_body_joints (expected once)",
+                names[d], count[d]
+            );
+            return Err(self.invalid("lower_body_joints", "lower_body_joints:", message));
+        }
+        Ok(())
+    }
+
+    fn keypoints(&self, model: &RobotModel) -> Result<KeypointSet> {
+        let mut set = KeypointSet::links(model);
+        let mut seen: HashSet<String> = set.points.iter().map(|p| p.name.clone()).collect();
+        for ext in &self.extended_keypoints {
+            let key = format!("extended_keypoints.{}", ext.name);
+            let link = self.link(model, &key, &ext.parent)?;
+            if !seen.insert(ext.name.clone()) {
+                let message = format!("keypoint name '{}' is already used", ext.name);
+                return Err(self.invalid(&key, &ext.name, message));
+            }
+            set.points.push(Keypoint {
+                name: ext.name.clone(),
+                link,
+                offset: Vector3::from(ext.offset),
+            });
+        }
+        Ok(set)
+    }
+
+    fn smpl_pairs(&self, keypoints: &KeypointSet) -> Result<Vec<(usize, usize)>> {
+        let key = "smpl_correspondence";
+        self.smpl_correspondence
+            .iter()
+            .map(|(robot, smpl)| {
+                let k = keypoints.index(robot).ok_or_else(|| {
+                    self.invalid(key, robot, format!("unknown keypoint '{robot}'"))
+                })?;
+                let s = SMPL_JOINT_NAMES
+                    .iter()
+                    .position(|n| n == smpl)
+                    .ok_or_else(|| {
+                        self.invalid(key, smpl, format!("unknown SMPL joint '{smpl}'"))
+                    })?;
+                Ok((k, s))
+            })
+            .collect()
+    }
+}
+
+/// 1-based line of the first occurrence of `needle` as a whole word outside comment lines
+/// (0 if absent).
+fn line_of(text: &str, needle: &str) -> usize {
+    let is_word = |c: char| c.is_alphanumeric() || c == '_';
+    text.lines()
+        .position(|line| {
+            !line.trim_start().starts_with('#')
+                && line.match_indices(needle).any(|(i, _)| {
+                    let before = line[..i].chars().next_back().is_none_or(|c| !is_word(c));
+                    let after = line[i + needle.len()..]
+                        .chars()
+                        .next()
+                        .is_none_or(|c| !is_word(c));
+                    before && after
+                })
+        })
+        .map_or(0, |i| i + 1)
+}
