@@ -76,25 +76,66 @@ struct Tag<'a> {
     self_closing: bool,
 }
 
-/// Checks numeric attributes and joint types of every tag, naming the enclosing element.
+/// An open `<link>` or `<joint>` during the scan.
+struct Open {
+    label: String,
+    line: usize,
+    is_joint: bool,
+    has_parent: bool,
+    has_child: bool,
+}
+
+/// Checks numeric attributes, joint types and joints' `<parent>`/`<child>` elements, naming
+/// the enclosing element and line.
 pub(crate) fn scan(text: &str, source_name: &str) -> Result<()> {
-    let mut context: Vec<String> = Vec::new();
+    let mut context: Vec<Open> = Vec::new();
     for item in tags(text) {
         match item {
             TagItem::Close(name) if name == "link" || name == "joint" => {
-                context.pop();
+                if let Some(open) = context.pop() {
+                    check_closed_joint(&open, source_name)?;
+                }
             }
             TagItem::Close(_) => {}
             TagItem::Open(tag) => {
-                check_tag(&tag, context.last().map(String::as_str), source_name)?;
-                if (tag.name == "link" || tag.name == "joint") && !tag.self_closing {
-                    let name = attr(&tag, "name").unwrap_or("?");
-                    context.push(format!("{} '{}'", tag.name, name));
+                check_tag(&tag, context.last().map(|o| o.label.as_str()), source_name)?;
+                if let Some(open) = context.last_mut() {
+                    open.has_parent |= tag.name == "parent";
+                    open.has_child |= tag.name == "child";
+                }
+                if tag.name == "link" || tag.name == "joint" {
+                    let open = Open {
+                        label: format!("{} '{}'", tag.name, attr(&tag, "name").unwrap_or("?")),
+                        line: tag.line,
+                        is_joint: tag.name == "joint",
+                        has_parent: false,
+                        has_child: false,
+                    };
+                    if tag.self_closing {
+                        check_closed_joint(&open, source_name)?;
+                    } else {
+                        context.push(open);
+                    }
                 }
             }
         }
     }
     Ok(())
+}
+
+fn check_closed_joint(open: &Open, source_name: &str) -> Result<()> {
+    let missing = match (open.has_parent, open.has_child) {
+        _ if !open.is_joint => return Ok(()),
+        (false, _) => "<parent>",
+        (_, false) => "<child>",
+        _ => return Ok(()),
+    };
+    Err(RobotError::UrdfElement {
+        source_name: source_name.to_owned(),
+        line: open.line,
+        element: open.label.clone(),
+        message: format!("missing {missing} element"),
+    })
 }
 
 fn attr<'a>(tag: &Tag<'a>, key: &str) -> Option<&'a str> {
