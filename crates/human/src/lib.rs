@@ -13,13 +13,18 @@
 //! nalgebra's `UnitQuaternion`; files store quaternions `w, x, y, z`.
 
 pub mod body;
+pub mod clip;
+pub mod contact;
 pub mod builtin_body;
 pub mod error;
 pub mod lbs;
+pub mod library;
+pub mod loaders;
 pub mod npz;
 pub mod rotation;
 pub mod skeleton;
 pub mod smpl;
+pub mod tri_dist;
 
 pub use body::{BodyModel, BodyPose, SmplModel};
 pub use builtin_body::BuiltinBody;

@@ -73,3 +73,28 @@ pub fn joint_index(name: &str) -> Option<usize> {
         .iter()
         .position(|n| n.eq_ignore_ascii_case(name))
 }
+
+/// Coarse body parts used to summarise contacts: name and member joints.
+pub const PART_GROUPS: [(&str, &[u8]); 11] = [
+    ("head", &[12, 15]),
+    ("torso", &[0, 3, 6, 9, 13, 14]),
+    ("left_upper_arm", &[16]),
+    ("right_upper_arm", &[17]),
+    ("left_forearm", &[18]),
+    ("right_forearm", &[19]),
+    ("left_hand", &[20, 22]),
+    ("right_hand", &[21, 23]),
+    ("left_leg", &[1, 4]),
+    ("right_leg", &[2, 5]),
+    ("feet", &[7, 8, 10, 11]),
+];
+
+/// The coarse part a joint belongs to.
+pub fn part_of(joint: u8) -> &'static str {
+    PART_GROUPS.iter().find(|(_, js)| js.contains(&joint)).map_or("unknown", |(n, _)| n)
+}
+
+/// Member joints of a coarse part (empty for an unknown name).
+pub fn part_joints(name: &str) -> &'static [u8] {
+    PART_GROUPS.iter().find(|(n, _)| *n == name).map_or(&[], |(_, js)| js)
+}

@@ -1,0 +1,293 @@
+//! Mesh–mesh contact detection between two skinned bodies, frame by frame.
+//!
+//! Per frame (the paper's `C_t`, see `paper.md` §2.2): every face pair `(f_a, f_b)` whose
+//! exact triangle–triangle distance is ≤ ε, the per-body-part contacts derived from it
+//! (face → dominant skinning joint), and the inter-body penetration depth.
+//!
+//! Pipeline: one parry [`Bvh`] per mesh over triangle AABBs loosened by ε/2, refitted every
+//! frame (built once); `Bvh::leaf_pairs` for candidates; a plane-separation rejection and the
+//! exact f64 triangle distance of [`crate::tri_dist`] on each candidate. Penetration: from
+//! the vertices of intersecting faces, a flood fill over the vertices of each mesh that lie
+//! inside the other (sign from the angle-weighted pseudo-normal of the closest feature), the
+//! depth being the largest distance of such a vertex to the other surface.
+
+use crate::tri_dist::{Feature, closest_point_triangle, separated_by_plane, triangle_distance};
+use nalgebra::Vector3;
+use rapier3d::parry::bounding_volume::Aabb;
+use rapier3d::parry::math::Vector as PVec;
+use rapier3d::parry::partitioning::{Bvh, BvhBuildStrategy, BvhNode, BvhWorkspace};
+use std::collections::VecDeque;
+
+type V3 = Vector3<f64>;
+
+/// Default contact distance ε (m).
+pub const DEFAULT_EPS: f64 = 0.005;
+
+/// A triangle mesh's fixed topology plus per-face part labels.
+#[derive(Debug, Clone)]
+pub struct MeshTopology {
+    /// Triangles.
+    pub faces: Vec<[u32; 3]>,
+    /// Dominant skinning joint of each face (its body-part label).
+    pub face_joint: Vec<u8>,
+    /// Number of vertices.
+    pub num_vertices: usize,
+    vertex_faces: Vec<Vec<u32>>,
+    vertex_nbrs: Vec<Vec<u32>>,
+}
+
+impl MeshTopology {
+    /// Builds adjacency for `faces` over `num_vertices` vertices.
+    pub fn new(faces: Vec<[u32; 3]>, face_joint: Vec<u8>, num_vertices: usize) -> Self {
+        let mut vertex_faces = vec![Vec::new(); num_vertices];
+        let mut vertex_nbrs = vec![Vec::new(); num_vertices];
+        for (fi, f) in faces.iter().enumerate() {
+            for e in 0..3 {
+                vertex_faces[f[e] as usize].push(fi as u32);
+                vertex_nbrs[f[e] as usize].push(f[(e + 1) % 3]);
+                vertex_nbrs[f[(e + 1) % 3] as usize].push(f[e]);
+            }
+        }
+        for n in &mut vertex_nbrs {
+            n.sort_unstable();
+            n.dedup();
+        }
+        Self { faces, face_joint, num_vertices, vertex_faces, vertex_nbrs }
+    }
+
+    /// Topology of a body model's mesh with its dominant-joint face labels.
+    pub fn of_body(body: &dyn crate::BodyModel) -> Self {
+        let lbs = body.lbs();
+        Self::new(lbs.faces.clone(), lbs.dominant_face_joints(), lbs.num_vertices())
+    }
+
+    fn tri(&self, verts: &[V3], f: u32) -> [V3; 3] {
+        self.faces[f as usize].map(|i| verts[i as usize])
+    }
+}
+
+/// Contacts between the parts (joints) of body A and body B.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PartContact {
+    /// Joint (part) of body A.
+    pub joint_a: u8,
+    /// Joint (part) of body B.
+    pub joint_b: u8,
+    /// Number of face pairs within ε between these parts.
+    pub face_pairs: usize,
+}
+
+/// One frame's contacts.
+#[derive(Debug, Clone, Default)]
+pub struct FrameContacts {
+    /// Face pairs `(face of A, face of B)` with distance ≤ ε, sorted.
+    pub pairs: Vec<(u32, u32)>,
+    /// Of those, the pairs that actually intersect (distance 0).
+    pub intersecting: usize,
+    /// Per-part summary, sorted by `(joint_a, joint_b)`.
+    pub parts: Vec<PartContact>,
+    /// Largest depth of a vertex of one body inside the other (m; 0 if none).
+    pub penetration: f64,
+    /// Broad-phase candidate pairs examined.
+    pub candidates: usize,
+}
+
+impl FrameContacts {
+    /// Whether any face of A labelled with a joint in `a` touches a face of B labelled with a
+    /// joint in `b`.
+    pub fn touches(&self, a: &[u8], b: &[u8]) -> bool {
+        self.parts.iter().any(|p| a.contains(&p.joint_a) && b.contains(&p.joint_b))
+    }
+}
+
+/// Incremental contact detector for two deforming meshes of fixed topology.
+pub struct ContactDetector {
+    a: MeshTopology,
+    b: MeshTopology,
+    eps: f64,
+    bvh: Option<(Bvh, Bvh)>,
+    workspace: BvhWorkspace,
+    /// Whether to compute the penetration depth.
+    pub penetration: bool,
+}
+
+impl ContactDetector {
+    /// A detector for meshes `a` and `b` with contact distance `eps` (m).
+    pub fn new(a: MeshTopology, b: MeshTopology, eps: f64) -> Self {
+        Self { a, b, eps, bvh: None, workspace: BvhWorkspace::default(), penetration: true }
+    }
+
+    /// The contact distance ε.
+    pub fn eps(&self) -> f64 {
+        self.eps
+    }
+
+    /// Mesh A's topology.
+    pub fn mesh_a(&self) -> &MeshTopology {
+        &self.a
+    }
+
+    /// Contacts for one frame's vertex positions.
+    pub fn detect(&mut self, va: &[V3], vb: &[V3]) -> FrameContacts {
+        assert_eq!(va.len(), self.a.num_vertices, "mesh A vertex count");
+        assert_eq!(vb.len(), self.b.num_vertices, "mesh B vertex count");
+        self.refit(va, vb);
+        let Some((bvh_a, bvh_b)) = &self.bvh else {
+            return FrameContacts::default();
+        };
+        let mut out = FrameContacts::default();
+        let mut hits = Vec::new();
+        for (fa, fb) in bvh_a.leaf_pairs(bvh_b, |n1: &BvhNode, n2: &BvhNode| n1.intersects(n2)) {
+            out.candidates += 1;
+            let (ta, tb) = (self.a.tri(va, fa), self.b.tri(vb, fb));
+            if separated_by_plane(&ta, &tb, self.eps) {
+                continue;
+            }
+            let d = triangle_distance(&ta, &tb);
+            if d <= self.eps {
+                out.pairs.push((fa, fb));
+                if d == 0.0 {
+                    hits.push((fa, fb));
+                }
+            }
+        }
+        out.pairs.sort_unstable();
+        out.intersecting = hits.len();
+        out.parts = summarize(&out.pairs, &self.a, &self.b);
+        if self.penetration && !hits.is_empty() {
+            let (bvh_a, bvh_b) = (bvh_a, bvh_b);
+            let da = depth_inside(&self.a, va, hits.iter().map(|h| h.0), &self.b, vb, bvh_b);
+            let db = depth_inside(&self.b, vb, hits.iter().map(|h| h.1), &self.a, va, bvh_a);
+            out.penetration = da.max(db);
+        }
+        out
+    }
+
+    fn refit(&mut self, va: &[V3], vb: &[V3]) {
+        let half = self.eps * 0.5;
+        let aabbs_a: Vec<Aabb> = (0..self.a.faces.len()).map(|f| tri_aabb(&self.a.tri(va, f as u32), half)).collect();
+        let aabbs_b: Vec<Aabb> = (0..self.b.faces.len()).map(|f| tri_aabb(&self.b.tri(vb, f as u32), half)).collect();
+        match &mut self.bvh {
+            None => {
+                self.bvh = Some((
+                    Bvh::from_leaves(BvhBuildStrategy::Binned, &aabbs_a),
+                    Bvh::from_leaves(BvhBuildStrategy::Binned, &aabbs_b),
+                ));
+            }
+            Some((ba, bb)) => {
+                for (bvh, aabbs) in [(ba, &aabbs_a), (bb, &aabbs_b)] {
+                    for (i, aabb) in aabbs.iter().enumerate() {
+                        bvh.insert_or_update_partially(*aabb, i as u32, 0.0);
+                    }
+                    bvh.refit(&mut self.workspace);
+                }
+            }
+        }
+    }
+}
+
+fn tri_aabb(t: &[V3; 3], margin: f64) -> Aabb {
+    let lo = t[0].inf(&t[1]).inf(&t[2]).add_scalar(-margin);
+    let hi = t[0].sup(&t[1]).sup(&t[2]).add_scalar(margin);
+    // Round outwards so the f32 box still encloses the f64 triangle.
+    let down = |x: f64| (x as f32).next_down();
+    let up = |x: f64| (x as f32).next_up();
+    Aabb::new(PVec::new(down(lo.x), down(lo.y), down(lo.z)), PVec::new(up(hi.x), up(hi.y), up(hi.z)))
+}
+
+fn summarize(pairs: &[(u32, u32)], a: &MeshTopology, b: &MeshTopology) -> Vec<PartContact> {
+    let mut counts = std::collections::BTreeMap::new();
+    for &(fa, fb) in pairs {
+        *counts.entry((a.face_joint[fa as usize], b.face_joint[fb as usize])).or_insert(0usize) += 1;
+    }
+    counts.into_iter().map(|((joint_a, joint_b), face_pairs)| PartContact { joint_a, joint_b, face_pairs }).collect()
+}
+
+/// Largest distance to `other`'s surface of a vertex of `mesh` that lies inside `other`,
+/// flood-filling from the vertices of `seed_faces`.
+fn depth_inside(
+    mesh: &MeshTopology,
+    verts: &[V3],
+    seed_faces: impl Iterator<Item = u32>,
+    other: &MeshTopology,
+    other_verts: &[V3],
+    other_bvh: &Bvh,
+) -> f64 {
+    let normals: Vec<V3> = (0..other.faces.len()).map(|f| face_normal(&other.tri(other_verts, f as u32))).collect();
+    let mut seen = vec![false; mesh.num_vertices];
+    let mut queue = VecDeque::new();
+    for f in seed_faces {
+        for &v in &mesh.faces[f as usize] {
+            if !std::mem::replace(&mut seen[v as usize], true) {
+                queue.push_back(v);
+            }
+        }
+    }
+    let mut depth: f64 = 0.0;
+    while let Some(v) = queue.pop_front() {
+        let Some(d) = inside_depth(&verts[v as usize], other, other_verts, other_bvh, &normals) else {
+            continue;
+        };
+        depth = depth.max(d);
+        for &n in &mesh.vertex_nbrs[v as usize] {
+            if !std::mem::replace(&mut seen[n as usize], true) {
+                queue.push_back(n);
+            }
+        }
+    }
+    depth
+}
+
+fn face_normal(t: &[V3; 3]) -> V3 {
+    (t[1] - t[0]).cross(&(t[2] - t[0])).try_normalize(1e-30).unwrap_or_else(V3::zeros)
+}
+
+/// `Some(distance to the surface)` if `p` is inside the closed mesh `m`.
+fn inside_depth(p: &V3, m: &MeshTopology, verts: &[V3], bvh: &Bvh, normals: &[V3]) -> Option<f64> {
+    let pf = PVec::new(p.x as f32, p.y as f32, p.z as f32);
+    let (face, (_, (q, feature))) = bvh.find_best(
+        f32::MAX,
+        |node: &BvhNode, _| aabb_distance(&node.aabb(), pf),
+        |f, _| {
+            let (q, feat) = closest_point_triangle(p, &m.tri(verts, f));
+            Some(((q - p).norm() as f32, (q, feat)))
+        },
+    )?;
+    let n = pseudo_normal(m, verts, normals, face, feature);
+    ((p - q).dot(&n) < 0.0).then(|| (p - q).norm())
+}
+
+fn aabb_distance(b: &Aabb, p: PVec) -> f32 {
+    let d = (b.mins - p).max(p - b.maxs).max(PVec::ZERO);
+    d.length()
+}
+
+/// Angle-weighted pseudo-normal of the closest feature (Bærentzen & Aanæs): its sign test is
+/// exact for closed, consistently oriented meshes.
+fn pseudo_normal(m: &MeshTopology, verts: &[V3], normals: &[V3], face: u32, feature: Feature) -> V3 {
+    let f = m.faces[face as usize];
+    match feature {
+        Feature::Face => normals[face as usize],
+        Feature::Edge(e) => {
+            let (a, b) = (f[e as usize], f[(e as usize + 1) % 3]);
+            m.vertex_faces[a as usize]
+                .iter()
+                .filter(|&&g| m.faces[g as usize].contains(&b))
+                .map(|&g| normals[g as usize])
+                .sum()
+        }
+        Feature::Vertex(k) => {
+            let v = f[k as usize];
+            m.vertex_faces[v as usize]
+                .iter()
+                .map(|&g| {
+                    let t = m.faces[g as usize];
+                    let i = t.iter().position(|&x| x == v).unwrap_or(0);
+                    let (p, a, b) = (verts[v as usize], verts[t[(i + 1) % 3] as usize], verts[t[(i + 2) % 3] as usize]);
+                    let angle = (a - p).angle(&(b - p));
+                    normals[g as usize] * angle
+                })
+                .sum()
+        }
+    }
+}
