@@ -1,0 +1,116 @@
+//! End-to-end: `interplay config check|show` and `robot info` through the real binary.
+
+use std::path::Path;
+use std::process::Command;
+
+fn interplay(args: &[&str], cwd: &Path) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_interplay"))
+        .args(args)
+        .current_dir(cwd)
+        .env("INTERPLAY_LOG", "warn")
+        .output()
+        .expect("run interplay");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn write(dir: &Path, name: &str, text: &str) {
+    std::fs::write(dir.join(name), text).expect("write");
+}
+
+#[test]
+fn four_config_mistakes_give_four_distinct_errors() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let d = dir.path();
+    write(d, "unknown.yaml", "name: a\nrobot:\n  nmae: h1\n");
+    write(d, "type.yaml", "name: a\nrun:\n  threads: many\n");
+    write(d, "missing.yaml", "name: a\nextends: presets/nope.yaml\n");
+    write(d, "c1.yaml", "extends: c2.yaml\nname: a\n");
+    write(d, "c2.yaml", "extends: c1.yaml\n");
+    let cases = [
+        (
+            "unknown.yaml",
+            "unknown.yaml:3: robot.nmae: unknown field `nmae`",
+        ),
+        (
+            "type.yaml",
+            "type.yaml:3: run.threads: invalid type: string \"many\"",
+        ),
+        (
+            "missing.yaml",
+            "missing.yaml:2: extends: target `presets/nope.yaml` not found",
+        ),
+        ("c1.yaml", ".yaml:1: extends: cycle:"),
+    ];
+    for (file, expected) in cases {
+        let (code, _, stderr) = interplay(&["config", "check", file], d);
+        assert_eq!(code, 2, "{file}: {stderr}");
+        assert!(
+            stderr.contains(expected),
+            "{file}: expected `{expected}` in:\n{stderr}"
+        );
+    }
+}
+
+#[test]
+fn show_applies_overrides_and_check_accepts_the_base_file() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let (code, stdout, stderr) = interplay(
+        &[
+            "config",
+            "show",
+            "experiments/base.yaml",
+            "--set",
+            "run.threads=2",
+        ],
+        &root,
+    );
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("threads: 2"), "{stdout}");
+    assert!(stdout.contains("# hash: "), "{stdout}");
+    let (code, stdout, stderr) = interplay(&["config", "check", "experiments/base.yaml"], &root);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.starts_with("ok: "), "{stdout}");
+}
+
+#[test]
+fn bad_override_is_an_input_error() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let (code, _, stderr) = interplay(
+        &[
+            "config",
+            "check",
+            "experiments/base.yaml",
+            "--set",
+            "run.threads",
+        ],
+        &root,
+    );
+    assert_eq!(code, 2);
+    assert!(
+        stderr.contains("--set run.threads: expected KEY.PATH=VALUE"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn robot_info_h1_lists_19_joints_and_the_mass() {
+    let (code, stdout, stderr) = interplay(&["robot", "info", "h1"], Path::new("."));
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("19 joints"), "{stdout}");
+    assert!(stdout.contains("total mass: 51.437 kg"), "{stdout}");
+    let (code, stdout, _) = interplay(&["robot", "info", "h1", "--json"], Path::new("."));
+    assert_eq!(code, 0);
+    let v: serde_json::Value = serde_json::from_str(&stdout).expect("json");
+    assert!(v.is_object());
+}
+
+#[test]
+fn robot_info_unknown_target_is_an_input_error() {
+    let (code, _, stderr) = interplay(&["robot", "info", "no_such_robot.urdf"], Path::new("."));
+    assert_eq!(code, 2);
+    assert!(stderr.contains("no_such_robot.urdf"), "{stderr}");
+}
