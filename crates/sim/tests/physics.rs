@@ -1,0 +1,228 @@
+//! Physical checks of the rapier backend: PD sag, standing, pressing hands, velocity semantics.
+#![allow(clippy::unwrap_used)]
+
+use std::collections::BTreeMap;
+use std::sync::Arc;
+
+use interplay_sim::scenes::{self, H1Scene};
+use interplay_sim::*;
+use nalgebra::{Isometry3, Matrix3, Vector3};
+
+/// A fixed base with one 1 kg arm (COM 0.5 m along +x) on a y hinge.
+fn pendulum(kp: f64) -> SceneSpec {
+    let link = |name: &str, com: Vector3<f64>| LinkSpec {
+        name: name.into(),
+        mass: 1.0,
+        com,
+        inertia: Matrix3::from_diagonal_element(0.001),
+        shapes: vec![],
+    };
+    let model = Arc::new(ArticulationSpec {
+        name: "pendulum".into(),
+        links: vec![
+            link("base", Vector3::zeros()),
+            link("arm", Vector3::new(0.5, 0.0, 0.0)),
+        ],
+        joints: vec![JointSpec {
+            name: "hinge".into(),
+            parent: 0,
+            child: 1,
+            origin: Isometry3::translation(0.0, 0.0, 1.0),
+            axis: Vector3::y_axis(),
+            lower: -3.0,
+            upper: 3.0,
+            effort: 100.0,
+            velocity: 10.0,
+        }],
+        contact_excludes: vec![],
+    });
+    let one = |v: f64| BTreeMap::from([("hinge".to_string(), v)]);
+    let tables = ActuationTables {
+        kp: one(kp),
+        kd: one(2.0),
+        ..Default::default()
+    };
+    let act = Arc::new(Actuation::from_tables(&model, &tables).unwrap());
+    let mut spawn = RobotSpawn::at_default_pose(model, act, vec![], Isometry3::identity());
+    spawn.fixed_base = true;
+    let mut config = SimConfig::default();
+    config.ground.enabled = false;
+    SceneSpec {
+        config,
+        robots: vec![spawn],
+    }
+}
+
+#[test]
+fn pd_joint_sags_by_gravity_torque_over_kp() {
+    for kp in [100.0, 400.0] {
+        let mut scene = RapierScene::new(&pendulum(kp)).unwrap();
+        for _ in 0..100 {
+            scene.step().unwrap();
+        }
+        let s = scene.robot_state(0).unwrap();
+        // Gravity torque about +y of 1 kg at 0.5 m along +x: m g L = 4.905 N m (sags to +q).
+        let expected = 1.0 * 9.81 * 0.5 / kp;
+        let q = s.joint_pos[0];
+        assert!(
+            (q - expected).abs() < 0.05 * expected,
+            "kp {kp}: sag {q}, expected {expected}"
+        );
+        let tau = scene.applied_torques(0).unwrap()[0];
+        assert!((tau + 4.905).abs() < 0.05 * 4.905, "applied torque {tau}");
+    }
+}
+
+#[test]
+fn saturated_joint_applies_exactly_the_effort_limit() {
+    let mut spec = pendulum(100.0);
+    let mut act = (*spec.robots[0].actuation).clone();
+    act.effort = vec![2.0];
+    spec.robots[0].actuation = Arc::new(act);
+    let mut scene = RapierScene::new(&spec).unwrap();
+    for _ in 0..20 {
+        scene.physics_step().unwrap();
+    }
+    // After a few steps of sagging the PD law asks for more than 2 N m.
+    assert_eq!(scene.applied_torques(0).unwrap()[0], -2.0);
+    // 2 N m cannot hold 4.9 N m: the arm falls.
+    for _ in 0..25 {
+        scene.step().unwrap();
+    }
+    assert!(scene.robot_state(0).unwrap().joint_pos[0] > 0.5);
+}
+
+fn standing_h1() -> SceneSpec {
+    let model = scenes::h1_model().unwrap();
+    // Straight legs, leaning 0.03 rad forward at the ankles so that the centre of mass stays over
+    // the feet (at q = 0 it is 2 cm behind the ankles; compliance roughly doubles the lean).
+    let zero: BTreeMap<String, f64> = model
+        .joints
+        .iter()
+        .map(|j| {
+            (
+                j.name.clone(),
+                if j.name.ends_with("ankle_joint") {
+                    -0.03
+                } else {
+                    0.0
+                },
+            )
+        })
+        .collect();
+    let act = Arc::new(scenes::h1_actuation(&model, zero, true).unwrap());
+    let spawn = scenes::spawn_standing(&model, &act, 0.0, 0.0);
+    SceneSpec {
+        config: SimConfig::default(),
+        robots: vec![spawn],
+    }
+}
+
+#[test]
+fn h1_stands_2s_and_feet_carry_its_weight() {
+    let spec = standing_h1();
+    let mut scene = RapierScene::new(&spec).unwrap();
+    let z0 = scene.robot_state(0).unwrap().root_pose.translation.z;
+    let mut feet_z = Vec::new();
+    for _ in 0..100 {
+        scene.step().unwrap();
+        feet_z.push(scene.contacts().feet[0].iter().map(|f| f.z).sum::<f64>());
+    }
+    let s = scene.robot_state(0).unwrap();
+    let dz = s.root_pose.translation.z - z0;
+    assert!(dz.abs() < 0.03, "pelvis moved {dz} m");
+    let weight = scene.model(0).unwrap().total_mass() * 9.81;
+    let mean: f64 = feet_z[75..].iter().sum::<f64>() / 25.0;
+    assert!(
+        (mean - weight).abs() < 0.05 * weight,
+        "feet carry {mean} N, weight {weight} N"
+    );
+    let ground = scene.contacts().total_ground_force(0);
+    assert!((ground.z - weight).abs() < 0.05 * weight);
+}
+
+#[test]
+fn pressing_hands_forces_are_equal_and_opposite_and_balanced_by_the_feet() {
+    let mut spec = scenes::h1_scene(H1Scene::TwoTouching, SimConfig::default()).unwrap();
+    let model = spec.robots[0].model.clone();
+    let mut pose = scenes::h1_stand_pose(&model);
+    pose.values_mut().for_each(|v| *v = 0.0);
+    for side in ["left", "right"] {
+        pose.insert(format!("{side}_shoulder_pitch_joint"), -1.2);
+        pose.insert(format!("{side}_elbow_joint"), 0.3);
+    }
+    let act = Arc::new(scenes::h1_actuation(&model, pose, true).unwrap());
+    spec.robots = vec![
+        scenes::spawn_standing(&model, &act, -0.36, 0.0),
+        scenes::spawn_standing(&model, &act, 0.36, std::f64::consts::PI),
+    ];
+    let mut scene = RapierScene::new(&spec).unwrap();
+    let (mut on0, mut on1, mut ground0) = (Vector3::zeros(), Vector3::zeros(), Vector3::zeros());
+    for i in 0..100 {
+        scene.step().unwrap();
+        if i >= 75 {
+            let c = scene.contacts();
+            on0 += c.from_robots[0].iter().sum::<Vector3<f64>>();
+            on1 += c.from_robots[1].iter().sum::<Vector3<f64>>();
+            ground0 += c.total_ground_force(0);
+        }
+    }
+    let c = scene.contacts();
+    assert!(!c.touches_of(0).is_empty(), "the robots do not touch");
+    assert!(on0.norm() > 1.0, "pressing force too small: {on0:?}");
+    assert!(
+        (on0 + on1).norm() < 1e-9 * on0.norm().max(1.0),
+        "{on0:?} vs {on1:?}"
+    );
+    // Quasi-static: ground + other robot = weight (friction signs included).
+    let weight = Vector3::new(0.0, 0.0, model.total_mass() * 9.81);
+    let residual = (ground0 + on0) / 25.0 - weight;
+    assert!(
+        residual.x.abs() < 1.0,
+        "x: ground {} vs push {}",
+        ground0.x,
+        on0.x
+    );
+    assert!(
+        residual.norm() < 0.02 * weight.z,
+        "force balance residual {residual:?}"
+    );
+    for (own, other, _, f) in c.touches_of(1) {
+        assert_eq!(other, 0);
+        assert!(f.norm() >= 0.0 && own < model.links.len());
+    }
+}
+
+#[test]
+fn link_velocities_match_finite_differences_of_poses() {
+    let mut spec = standing_h1();
+    spec.config.ground.enabled = false;
+    let mut scene = RapierScene::new(&spec).unwrap();
+    let mut s = scene.robot_state(0).unwrap();
+    s.root_linvel = Vector3::new(0.3, -0.2, 0.1);
+    s.root_angvel = Vector3::new(0.4, 0.5, -0.6);
+    s.joint_vel
+        .iter_mut()
+        .enumerate()
+        .for_each(|(i, v)| *v = 0.1 * (i as f64 - 9.0));
+    scene.set_robot_state(0, &s).unwrap();
+    let back = scene.robot_state(0).unwrap();
+    assert!((back.root_linvel - s.root_linvel).norm() < 1e-5);
+    assert!((back.root_angvel - s.root_angvel).norm() < 1e-5);
+    for (a, b) in back.joint_vel.iter().zip(&s.joint_vel) {
+        assert!((a - b).abs() < 1e-6);
+    }
+    let before = scene.link_states(0).unwrap();
+    scene.physics_step().unwrap();
+    let after = scene.link_states(0).unwrap();
+    let dt = scene.config().dt;
+    for (l, (a, b)) in before.iter().zip(&after).enumerate() {
+        let fd = (b.pose.translation.vector - a.pose.translation.vector) / dt;
+        // Semi-implicit Euler: positions advance with the end-of-step velocity.
+        assert!(
+            (fd - b.linvel).norm() < 0.01,
+            "link {l}: fd {fd:?} vs {:?}",
+            b.linvel
+        );
+    }
+}
