@@ -86,24 +86,23 @@ struct Open {
 }
 
 /// Checks numeric attributes, joint types and joints' `<parent>`/`<child>` elements, naming
-/// the enclosing element and line.
+/// the enclosing element and line. Only `<link>`/`<joint>` directly under `<robot>` are model
+/// elements (a `<joint>` inside a ROS `<transmission>` is not).
 pub(crate) fn scan(text: &str, source_name: &str) -> Result<()> {
-    let mut context: Vec<Open> = Vec::new();
+    let mut depth: Vec<&str> = Vec::new();
+    let mut current: Option<(usize, Open)> = None;
     for item in tags(text) {
         match item {
-            TagItem::Close(name) if name == "link" || name == "joint" => {
-                if let Some(open) = context.pop() {
+            TagItem::Close => {
+                depth.pop();
+                if let Some((_, open)) = current.take_if(|(d, _)| *d == depth.len()) {
                     check_closed_joint(&open, source_name)?;
                 }
             }
-            TagItem::Close(_) => {}
             TagItem::Open(tag) => {
-                check_tag(&tag, context.last().map(|o| o.label.as_str()), source_name)?;
-                if let Some(open) = context.last_mut() {
-                    open.has_parent |= tag.name == "parent";
-                    open.has_child |= tag.name == "child";
-                }
-                if tag.name == "link" || tag.name == "joint" {
+                let top_level = depth.as_slice() == ["robot"];
+                let model_element = top_level && (tag.name == "link" || tag.name == "joint");
+                if model_element {
                     let open = Open {
                         label: format!("{} '{}'", tag.name, attr(&tag, "name").unwrap_or("?")),
                         line: tag.line,
@@ -111,11 +110,27 @@ pub(crate) fn scan(text: &str, source_name: &str) -> Result<()> {
                         has_parent: false,
                         has_child: false,
                     };
+                    check_tag(&tag, true, None, source_name)?;
                     if tag.self_closing {
                         check_closed_joint(&open, source_name)?;
                     } else {
-                        context.push(open);
+                        current = Some((depth.len(), open));
                     }
+                } else {
+                    let owner = current.as_mut().map(|(_, o)| o);
+                    check_tag(
+                        &tag,
+                        false,
+                        owner.as_deref().map(|o| o.label.as_str()),
+                        source_name,
+                    )?;
+                    if let Some(open) = owner {
+                        open.has_parent |= tag.name == "parent";
+                        open.has_child |= tag.name == "child";
+                    }
+                }
+                if !tag.self_closing {
+                    depth.push(tag.name);
                 }
             }
         }
@@ -142,14 +157,19 @@ fn attr<'a>(tag: &Tag<'a>, key: &str) -> Option<&'a str> {
     tag.attrs.iter().find(|(k, _)| *k == key).map(|(_, v)| *v)
 }
 
-fn check_tag(tag: &Tag<'_>, context: Option<&str>, source_name: &str) -> Result<()> {
+fn check_tag(
+    tag: &Tag<'_>,
+    model_element: bool,
+    context: Option<&str>,
+    source_name: &str,
+) -> Result<()> {
     let err = |element: String, message: String| RobotError::UrdfElement {
         source_name: source_name.to_owned(),
         line: tag.line,
         element,
         message,
     };
-    if tag.name == "joint" {
+    if model_element && tag.name == "joint" {
         let name = attr(tag, "name").unwrap_or("?");
         match attr(tag, "type") {
             Some(t) if JOINT_TYPES.contains(&t) => {}
@@ -187,7 +207,7 @@ fn is_number_list(value: &str, count: usize) -> bool {
 
 enum TagItem<'a> {
     Open(Tag<'a>),
-    Close(&'a str),
+    Close,
 }
 
 /// A minimal XML tag tokenizer (comments, declarations and text are skipped).
@@ -230,8 +250,8 @@ fn tag_end(text: &str, start: usize) -> usize {
 
 /// Parses the inside of `<...>` (without the brackets).
 fn parse_tag(inner: &str, line: usize) -> TagItem<'_> {
-    if let Some(name) = inner.strip_prefix('/') {
-        return TagItem::Close(name.trim());
+    if inner.starts_with('/') {
+        return TagItem::Close;
     }
     let self_closing = inner.ends_with('/');
     let body = inner.trim_end_matches('/');

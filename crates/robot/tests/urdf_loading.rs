@@ -59,3 +59,19 @@ fn links_are_topologically_ordered_and_meshes_skipped() {
     assert_eq!(j.axis.into_inner(), Vector3::x(), "URDF default axis is +x");
     assert_eq!(model.chain(2), &[0]);
 }
+
+#[test]
+fn transmission_joints_are_not_model_joints() {
+    // ROS URDFs nest `<joint name>` (no type, no parent) inside `<transmission>`.
+    let text = r#"<robot name="ros">
+  <link name="a"/><link name="b"/>
+  <joint name="j" type="revolute"><parent link="a"/><child link="b"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <transmission name="t"><type>transmission_interface/SimpleTransmission</type>
+    <joint name="j"><hardwareInterface>EffortJointInterface</hardwareInterface></joint>
+    <actuator name="m"><mechanicalReduction>1</mechanicalReduction></actuator>
+  </transmission>
+</robot>"#;
+    let model = RobotModel::from_urdf_str(text, "ros.urdf").expect("parse");
+    assert_eq!(model.dof_names(), ["j"]);
+}
