@@ -50,16 +50,30 @@ impl TwoPersonClip {
     pub fn validate(&self) -> Result<()> {
         let ctx = format!("clip `{}`", self.name);
         if !(self.fps.is_finite() && self.fps > 0.0) {
-            return Err(HumanError::invalid(ctx, format!("fps must be positive, got {}", self.fps)));
+            return Err(HumanError::invalid(
+                ctx,
+                format!("fps must be positive, got {}", self.fps),
+            ));
         }
         if self.persons[0].frames.len() != self.persons[1].frames.len() {
-            return Err(HumanError::invalid(ctx, "the two persons have different frame counts"));
+            return Err(HumanError::invalid(
+                ctx,
+                "the two persons have different frame counts",
+            ));
         }
         for (i, p) in self.persons.iter().enumerate() {
             for (t, f) in p.frames.iter().enumerate() {
-                let ok = f.root_orient.iter().chain(f.trans.iter()).chain(f.body.iter().flat_map(|v| v.iter())).all(|x| x.is_finite());
+                let ok = f
+                    .root_orient
+                    .iter()
+                    .chain(f.trans.iter())
+                    .chain(f.body.iter().flat_map(|v| v.iter()))
+                    .all(|x| x.is_finite());
                 if !ok {
-                    return Err(HumanError::invalid(ctx, format!("person {i} frame {t}: non-finite value")));
+                    return Err(HumanError::invalid(
+                        ctx,
+                        format!("person {i} frame {t}: non-finite value"),
+                    ));
                 }
             }
         }
@@ -70,7 +84,10 @@ impl TwoPersonClip {
     pub fn crop(&self, start: usize, end: usize) -> Result<Self> {
         let end = end.min(self.num_frames());
         if start >= end {
-            return Err(HumanError::invalid(format!("clip `{}`", self.name), format!("empty crop {start}..{end}")));
+            return Err(HumanError::invalid(
+                format!("clip `{}`", self.name),
+                format!("empty crop {start}..{end}"),
+            ));
         }
         let mut out = self.clone();
         for p in &mut out.persons {
@@ -83,7 +100,10 @@ impl TwoPersonClip {
     /// duration (the last frame is kept when the duration is a multiple of the new period).
     pub fn resample(&self, fps: f64) -> Result<Self> {
         if !(fps.is_finite() && fps > 0.0) {
-            return Err(HumanError::invalid(format!("clip `{}`", self.name), format!("bad target fps {fps}")));
+            return Err(HumanError::invalid(
+                format!("clip `{}`", self.name),
+                format!("bad target fps {fps}"),
+            ));
         }
         let n = self.num_frames();
         let count = (self.duration() * fps + 1e-9).floor() as usize + 1;
@@ -94,7 +114,11 @@ impl TwoPersonClip {
                 .map(|k| {
                     let s = (k as f64 * self.fps / fps).min((n - 1) as f64);
                     let i = (s.floor() as usize).min(n.saturating_sub(2));
-                    interpolate(&src.frames[i], &src.frames[(i + 1).min(n - 1)], s - i as f64)
+                    interpolate(
+                        &src.frames[i],
+                        &src.frames[(i + 1).min(n - 1)],
+                        s - i as f64,
+                    )
                 })
                 .collect();
         }

@@ -52,13 +52,23 @@ impl MeshTopology {
             n.sort_unstable();
             n.dedup();
         }
-        Self { faces, face_joint, num_vertices, vertex_faces, vertex_nbrs }
+        Self {
+            faces,
+            face_joint,
+            num_vertices,
+            vertex_faces,
+            vertex_nbrs,
+        }
     }
 
     /// Topology of a body model's mesh with its dominant-joint face labels.
     pub fn of_body(body: &dyn crate::BodyModel) -> Self {
         let lbs = body.lbs();
-        Self::new(lbs.faces.clone(), lbs.dominant_face_joints(), lbs.num_vertices())
+        Self::new(
+            lbs.faces.clone(),
+            lbs.dominant_face_joints(),
+            lbs.num_vertices(),
+        )
     }
 
     fn tri(&self, verts: &[V3], f: u32) -> [V3; 3] {
@@ -96,7 +106,9 @@ impl FrameContacts {
     /// Whether any face of A labelled with a joint in `a` touches a face of B labelled with a
     /// joint in `b`.
     pub fn touches(&self, a: &[u8], b: &[u8]) -> bool {
-        self.parts.iter().any(|p| a.contains(&p.joint_a) && b.contains(&p.joint_b))
+        self.parts
+            .iter()
+            .any(|p| a.contains(&p.joint_a) && b.contains(&p.joint_b))
     }
 }
 
@@ -114,7 +126,14 @@ pub struct ContactDetector {
 impl ContactDetector {
     /// A detector for meshes `a` and `b` with contact distance `eps` (m).
     pub fn new(a: MeshTopology, b: MeshTopology, eps: f64) -> Self {
-        Self { a, b, eps, bvh: None, workspace: BvhWorkspace::default(), penetration: true }
+        Self {
+            a,
+            b,
+            eps,
+            bvh: None,
+            workspace: BvhWorkspace::default(),
+            penetration: true,
+        }
     }
 
     /// The contact distance ε.
@@ -165,8 +184,12 @@ impl ContactDetector {
 
     fn refit(&mut self, va: &[V3], vb: &[V3]) {
         let half = self.eps * 0.5;
-        let aabbs_a: Vec<Aabb> = (0..self.a.faces.len()).map(|f| tri_aabb(&self.a.tri(va, f as u32), half)).collect();
-        let aabbs_b: Vec<Aabb> = (0..self.b.faces.len()).map(|f| tri_aabb(&self.b.tri(vb, f as u32), half)).collect();
+        let aabbs_a: Vec<Aabb> = (0..self.a.faces.len())
+            .map(|f| tri_aabb(&self.a.tri(va, f as u32), half))
+            .collect();
+        let aabbs_b: Vec<Aabb> = (0..self.b.faces.len())
+            .map(|f| tri_aabb(&self.b.tri(vb, f as u32), half))
+            .collect();
         match &mut self.bvh {
             None => {
                 self.bvh = Some((
@@ -192,15 +215,27 @@ fn tri_aabb(t: &[V3; 3], margin: f64) -> Aabb {
     // Round outwards so the f32 box still encloses the f64 triangle.
     let down = |x: f64| (x as f32).next_down();
     let up = |x: f64| (x as f32).next_up();
-    Aabb::new(PVec::new(down(lo.x), down(lo.y), down(lo.z)), PVec::new(up(hi.x), up(hi.y), up(hi.z)))
+    Aabb::new(
+        PVec::new(down(lo.x), down(lo.y), down(lo.z)),
+        PVec::new(up(hi.x), up(hi.y), up(hi.z)),
+    )
 }
 
 fn summarize(pairs: &[(u32, u32)], a: &MeshTopology, b: &MeshTopology) -> Vec<PartContact> {
     let mut counts = std::collections::BTreeMap::new();
     for &(fa, fb) in pairs {
-        *counts.entry((a.face_joint[fa as usize], b.face_joint[fb as usize])).or_insert(0usize) += 1;
+        *counts
+            .entry((a.face_joint[fa as usize], b.face_joint[fb as usize]))
+            .or_insert(0usize) += 1;
     }
-    counts.into_iter().map(|((joint_a, joint_b), face_pairs)| PartContact { joint_a, joint_b, face_pairs }).collect()
+    counts
+        .into_iter()
+        .map(|((joint_a, joint_b), face_pairs)| PartContact {
+            joint_a,
+            joint_b,
+            face_pairs,
+        })
+        .collect()
 }
 
 /// Largest distance to `other`'s surface of a vertex of `mesh` that lies inside `other`,
@@ -213,7 +248,9 @@ fn depth_inside(
     other_verts: &[V3],
     other_bvh: &Bvh,
 ) -> f64 {
-    let normals: Vec<V3> = (0..other.faces.len()).map(|f| face_normal(&other.tri(other_verts, f as u32))).collect();
+    let normals: Vec<V3> = (0..other.faces.len())
+        .map(|f| face_normal(&other.tri(other_verts, f as u32)))
+        .collect();
     let mut seen = vec![false; mesh.num_vertices];
     let mut queue = VecDeque::new();
     for f in seed_faces {
@@ -225,7 +262,8 @@ fn depth_inside(
     }
     let mut depth: f64 = 0.0;
     while let Some(v) = queue.pop_front() {
-        let Some(d) = inside_depth(&verts[v as usize], other, other_verts, other_bvh, &normals) else {
+        let Some(d) = inside_depth(&verts[v as usize], other, other_verts, other_bvh, &normals)
+        else {
             continue;
         };
         depth = depth.max(d);
@@ -239,7 +277,10 @@ fn depth_inside(
 }
 
 fn face_normal(t: &[V3; 3]) -> V3 {
-    (t[1] - t[0]).cross(&(t[2] - t[0])).try_normalize(1e-30).unwrap_or_else(V3::zeros)
+    (t[1] - t[0])
+        .cross(&(t[2] - t[0]))
+        .try_normalize(1e-30)
+        .unwrap_or_else(V3::zeros)
 }
 
 /// `Some(distance to the surface)` if `p` is inside the closed mesh `m`.
@@ -264,7 +305,13 @@ fn aabb_distance(b: &Aabb, p: PVec) -> f32 {
 
 /// Angle-weighted pseudo-normal of the closest feature (Bærentzen & Aanæs): its sign test is
 /// exact for closed, consistently oriented meshes.
-fn pseudo_normal(m: &MeshTopology, verts: &[V3], normals: &[V3], face: u32, feature: Feature) -> V3 {
+fn pseudo_normal(
+    m: &MeshTopology,
+    verts: &[V3],
+    normals: &[V3],
+    face: u32,
+    feature: Feature,
+) -> V3 {
     let f = m.faces[face as usize];
     match feature {
         Feature::Face => normals[face as usize],
@@ -283,7 +330,11 @@ fn pseudo_normal(m: &MeshTopology, verts: &[V3], normals: &[V3], face: u32, feat
                 .map(|&g| {
                     let t = m.faces[g as usize];
                     let i = t.iter().position(|&x| x == v).unwrap_or(0);
-                    let (p, a, b) = (verts[v as usize], verts[t[(i + 1) % 3] as usize], verts[t[(i + 2) % 3] as usize]);
+                    let (p, a, b) = (
+                        verts[v as usize],
+                        verts[t[(i + 1) % 3] as usize],
+                        verts[t[(i + 2) % 3] as usize],
+                    );
                     let angle = (a - p).angle(&(b - p));
                     normals[g as usize] * angle
                 })

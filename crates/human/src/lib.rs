@@ -13,9 +13,9 @@
 //! nalgebra's `UnitQuaternion`; files store quaternions `w, x, y, z`.
 
 pub mod body;
+pub mod builtin_body;
 pub mod clip;
 pub mod contact;
-pub mod builtin_body;
 pub mod error;
 pub mod lbs;
 pub mod library;

@@ -91,10 +91,16 @@ pub const PART_GROUPS: [(&str, &[u8]); 11] = [
 
 /// The coarse part a joint belongs to.
 pub fn part_of(joint: u8) -> &'static str {
-    PART_GROUPS.iter().find(|(_, js)| js.contains(&joint)).map_or("unknown", |(n, _)| n)
+    PART_GROUPS
+        .iter()
+        .find(|(_, js)| js.contains(&joint))
+        .map_or("unknown", |(n, _)| n)
 }
 
 /// Member joints of a coarse part (empty for an unknown name).
 pub fn part_joints(name: &str) -> &'static [u8] {
-    PART_GROUPS.iter().find(|(n, _)| *n == name).map_or(&[], |(_, js)| js)
+    PART_GROUPS
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map_or(&[], |(_, js)| js)
 }

@@ -44,7 +44,10 @@ pub fn closest_point_triangle(p: &V3, t: &[V3; 3]) -> (V3, Feature) {
     }
     let va = d3 * d6 - d5 * d4;
     if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
-        return (b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6))), Feature::Edge(1));
+        return (
+            b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6))),
+            Feature::Edge(1),
+        );
     }
     let denom = 1.0 / (va + vb + vc);
     (a + ab * (vb * denom) + ac * (vc * denom), Feature::Face)
@@ -70,7 +73,11 @@ pub fn segment_segment_dist2(p1: &V3, q1: &V3, p2: &V3, q2: &V3) -> f64 {
         } else {
             let b = d1.dot(&d2);
             let denom = a * e - b * b;
-            let mut s0 = if denom > eps { ((b * f - c * e) / denom).clamp(0.0, 1.0) } else { 0.0 };
+            let mut s0 = if denom > eps {
+                ((b * f - c * e) / denom).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
             let mut t0 = (b * s0 + f) / e;
             if t0 < 0.0 {
                 t0 = 0.0;
@@ -129,7 +136,12 @@ pub fn triangle_distance(a: &[V3; 3], b: &[V3; 3]) -> f64 {
     }
     for i in 0..3 {
         for j in 0..3 {
-            best = best.min(segment_segment_dist2(&a[i], &a[(i + 1) % 3], &b[j], &b[(j + 1) % 3]));
+            best = best.min(segment_segment_dist2(
+                &a[i],
+                &a[(i + 1) % 3],
+                &b[j],
+                &b[(j + 1) % 3],
+            ));
         }
     }
     best.sqrt()

@@ -26,8 +26,16 @@ pub fn holding_hands(t: f64, v: &Variation, p: &[Poser; 2]) -> [Intent; 2] {
     for (y, a_hand, b_hand) in [(-0.2, 1usize, 0usize), (0.2, 0, 1)] {
         let m = centre + rot * Vector3::new(0.0, y + sway, z);
         let out = rot * Vector3::new(0.0, y.signum(), -1.5);
-        a.hands[a_hand] = Some(HandGoal { target: m + rot * Vector3::new(-0.015, 0.0, 0.021), pole: out, weight: hold });
-        b.hands[b_hand] = Some(HandGoal { target: m + rot * Vector3::new(0.015, 0.0, -0.021), pole: out, weight: hold });
+        a.hands[a_hand] = Some(HandGoal {
+            target: m + rot * Vector3::new(-0.015, 0.0, 0.021),
+            pole: out,
+            weight: hold,
+        });
+        b.hands[b_hand] = Some(HandGoal {
+            target: m + rot * Vector3::new(0.015, 0.0, -0.021),
+            pole: out,
+            weight: hold,
+        });
     }
     [a, b]
 }

@@ -58,9 +58,14 @@ pub struct Variation {
 
 impl Variation {
     fn draw(seed: u64, category: usize, variant: usize) -> Self {
-        let key = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ ((category as u64) << 32) ^ variant as u64;
+        let key =
+            seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ ((category as u64) << 32) ^ variant as u64;
         let mut rng = ChaCha8Rng::seed_from_u64(key);
-        let shape = |rng: &mut ChaCha8Rng| (0..8).map(|_| rng.random_range(-1.0..1.0)).collect::<Vec<f64>>();
+        let shape = |rng: &mut ChaCha8Rng| {
+            (0..8)
+                .map(|_| rng.random_range(-1.0..1.0))
+                .collect::<Vec<f64>>()
+        };
         let betas = [shape(&mut rng), shape(&mut rng)];
         Self {
             tempo: rng.random_range(0.85..1.15),
@@ -95,15 +100,26 @@ pub fn clip_name(category: usize, variant: usize) -> String {
 }
 
 /// Generates one clip. `duration` overrides the drawn duration (e.g. short clips in tests).
-pub fn generate(seed: u64, category: usize, variant: usize, duration: Option<f64>) -> Result<TwoPersonClip> {
+pub fn generate(
+    seed: u64,
+    category: usize,
+    variant: usize,
+    duration: Option<f64>,
+) -> Result<TwoPersonClip> {
     if category >= CATEGORIES.len() {
-        return Err(HumanError::invalid("builtin library", format!("category index {category} ≥ {}", CATEGORIES.len())));
+        return Err(HumanError::invalid(
+            "builtin library",
+            format!("category index {category} ≥ {}", CATEGORIES.len()),
+        ));
     }
     let mut v = Variation::draw(seed, category, variant);
     if let Some(d) = duration {
         v.duration = d;
     }
-    let posers = [Poser::new(v.betas[0].clone()), Poser::new(v.betas[1].clone())];
+    let posers = [
+        Poser::new(v.betas[0].clone()),
+        Poser::new(v.betas[1].clone()),
+    ];
     let n = (v.duration * FPS).round() as usize + 1;
     let run = script(category);
     let mut frames: [Vec<_>; 2] = [Vec::with_capacity(n), Vec::with_capacity(n)];
@@ -120,13 +136,24 @@ pub fn generate(seed: u64, category: usize, variant: usize, duration: Option<f64
         category: CATEGORIES[category].to_string(),
         source: format!("builtin:seed={seed}"),
         fps: FPS,
-        persons: [PersonMotion { betas: b0, frames: f0 }, PersonMotion { betas: b1, frames: f1 }],
+        persons: [
+            PersonMotion {
+                betas: b0,
+                frames: f0,
+            },
+            PersonMotion {
+                betas: b1,
+                frames: f1,
+            },
+        ],
     })
 }
 
 /// Names of all clips of the library (`variants` per category).
 pub fn clip_names(variants: usize) -> Vec<String> {
-    (0..CATEGORIES.len()).flat_map(|c| (0..variants).map(move |v| clip_name(c, v))).collect()
+    (0..CATEGORIES.len())
+        .flat_map(|c| (0..variants).map(move |v| clip_name(c, v)))
+        .collect()
 }
 
 /// Parses a clip name `<category>_<NN>` into `(category index, variant)`.
@@ -139,7 +166,13 @@ pub fn parse_name(name: &str) -> Option<(usize, usize)> {
 /// Generates a clip by name with the default seed.
 pub fn by_name(name: &str) -> Result<TwoPersonClip> {
     let (c, v) = parse_name(name).ok_or_else(|| {
-        HumanError::invalid(format!("clip `{name}`"), format!("not a built-in clip name `<category>_<NN>`; categories: {}", CATEGORIES.join(", ")))
+        HumanError::invalid(
+            format!("clip `{name}`"),
+            format!(
+                "not a built-in clip name `<category>_<NN>`; categories: {}",
+                CATEGORIES.join(", ")
+            ),
+        )
     })?;
     generate(DEFAULT_SEED, c, v, None)
 }
@@ -158,6 +191,10 @@ pub(crate) mod shape {
     /// A smooth bump of half-width `w` centred at `c` (raised cosine, 0..1).
     pub fn bump(t: f64, c: f64, w: f64) -> f64 {
         let x = (t - c) / w;
-        if x.abs() >= 1.0 { 0.0 } else { 0.5 * (1.0 + (std::f64::consts::PI * x).cos()) }
+        if x.abs() >= 1.0 {
+            0.0
+        } else {
+            0.5 * (1.0 + (std::f64::consts::PI * x).cos())
+        }
     }
 }

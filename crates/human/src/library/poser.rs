@@ -35,7 +35,8 @@ pub struct Intent {
     pub yaw: f64,
     /// Forward bend of the spine (rad, spread over the three spine joints).
     pub lean: f64,
-    /// Sideways bend of the spine (rad, positive towards the person's right).
+    /// Sideways bend of the spine (rad; positive bends towards the person's left, as measured
+    /// by the library tests).
     pub side_lean: f64,
     /// Head turn (rad, positive to the left) and tilt (rad, positive towards the right).
     pub head: [f64; 2],
@@ -48,7 +49,15 @@ pub struct Intent {
 impl Intent {
     /// Standing still at `pos` facing `yaw`, arms relaxed.
     pub fn stand(pos: [f64; 2], yaw: f64) -> Self {
-        Self { pos, yaw, lean: 0.0, side_lean: 0.0, head: [0.0; 2], gait: (0.0, 0.0), hands: [None, None] }
+        Self {
+            pos,
+            yaw,
+            lean: 0.0,
+            side_lean: 0.0,
+            head: [0.0; 2],
+            gait: (0.0, 0.0),
+            hands: [None, None],
+        }
     }
 }
 
@@ -70,9 +79,15 @@ impl Poser {
         let body = BuiltinBody::shared();
         let shaped = body.shaped(&betas);
         let rest = shaped.joints.clone();
-        let hand_center = [0, 1].map(|s| (rest[20 + s] + rest[22 + s]) * 0.5 + (rest[22 + s] - rest[20 + s]).normalize() * 0.02);
+        let hand_center = [0, 1].map(|s| {
+            (rest[20 + s] + rest[22 + s]) * 0.5 + (rest[22 + s] - rest[20 + s]).normalize() * 0.02
+        });
         let dom = body.lbs().dominant_vertex_joints();
-        let min_y = shaped.vertices.iter().map(|v| v.y).fold(f64::INFINITY, f64::min);
+        let min_y = shaped
+            .vertices
+            .iter()
+            .map(|v| v.y)
+            .fold(f64::INFINITY, f64::min);
         let sole = shaped
             .vertices
             .iter()
@@ -81,9 +96,26 @@ impl Poser {
             .map(|(v, &j)| (j as usize, v - rest[j as usize]))
             .collect();
         let chest_band = |v: &&V3| v.y > rest[6].y && v.y < rest[9].y + 0.05 && v.x.abs() < 0.08;
-        let front = shaped.vertices.iter().filter(chest_band).map(|v| v.z).fold(0.0, f64::max);
-        let back = shaped.vertices.iter().filter(chest_band).map(|v| -v.z).fold(0.0, f64::max);
-        Self { body, betas, rest, hand_center, sole, chest: [front, back] }
+        let front = shaped
+            .vertices
+            .iter()
+            .filter(chest_band)
+            .map(|v| v.z)
+            .fold(0.0, f64::max);
+        let back = shaped
+            .vertices
+            .iter()
+            .filter(chest_band)
+            .map(|v| -v.z)
+            .fold(0.0, f64::max);
+        Self {
+            body,
+            betas,
+            rest,
+            hand_center,
+            sole,
+            chest: [front, back],
+        }
     }
 
     /// Rest joint positions of this shape.
@@ -118,7 +150,11 @@ impl Poser {
         self.legs(it.gait, &mut rots);
         let mut trans = V3::new(it.pos[0], it.pos[1], 0.0) - self.rest[0];
         let (g_rot, g_t) = self.fk(&rots);
-        trans.z = -self.sole.iter().map(|(j, off)| (g_rot[*j] * off + g_t[*j]).z).fold(f64::INFINITY, f64::min);
+        trans.z = -self
+            .sole
+            .iter()
+            .map(|(j, off)| (g_rot[*j] * off + g_t[*j]).z)
+            .fold(f64::INFINITY, f64::min);
         for side in 0..2 {
             let relaxed = self.relaxed_hand(side, &g_rot, &g_t, &trans, it.gait);
             let goal = match it.hands[side] {
@@ -135,7 +171,11 @@ impl Poser {
         }
         let mut body = [V3::zeros(); 21];
         body.copy_from_slice(&rots[1..22]);
-        BodyPose { root_orient: rots[0], body, trans }
+        BodyPose {
+            root_orient: rots[0],
+            body,
+            trans,
+        }
     }
 
     fn fk(&self, rots: &[V3; 24]) -> (Vec<M3>, Vec<V3>) {
@@ -157,17 +197,36 @@ impl Poser {
         }
     }
 
-    fn relaxed_hand(&self, side: usize, g_rot: &[M3], g_t: &[V3], trans: &V3, gait: (f64, f64)) -> HandGoal {
+    fn relaxed_hand(
+        &self,
+        side: usize,
+        g_rot: &[M3],
+        g_t: &[V3],
+        trans: &V3,
+        gait: (f64, f64),
+    ) -> HandGoal {
         let sign = if side == 0 { 1.0 } else { -1.0 };
-        let swing = -gait.1 * 0.5 * (gait.0 + if side == 0 { 0.0 } else { std::f64::consts::PI }).sin();
+        let swing =
+            -gait.1 * 0.5 * (gait.0 + if side == 0 { 0.0 } else { std::f64::consts::PI }).sin();
         let local = V3::new(0.075 * sign, -0.52, 0.03 + swing * 0.35);
         let r = g_rot[9];
-        HandGoal { target: g_t[16 + side] + trans + r * local, pole: r * V3::new(0.4 * sign, -0.2, -1.0), weight: 1.0 }
+        HandGoal {
+            target: g_t[16 + side] + trans + r * local,
+            pole: r * V3::new(0.4 * sign, -0.2, -1.0),
+            weight: 1.0,
+        }
     }
 
     /// Two-bone IK: shoulder and elbow rotations that put the hand centre on the target
     /// (clamped to reach) with the elbow turned towards the pole.
-    fn arm_ik(&self, side: usize, g_rot: &[M3], g_t: &[V3], trans: &V3, goal: &HandGoal) -> (V3, V3) {
+    fn arm_ik(
+        &self,
+        side: usize,
+        g_rot: &[M3],
+        g_t: &[V3],
+        trans: &V3,
+        goal: &HandGoal,
+    ) -> (V3, V3) {
         let (collar, sh, el) = (13 + side, 16 + side, 18 + side);
         let parent = g_rot[collar];
         let t = parent.transpose() * (goal.target - (g_t[sh] + trans));
@@ -175,17 +234,24 @@ impl Poser {
         let df = self.hand_center[side] - self.rest[el];
         let (lu, lf) = (du.norm(), df.norm());
         let d = t.norm().clamp((lu - lf).abs() + 1e-3, (lu + lf) * 0.999);
-        let phi = ((d * d - lu * lu - lf * lf) / (2.0 * lu * lf)).clamp(-1.0, 1.0).acos();
+        let phi = ((d * d - lu * lu - lf * lf) / (2.0 * lu * lf))
+            .clamp(-1.0, 1.0)
+            .acos();
         let axis = du.cross(&Z).normalize();
         let elbow = axis * phi;
         let v = du + rodrigues(&elbow) * df;
         let th = t.try_normalize(1e-9).unwrap_or(-V3::y());
-        let align = Rotation3::rotation_between(&v, &th).unwrap_or_else(|| Rotation3::from_axis_angle(&V3::y_axis(), std::f64::consts::PI));
+        let align = Rotation3::rotation_between(&v, &th)
+            .unwrap_or_else(|| Rotation3::from_axis_angle(&V3::y_axis(), std::f64::consts::PI));
         let e0 = align * du;
         let pole = parent.transpose() * goal.pole;
         let flat = |x: V3| x - th * th.dot(&x);
         let (a, b) = (flat(e0), flat(pole));
-        let psi = if a.norm() > 1e-9 && b.norm() > 1e-9 { a.cross(&b).dot(&th).atan2(a.dot(&b)) } else { 0.0 };
+        let psi = if a.norm() > 1e-9 && b.norm() > 1e-9 {
+            a.cross(&b).dot(&th).atan2(a.dot(&b))
+        } else {
+            0.0
+        };
         let shoulder = Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(th), psi) * align;
         (shoulder.scaled_axis(), elbow)
     }

@@ -16,7 +16,7 @@ pub fn linked_arms(t: f64, v: &Variation, p: &[Poser; 2]) -> [Intent; 2] {
     let go = ease(t, 0.0, 1.0);
     let x = speed * (t - 0.5).max(0.0) * go;
     let phase = TAU * t / cycle + v.phase;
-    let w_sep = 0.64 + v.distance;
+    let w_sep = 0.63 + v.distance;
     let link = ease(t, 0.1 * v.duration, 0.3 * v.duration);
     let mut a = Intent::stand([x, w_sep / 2.0], 0.0);
     let mut b = Intent::stand([x, -w_sep / 2.0], 0.0);
@@ -24,8 +24,16 @@ pub fn linked_arms(t: f64, v: &Variation, p: &[Poser; 2]) -> [Intent; 2] {
     b.gait = (phase + 0.3, amp * go);
     let za = p[0].height_of(0) + 0.1;
     let zb = p[1].height_of(0) + 0.14;
-    a.hands[1] = Some(HandGoal { target: Vector3::new(x + 0.17, w_sep / 2.0 - 0.05, za), pole: Vector3::new(-0.2, -0.75, -0.6), weight: link });
-    b.hands[0] = Some(HandGoal { target: Vector3::new(x + 0.17, -w_sep / 2.0 + 0.05, zb), pole: Vector3::new(-0.2, 0.75, -0.6), weight: link });
+    a.hands[1] = Some(HandGoal {
+        target: Vector3::new(x + 0.15, w_sep / 2.0 - 0.13, za),
+        pole: Vector3::new(-0.2, -1.0, -0.4),
+        weight: link,
+    });
+    b.hands[0] = Some(HandGoal {
+        target: Vector3::new(x + 0.15, -w_sep / 2.0 + 0.13, zb),
+        pole: Vector3::new(-0.2, 1.0, -0.4),
+        weight: link,
+    });
     [a, b]
 }
 
@@ -33,13 +41,13 @@ pub fn linked_arms(t: f64, v: &Variation, p: &[Poser; 2]) -> [Intent; 2] {
 pub fn shoulder_to_shoulder(t: f64, v: &Variation, _p: &[Poser; 2]) -> [Intent; 2] {
     let big_d = v.duration;
     let w = window(t, 0.15 * big_d, 0.35 * big_d, 0.78 * big_d, 0.95 * big_d);
-    let s = 0.53 + v.distance;
+    let s = 0.61 + v.distance;
     let sway = 0.02 * (TAU * t / (2.0 * v.tempo) + v.phase).sin();
-    let lean = (0.11 * v.amplitude.max(1.0) + sway) * w;
+    let lean = (0.13 * v.amplitude.max(1.0) + sway) * w;
     let mut a = Intent::stand([0.0, s / 2.0], 0.0);
     let mut b = Intent::stand([0.0, -s / 2.0], 0.0);
-    a.side_lean = lean;
-    b.side_lean = -lean;
+    a.side_lean = -lean;
+    b.side_lean = lean;
     a.head = [-0.3 * w, 0.1 * w];
     b.head = [0.3 * w, -0.1 * w];
     [a, b]

@@ -32,14 +32,35 @@ struct Meta {
 pub fn save_clip(clip: &TwoPersonClip, path: &Path) -> Result<()> {
     clip.validate()?;
     let mut out = NpzOut::new();
-    let meta = Meta { schema: SCHEMA.into(), name: clip.name.clone(), category: clip.category.clone(), source: clip.source.clone() };
-    out.utf8("meta", &serde_json::to_string(&meta).map_err(|e| HumanError::invalid("clip meta", e.to_string()))?);
+    let meta = Meta {
+        schema: SCHEMA.into(),
+        name: clip.name.clone(),
+        category: clip.category.clone(),
+        source: clip.source.clone(),
+    };
+    out.utf8(
+        "meta",
+        &serde_json::to_string(&meta)
+            .map_err(|e| HumanError::invalid("clip meta", e.to_string()))?,
+    );
     out.f64("fps", &[], vec![clip.fps])?;
     let t = clip.num_frames();
     for (i, p) in clip.persons.iter().enumerate() {
-        let root = p.frames.iter().flat_map(|f| f.root_orient.iter().copied()).collect();
-        let body = p.frames.iter().flat_map(|f| f.body.iter().flat_map(|v| v.iter().copied())).collect();
-        let trans = p.frames.iter().flat_map(|f| f.trans.iter().copied()).collect();
+        let root = p
+            .frames
+            .iter()
+            .flat_map(|f| f.root_orient.iter().copied())
+            .collect();
+        let body = p
+            .frames
+            .iter()
+            .flat_map(|f| f.body.iter().flat_map(|v| v.iter().copied()))
+            .collect();
+        let trans = p
+            .frames
+            .iter()
+            .flat_map(|f| f.trans.iter().copied())
+            .collect();
         out.f64(&format!("p{i}_root_orient"), &[t, 3], root)?;
         out.f64(&format!("p{i}_pose_body"), &[t, 21, 3], body)?;
         out.f64(&format!("p{i}_trans"), &[t, 3], trans)?;
@@ -57,7 +78,11 @@ pub fn load_clip(path: &Path) -> Result<TwoPersonClip> {
         message: format!("invalid JSON: {e}"),
     })?;
     if meta.schema != SCHEMA {
-        return Err(HumanError::BadArray { path: path.to_path_buf(), key: "meta".into(), message: format!("schema `{}`, expected `{SCHEMA}`", meta.schema) });
+        return Err(HumanError::BadArray {
+            path: path.to_path_buf(),
+            key: "meta".into(),
+            message: format!("schema `{}`, expected `{SCHEMA}`", meta.schema),
+        });
     }
     let fps = scalar(&mut z, "fps")?;
     let mut persons = Vec::with_capacity(2);
@@ -68,10 +93,22 @@ pub fn load_clip(path: &Path) -> Result<TwoPersonClip> {
         count = Some(t);
         let body = body_pose(&mut z, &format!("p{i}_pose_body"), t, 0)?;
         let trans = rows3(&mut z, &format!("p{i}_trans"), Some(t))?;
-        persons.push(PersonMotion { betas: betas(&mut z, &format!("p{i}_betas"))?, frames: frames(root, body, trans) });
+        persons.push(PersonMotion {
+            betas: betas(&mut z, &format!("p{i}_betas"))?,
+            frames: frames(root, body, trans),
+        });
     }
-    let [p0, p1]: [PersonMotion; 2] = persons.try_into().map_err(|_| HumanError::invalid(path.display().to_string(), "expected two persons"))?;
-    let clip = TwoPersonClip { name: meta.name, category: meta.category, source: meta.source, fps, persons: [p0, p1] };
-    clip.validate().map_err(|e| HumanError::invalid(path.display().to_string(), e.to_string()))?;
+    let [p0, p1]: [PersonMotion; 2] = persons
+        .try_into()
+        .map_err(|_| HumanError::invalid(path.display().to_string(), "expected two persons"))?;
+    let clip = TwoPersonClip {
+        name: meta.name,
+        category: meta.category,
+        source: meta.source,
+        fps,
+        persons: [p0, p1],
+    };
+    clip.validate()
+        .map_err(|e| HumanError::invalid(path.display().to_string(), e.to_string()))?;
     Ok(clip)
 }

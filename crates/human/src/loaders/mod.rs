@@ -15,26 +15,45 @@ use ndarray::ArrayD;
 /// Reads `(T, 3)` rows.
 fn rows3(z: &mut NpzIn, key: &str, frames: Option<usize>) -> Result<Vec<Vector3<f64>>> {
     let a = z.f64_shaped(key, &[frames, Some(3)])?;
-    Ok((0..a.shape()[0]).map(|t| Vector3::new(a[[t, 0]], a[[t, 1]], a[[t, 2]])).collect())
+    Ok((0..a.shape()[0])
+        .map(|t| Vector3::new(a[[t, 0]], a[[t, 1]], a[[t, 2]]))
+        .collect())
 }
 
 /// Reads body poses shaped `(T, 63)` or `(T, 21, 3)`; extra columns (hands) are ignored
 /// when `allow_extra` (AMASS `poses` holds root + body + hands).
-fn body_pose(z: &mut NpzIn, key: &str, frames: usize, col0: usize) -> Result<Vec<[Vector3<f64>; NUM_BODY_JOINTS]>> {
+fn body_pose(
+    z: &mut NpzIn,
+    key: &str,
+    frames: usize,
+    col0: usize,
+) -> Result<Vec<[Vector3<f64>; NUM_BODY_JOINTS]>> {
     let a = z.f64(key)?;
     let flat: ArrayD<f64> = match a.shape() {
-        [t, 21, 3] if *t == frames && col0 == 0 => a.into_shape_with_order(vec![frames, 63]).map_err(|e| shape_err(z, key, e.to_string()))?,
+        [t, 21, 3] if *t == frames && col0 == 0 => a
+            .into_shape_with_order(vec![frames, 63])
+            .map_err(|e| shape_err(z, key, e.to_string()))?,
         [t, c] if *t == frames && *c >= col0 + 63 => a,
         s => {
-            let want = if col0 == 0 { format!("({frames}, 63) or ({frames}, 21, 3)") } else { format!("({frames}, ≥{})", col0 + 63) };
-            return Err(shape_err(z, key, format!("expected shape {want}, found {s:?}")));
+            let want = if col0 == 0 {
+                format!("({frames}, 63) or ({frames}, 21, 3)")
+            } else {
+                format!("({frames}, ≥{})", col0 + 63)
+            };
+            return Err(shape_err(
+                z,
+                key,
+                format!("expected shape {want}, found {s:?}"),
+            ));
         }
     };
     Ok((0..frames)
-        .map(|t| std::array::from_fn(|j| {
-            let c = col0 + 3 * j;
-            Vector3::new(flat[[t, c]], flat[[t, c + 1]], flat[[t, c + 2]])
-        }))
+        .map(|t| {
+            std::array::from_fn(|j| {
+                let c = col0 + 3 * j;
+                Vector3::new(flat[[t, c]], flat[[t, c + 1]], flat[[t, c + 2]])
+            })
+        })
         .collect())
 }
 
@@ -43,7 +62,11 @@ fn betas(z: &mut NpzIn, key: &str) -> Result<Vec<f64>> {
     let a = z.f64(key)?;
     match a.shape() {
         [_] | [1, _] => Ok(a.iter().copied().collect()),
-        s => Err(shape_err(z, key, format!("expected shape (B,) or (1, B), found {s:?}"))),
+        s => Err(shape_err(
+            z,
+            key,
+            format!("expected shape (B,) or (1, B), found {s:?}"),
+        )),
     }
 }
 
@@ -51,20 +74,36 @@ fn betas(z: &mut NpzIn, key: &str) -> Result<Vec<f64>> {
 fn scalar(z: &mut NpzIn, key: &str) -> Result<f64> {
     let a = z.f64(key)?;
     if a.len() != 1 {
-        return Err(shape_err(z, key, format!("expected a scalar, found shape {:?}", a.shape())));
+        return Err(shape_err(
+            z,
+            key,
+            format!("expected a scalar, found shape {:?}", a.shape()),
+        ));
     }
     Ok(a.iter().copied().next().unwrap_or_default())
 }
 
 fn shape_err(z: &NpzIn, key: &str, message: String) -> HumanError {
-    HumanError::BadArray { path: z.path().to_path_buf(), key: key.to_string(), message }
+    HumanError::BadArray {
+        path: z.path().to_path_buf(),
+        key: key.to_string(),
+        message,
+    }
 }
 
 /// Assembles frames from per-key arrays of equal length.
-fn frames(root: Vec<Vector3<f64>>, body: Vec<[Vector3<f64>; NUM_BODY_JOINTS]>, trans: Vec<Vector3<f64>>) -> Vec<BodyPose> {
+fn frames(
+    root: Vec<Vector3<f64>>,
+    body: Vec<[Vector3<f64>; NUM_BODY_JOINTS]>,
+    trans: Vec<Vector3<f64>>,
+) -> Vec<BodyPose> {
     root.into_iter()
         .zip(body)
         .zip(trans)
-        .map(|((root_orient, body), trans)| BodyPose { root_orient, body, trans })
+        .map(|((root_orient, body), trans)| BodyPose {
+            root_orient,
+            body,
+            trans,
+        })
         .collect()
 }
