@@ -213,7 +213,7 @@ enum TagItem<'a> {
 /// A minimal XML tag tokenizer (comments, declarations and text are skipped).
 fn tags(text: &str) -> Vec<TagItem<'_>> {
     let mut out = Vec::new();
-    let mut pos = 0;
+    let (mut pos, mut line, mut counted) = (0, 1, 0);
     while let Some(off) = text[pos..].find('<') {
         let start = pos + off;
         let rest = &text[start..];
@@ -226,7 +226,8 @@ fn tags(text: &str) -> Vec<TagItem<'_>> {
             pos = skip_to(">");
         } else {
             let end = tag_end(text, start);
-            let line = 1 + text[..start].matches('\n').count();
+            line += text[counted..start].matches('\n').count();
+            counted = start;
             out.push(parse_tag(&text[start + 1..end], line));
             pos = (end + 1).min(text.len());
         }
