@@ -1,5 +1,6 @@
 //! interplay-core: the shared foundation of interplay.
 //!
+//! - [`io`]: atomic file writes (temp file + rename).
 //! - [`config`]: YAML configuration with `extends:`, JSON-Merge-Patch layering,
 //!   `--set` overrides, typed deserialization with file/key/line errors, stable hashing.
 //! - [`env`]: the vectorized multi-agent env trait learners train against.
@@ -10,4 +11,5 @@
 
 pub mod config;
 pub mod env;
+pub mod io;
 pub mod spaces;

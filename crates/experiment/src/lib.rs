@@ -6,9 +6,17 @@
 //!
 //! Sections arrive with the parts of the pipeline they configure: today `name`,
 //! `description`, `robot` and `run`.
+//!
+//! [`grid`] expands grid files (experiments × axes × seeds) into cells; [`run`]
+//! prepares run directories and runs cells on local workers, each failure kept to
+//! its own cell.
 
+pub mod grid;
+pub mod run;
 mod schema;
 
+pub use grid::{Cell, Grid, GridSpec, load_grid};
+pub use run::{GridOptions, Runner, run_grid};
 pub use schema::{Experiment, RobotSection, RunSection};
 
 use std::path::{Path, PathBuf};

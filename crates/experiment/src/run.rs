@@ -1,0 +1,277 @@
+//! Run directories and the local grid scheduler.
+//!
+//! A run directory `<output_dir>/<experiment>/<run-id>/` holds `config.resolved.yaml`,
+//! `config.hash`, `status.json` and whatever the runner writes (metrics, checkpoints,
+//! eval). Every file is written atomically. A cell whose `status.json` says
+//! `completed` with the same config hash is skipped on the next grid run (resume).
+
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+use interplay_core::io::write_atomic;
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+
+use crate::LoadedExperiment;
+use crate::grid::{Cell, Grid};
+
+/// The error type runners return.
+pub type RunnerError = Box<dyn std::error::Error + Send + Sync>;
+
+/// Runs one experiment into its run directory (training, evaluation, ...).
+pub trait Runner: Sync {
+    /// Runs `experiment` with `threads` worker threads; returns a JSON summary (final metrics).
+    fn run(
+        &self,
+        experiment: &LoadedExperiment,
+        run_dir: &Path,
+        threads: usize,
+    ) -> Result<Value, RunnerError>;
+}
+
+/// State of one run, as stored in `status.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", tag = "state")]
+pub enum RunState {
+    /// Started and not finished (or killed).
+    Running,
+    /// Finished; `summary` is what the runner returned.
+    Completed {
+        /// The runner's summary.
+        summary: Value,
+    },
+    /// Failed with an error message.
+    Failed {
+        /// What went wrong.
+        error: String,
+    },
+}
+
+/// `status.json` of a run directory.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunStatus {
+    /// Content hash of the resolved config the run used.
+    pub config_hash: String,
+    /// Wall time so far, seconds.
+    pub seconds: f64,
+    /// The state.
+    #[serde(flatten)]
+    pub state: RunState,
+}
+
+/// The outcome of one cell in a grid run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CellOutcome {
+    /// The cell id.
+    pub id: String,
+    /// Its run directory (absent when the config did not load).
+    pub run_dir: Option<PathBuf>,
+    /// `completed`, `skipped` (already completed), or `failed`.
+    pub status: &'static str,
+    /// The runner's summary, or the error text.
+    pub detail: Value,
+    /// Wall time, seconds.
+    pub seconds: f64,
+}
+
+/// Options of a local grid run.
+#[derive(Debug, Clone)]
+pub struct GridOptions {
+    /// Cells run at the same time.
+    pub workers: usize,
+    /// Total thread budget, shared evenly by the workers (0: every core).
+    pub threads: usize,
+    /// Rerun cells that already completed.
+    pub force: bool,
+}
+
+/// The run directory of an experiment: `<run.output_dir>/<name>/<run_id>`.
+pub fn run_dir(experiment: &LoadedExperiment, run_id: &str) -> PathBuf {
+    let run = &experiment.experiment.run;
+    let root = experiment.resolve("run.output_dir", &run.output_dir);
+    root.join(crate::grid::slug(&experiment.experiment.name))
+        .join(run_id)
+}
+
+/// Creates the run directory and writes the resolved config and its hash.
+pub fn prepare_run_dir(experiment: &LoadedExperiment, dir: &Path) -> std::io::Result<()> {
+    std::fs::create_dir_all(dir)?;
+    let hash = experiment.config.hash();
+    let yaml = format!("# config hash: {hash}\n{}", experiment.config.to_yaml());
+    write_atomic(dir.join("config.resolved.yaml"), yaml)?;
+    write_atomic(dir.join("config.hash"), format!("{hash}\n"))
+}
+
+/// Reads `status.json`, if present and well-formed.
+pub fn read_status(dir: &Path) -> Option<RunStatus> {
+    let text = std::fs::read_to_string(dir.join("status.json")).ok()?;
+    serde_json::from_str(&text).ok()
+}
+
+fn write_status(dir: &Path, status: &RunStatus) -> std::io::Result<()> {
+    let text = serde_json::to_string_pretty(status).map_err(std::io::Error::other)?;
+    write_atomic(dir.join("status.json"), text)
+}
+
+/// Runs every cell with `options.workers` parallel workers. A failing cell (error or
+/// panic) is recorded and the others go on. The summary goes to
+/// `<output_dir of the first cell>/<grid name>.grid.json`.
+pub fn run_grid(grid: &Grid, runner: &dyn Runner, options: &GridOptions) -> Vec<CellOutcome> {
+    let workers = options.workers.clamp(1, grid.cells.len().max(1));
+    let total = if options.threads == 0 {
+        available_threads()
+    } else {
+        options.threads
+    };
+    let threads = (total / workers).max(1);
+    let next = AtomicUsize::new(0);
+    let outcomes = Mutex::new(Vec::new());
+    std::thread::scope(|scope| {
+        for _ in 0..workers {
+            scope.spawn(|| {
+                while let Some(cell) = grid.cells.get(next.fetch_add(1, Ordering::SeqCst)) {
+                    let outcome = run_cell(grid, cell, runner, threads, options.force);
+                    tracing::info!(cell = %outcome.id, status = outcome.status, "grid cell done");
+                    outcomes
+                        .lock()
+                        .unwrap_or_else(|p| p.into_inner())
+                        .push(outcome);
+                }
+            });
+        }
+    });
+    let mut outcomes = outcomes.into_inner().unwrap_or_else(|p| p.into_inner());
+    outcomes.sort_by_key(|o| grid.cells.iter().position(|c| c.id == o.id));
+    write_grid_summary(grid, &outcomes);
+    outcomes
+}
+
+fn available_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, usize::from)
+}
+
+fn run_cell(
+    grid: &Grid,
+    cell: &Cell,
+    runner: &dyn Runner,
+    threads: usize,
+    force: bool,
+) -> CellOutcome {
+    let start = Instant::now();
+    let failed = |run_dir: Option<PathBuf>, error: String| CellOutcome {
+        id: cell.id.clone(),
+        run_dir,
+        status: "failed",
+        detail: Value::String(error),
+        seconds: start.elapsed().as_secs_f64(),
+    };
+    let experiment = match grid.load_cell(cell) {
+        Ok(e) => e,
+        Err(e) => return failed(None, e.to_string()),
+    };
+    let run_id = cell
+        .id
+        .rsplit_once('/')
+        .map_or(cell.id.as_str(), |(_, r)| r);
+    let dir = run_dir(&experiment, run_id);
+    let hash = experiment.config.hash();
+    if let Some(RunStatus {
+        state: RunState::Completed { summary },
+        config_hash,
+        ..
+    }) = read_status(&dir)
+        && config_hash == hash
+        && !force
+    {
+        return CellOutcome {
+            id: cell.id.clone(),
+            run_dir: Some(dir),
+            status: "skipped",
+            detail: summary,
+            seconds: 0.0,
+        };
+    }
+    let status = |state, seconds| RunStatus {
+        config_hash: hash.clone(),
+        seconds,
+        state,
+    };
+    if let Err(e) = prepare_run_dir(&experiment, &dir)
+        .and_then(|()| write_status(&dir, &status(RunState::Running, 0.0)))
+    {
+        return failed(
+            Some(dir.clone()),
+            format!("{}: cannot write run directory: {e}", dir.display()),
+        );
+    }
+    let result = catch_unwind(AssertUnwindSafe(|| runner.run(&experiment, &dir, threads)));
+    let seconds = start.elapsed().as_secs_f64();
+    let (state, outcome) = match result {
+        Ok(Ok(summary)) => (
+            RunState::Completed {
+                summary: summary.clone(),
+            },
+            ("completed", summary),
+        ),
+        Ok(Err(e)) => (
+            RunState::Failed {
+                error: e.to_string(),
+            },
+            ("failed", Value::String(e.to_string())),
+        ),
+        Err(panic) => {
+            let error = format!("panicked: {}", panic_text(&panic));
+            (
+                RunState::Failed {
+                    error: error.clone(),
+                },
+                ("failed", Value::String(error)),
+            )
+        }
+    };
+    if let Err(e) = write_status(&dir, &status(state, seconds)) {
+        tracing::warn!(dir = %dir.display(), "cannot write status.json: {e}");
+    }
+    CellOutcome {
+        id: cell.id.clone(),
+        run_dir: Some(dir),
+        status: outcome.0,
+        detail: outcome.1,
+        seconds,
+    }
+}
+
+fn panic_text(panic: &Box<dyn std::any::Any + Send>) -> String {
+    if let Some(s) = panic.downcast_ref::<&str>() {
+        (*s).to_owned()
+    } else if let Some(s) = panic.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "unknown panic".into()
+    }
+}
+
+fn write_grid_summary(grid: &Grid, outcomes: &[CellOutcome]) {
+    let Some(root) = outcomes
+        .iter()
+        .find_map(|o| o.run_dir.as_ref())
+        .and_then(|d| d.parent()?.parent())
+    else {
+        return;
+    };
+    let summary = serde_json::json!({
+        "grid": grid.spec.name,
+        "file": grid.path.display().to_string(),
+        "cells": outcomes,
+    });
+    let path = root.join(format!("{}.grid.json", crate::grid::slug(&grid.spec.name)));
+    let written = serde_json::to_string_pretty(&summary)
+        .map_err(std::io::Error::other)
+        .and_then(|text| write_atomic(&path, text));
+    if let Err(e) = written {
+        tracing::warn!(path = %path.display(), "cannot write the grid summary: {e}");
+    }
+}

@@ -1,0 +1,184 @@
+//! Grid expansion, the local scheduler, failure isolation and resume.
+
+#![allow(clippy::unwrap_used)] // test helpers may panic
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use interplay_experiment::run::{RunState, read_status};
+use interplay_experiment::{GridOptions, LoadedExperiment, Runner, load_grid, run_grid};
+use serde_json::{Value, json};
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let path = dir.join(name);
+    std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn setup(dir: &Path) -> PathBuf {
+    write(
+        dir,
+        "presets/a.yaml",
+        "name: alpha\nrun:\n  output_dir: ../runs\n",
+    );
+    write(dir, "presets/b.yaml", "extends: a.yaml\nname: beta\n");
+    write(
+        dir,
+        "grids/g.yaml",
+        "name: demo\nexperiments: [../presets/a.yaml, ../presets/b.yaml]\nseeds: [0, 1, 2]\naxes:\n  run.threads: [1, 2]\n",
+    )
+}
+
+#[test]
+fn cells_are_the_product_of_experiments_axes_and_seeds() {
+    let dir = tempfile::tempdir().unwrap();
+    let grid = load_grid(&setup(dir.path()), &[]).unwrap();
+    assert_eq!(grid.cells.len(), 2 * 2 * 3);
+    let ids: Vec<&str> = grid.cells.iter().map(|c| c.id.as_str()).collect();
+    assert_eq!(ids[0], "alpha/threads=1__seed0");
+    assert_eq!(ids[3], "alpha/threads=2__seed0");
+    assert_eq!(ids[6], "beta/threads=1__seed0");
+    assert_eq!(
+        grid.cells[4].overrides,
+        vec!["run.threads=2".to_string(), "run.seeds=[1]".to_string()]
+    );
+    for cell in &grid.cells {
+        let loaded = grid.load_cell(cell).unwrap();
+        assert_eq!(loaded.experiment.run.seeds, vec![cell.seed]);
+    }
+}
+
+#[test]
+fn seeds_default_to_each_experiments_own() {
+    let dir = tempfile::tempdir().unwrap();
+    write(dir.path(), "a.yaml", "name: a\nrun:\n  seeds: [4, 5]\n");
+    let g = write(dir.path(), "g.yaml", "name: g\nexperiments: [a.yaml]\n");
+    let grid = load_grid(&g, &[]).unwrap();
+    let seeds: Vec<u64> = grid.cells.iter().map(|c| c.seed).collect();
+    assert_eq!(seeds, vec![4, 5]);
+}
+
+#[test]
+fn duplicate_run_ids_and_empty_axes_are_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    write(dir.path(), "a.yaml", "name: same\n");
+    write(dir.path(), "b.yaml", "name: same\n");
+    let g = write(
+        dir.path(),
+        "g.yaml",
+        "name: g\nexperiments: [a.yaml, b.yaml]\n",
+    );
+    let text = load_grid(&g, &[]).unwrap_err().to_string();
+    assert!(text.contains("same/seed0"), "{text}");
+    let g = write(
+        dir.path(),
+        "h.yaml",
+        "name: h\nexperiments: [a.yaml]\naxes:\n  run.threads: []\n",
+    );
+    let text = load_grid(&g, &[]).unwrap_err().to_string();
+    assert!(text.contains("h.yaml:4: axes.run.threads"), "{text}");
+}
+
+/// Fails seed 1, panics on seed 2 of `beta`, succeeds otherwise; counts calls.
+struct Flaky(AtomicUsize);
+
+impl Runner for Flaky {
+    fn run(
+        &self,
+        e: &LoadedExperiment,
+        dir: &Path,
+        threads: usize,
+    ) -> Result<Value, Box<dyn std::error::Error + Send + Sync>> {
+        self.0.fetch_add(1, Ordering::SeqCst);
+        assert!(dir.join("config.resolved.yaml").exists());
+        let seed = e.experiment.run.seeds[0];
+        match (e.experiment.name.as_str(), seed) {
+            (_, 1) => Err("diverged".into()),
+            ("beta", 2) => panic!("boom"),
+            _ => Ok(json!({"seed": seed, "threads": threads})),
+        }
+    }
+}
+
+#[test]
+fn failures_stay_in_their_cell_and_completed_cells_are_skipped_on_resume() {
+    let dir = tempfile::tempdir().unwrap();
+    let grid = load_grid(&setup(dir.path()), &[]).unwrap();
+    let runner = Flaky(AtomicUsize::new(0));
+    let options = GridOptions {
+        workers: 2,
+        threads: 4,
+        force: false,
+    };
+    let outcomes = run_grid(&grid, &runner, &options);
+    let count = |s: &str| outcomes.iter().filter(|o| o.status == s).count();
+    assert_eq!(outcomes.len(), 12);
+    assert_eq!(count("failed"), 4 + 2, "seed 1 everywhere, beta seed 2");
+    assert_eq!(count("completed"), 6);
+    let panicked = outcomes
+        .iter()
+        .find(|o| o.id == "beta/threads=1__seed2")
+        .unwrap();
+    assert!(panicked.detail.as_str().unwrap().contains("boom"));
+    let ok = outcomes
+        .iter()
+        .find(|o| o.id == "alpha/threads=2__seed0")
+        .unwrap();
+    assert_eq!(
+        ok.detail,
+        json!({"seed": 0, "threads": 2}),
+        "4 threads shared by 2 workers"
+    );
+    let status = read_status(ok.run_dir.as_ref().unwrap()).unwrap();
+    assert!(matches!(status.state, RunState::Completed { .. }));
+    assert!(dir.path().join("runs/demo.grid.json").exists());
+
+    // Resume: only the failed cells run again.
+    let again = run_grid(&grid, &runner, &options);
+    assert_eq!(again.iter().filter(|o| o.status == "skipped").count(), 6);
+    assert_eq!(runner.0.load(Ordering::SeqCst), 12 + 6);
+
+    // A changed config is not the same run: it reruns.
+    let changed = load_grid(&grid.path, &["set=[\"description=changed\"]".into()]).unwrap();
+    let third = run_grid(&changed, &runner, &options);
+    assert_eq!(third.iter().filter(|o| o.status == "skipped").count(), 0);
+}
+
+#[test]
+fn a_cell_whose_config_is_broken_fails_alone() {
+    let dir = tempfile::tempdir().unwrap();
+    write(
+        dir.path(),
+        "good.yaml",
+        "name: good\nrun:\n  output_dir: runs\n",
+    );
+    write(dir.path(), "bad.yaml", "name: bad\nrobot:\n  name: g1\n");
+    let g = write(
+        dir.path(),
+        "g.yaml",
+        "name: g\nexperiments: [good.yaml, bad.yaml]\n",
+    );
+    let grid = load_grid(&g, &[]).unwrap();
+    let runner = Flaky(AtomicUsize::new(0));
+    let outcomes = run_grid(
+        &grid,
+        &runner,
+        &GridOptions {
+            workers: 1,
+            threads: 1,
+            force: false,
+        },
+    );
+    assert_eq!(outcomes[0].status, "completed");
+    assert_eq!(outcomes[1].status, "failed");
+    assert!(
+        outcomes[1]
+            .detail
+            .as_str()
+            .unwrap()
+            .contains("bad.yaml:3: robot.name"),
+        "{:?}",
+        outcomes[1]
+    );
+}
