@@ -1,0 +1,2 @@
+//! Retargeting throughput benchmark (filled in below).
+fn main() {}

@@ -1,0 +1,29 @@
+//! interplay-retarget: turn a pair of human motions into a pair of robot reference motions.
+//!
+//! Stages (see `ARCHITECTURE.md` and the module docs):
+//! - [`shape_fit`]: PHC shape fit of the body to the robot (optionally regularised, Harmanoid);
+//! - [`targets`]: the human motion on the robot-shaped body (keypoint targets);
+//! - [`motion_fit`]: PHC per-frame motion fit, with the [`interaction`] term for PHC + IC;
+//! - [`collide`]: the robots' collision shapes (grounding, penetration, link distances).
+//!
+//! Conventions: world z-up, SI units; in-memory rotations are nalgebra `UnitQuaternion`
+//! (`i, j, k, w` storage); files store quaternions `w, x, y, z`.
+
+pub mod adam;
+pub mod collide;
+pub mod contact_map;
+pub mod direct_copy;
+pub mod error;
+pub mod interaction;
+pub mod methods;
+pub mod motion_fit;
+pub mod shape_fit;
+pub mod smooth;
+pub mod so3;
+pub mod targets;
+
+pub use error::{Result, RetargetError};
+pub use methods::{
+    DirectCopy, Harmanoid, Method, PairResult, Phc, PhcIc, PreparedClip, RetargetContext,
+    RetargetParams, Retargeter, retargeter,
+};

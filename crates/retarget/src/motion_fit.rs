@@ -1,0 +1,497 @@
+//! PHC per-frame motion fit (`humanoid_anchors.md` §2.3), optionally for two robots at once
+//! with the interaction term of PHC + IC ([`crate::interaction`]).
+//!
+//! Variables per robot: joint angles `q_t` (init 0), root rotation `φ_t` per frame
+//! (axis-angle, init the heading of the target root orientation) and one root offset `Δ`
+//! shared over time (init 0); root translation = target pelvis + `Δ`. Loss:
+//!
+//! ```text
+//! L = mean_{t,k} ‖p_k(q_t, φ_t, Δ) − p̂_{t,k}‖ + w_q · mean_{t,j} q_{t,j}²   (w_q = 0.01)
+//! ```
+//!
+//! Gradients are analytic: `∂L/∂p` per keypoint, pulled back with the FK keypoint Jacobian
+//! (columns `[δt, δθ (local), δq]`, see `interplay_robot::kinematics`); the local rotation
+//! column maps to `φ` by the right Jacobian, `∂L/∂φ = J_r(φ)ᵀ ∂L/∂δθ`. Adam (lr 0.02, 500
+//! iterations); after every step `q` is clamped to the joint limits and smoothed over time
+//! (Gaussian kernel 5, σ 0.75). Finally each robot is grounded: its root z is lowered by the
+//! lowest point of its collision shapes at frame 0.
+
+use crate::adam::Adam;
+use crate::collide::CollisionSet;
+use crate::error::{Result, RetargetError};
+use crate::interaction::IcTerm;
+use crate::smooth::{gaussian_kernel, smooth_frames};
+use crate::so3::{exp, heading, right_jacobian};
+use interplay_robot::{KeypointSet, ROOT_DOF, Robot, RobotModel};
+use nalgebra::{DMatrix, DVector, Isometry3, Translation3, UnitQuaternion, Vector3};
+use serde::{Deserialize, Serialize};
+
+type V3 = Vector3<f64>;
+
+/// Motion-fit settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotionFitParams {
+    /// Adam learning rate (PHC 0.02).
+    pub lr: f64,
+    /// Iterations (PHC 500).
+    pub iterations: usize,
+    /// Weight of `mean(q²)` (PHC 0.01).
+    pub dof_reg: f64,
+    /// Gaussian smoothing kernel size in frames (odd; 1 disables; PHC 5).
+    pub smooth_size: usize,
+    /// Gaussian smoothing σ in frames (PHC 0.75).
+    pub smooth_sigma: f64,
+    /// Ground each robot on its lowest collision point at frame 0.
+    pub ground: bool,
+}
+
+impl Default for MotionFitParams {
+    fn default() -> Self {
+        Self {
+            lr: 0.02,
+            iterations: 500,
+            dof_reg: 0.01,
+            smooth_size: 5,
+            smooth_sigma: 0.75,
+            ground: true,
+        }
+    }
+}
+
+impl MotionFitParams {
+    /// Checks ranges.
+    pub fn validate(&self, key: &str) -> Result<()> {
+        if !(self.lr > 0.0 && self.lr.is_finite()) {
+            return Err(RetargetError::param(format!("{key}.lr"), "must be > 0"));
+        }
+        if self.smooth_size.is_multiple_of(2) {
+            return Err(RetargetError::param(
+                format!("{key}.smooth_size"),
+                "must be odd",
+            ));
+        }
+        if !(self.smooth_sigma > 0.0 && self.dof_reg >= 0.0) {
+            return Err(RetargetError::param(
+                key,
+                "smooth_sigma must be > 0 and dof_reg ≥ 0",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// What one robot is fitted to.
+#[derive(Debug, Clone)]
+pub struct FitTargets {
+    /// Per frame, the target position of each fitted keypoint (`T × K`).
+    pub points: Vec<Vec<V3>>,
+    /// Per frame, the target pelvis (root translation before the shared offset).
+    pub pelvis: Vec<V3>,
+    /// Per frame, the target root orientation (its heading initialises `φ`).
+    pub root_rot: Vec<UnitQuaternion<f64>>,
+}
+
+impl FitTargets {
+    /// Number of frames.
+    pub fn frames(&self) -> usize {
+        self.points.len()
+    }
+}
+
+/// A robot motion: root pose and joint angles per frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotMotion {
+    /// Root (pelvis) positions, world.
+    pub root_pos: Vec<V3>,
+    /// Root orientations, world (nalgebra quaternion; written `w, x, y, z` to files).
+    pub root_rot: Vec<UnitQuaternion<f64>>,
+    /// Joint angles, `frames × dof`, row-major, model `q` order.
+    pub q: Vec<f64>,
+}
+
+impl RobotMotion {
+    /// Number of frames.
+    pub fn frames(&self) -> usize {
+        self.root_pos.len()
+    }
+
+    /// Root pose of frame `t`.
+    pub fn root(&self, t: usize) -> Isometry3<f64> {
+        Isometry3::from_parts(Translation3::from(self.root_pos[t]), self.root_rot[t])
+    }
+
+    /// Joint angles of frame `t` (`dof` entries).
+    pub fn q_at(&self, t: usize, dof: usize) -> &[f64] {
+        &self.q[t * dof..(t + 1) * dof]
+    }
+
+    /// Lowers the whole motion so the lowest collision point at frame 0 is at z = 0.
+    pub fn ground(&mut self, model: &RobotModel, shapes: &CollisionSet) -> Result<()> {
+        if self.frames() == 0 {
+            return Ok(());
+        }
+        let poses = model.fk(&self.root(0), self.q_at(0, model.dof()))?;
+        let low = shapes.lowest_z(&poses);
+        for p in &mut self.root_pos {
+            p.z -= low;
+        }
+        Ok(())
+    }
+}
+
+/// One robot's fit problem: robot, fitted keypoints and targets.
+pub struct FitProblem<'a> {
+    /// The robot.
+    pub robot: &'a Robot,
+    /// The fitted keypoints (in target order).
+    pub keypoints: KeypointSet,
+    /// The targets.
+    pub targets: FitTargets,
+}
+
+/// Per-frame FK results for one robot.
+pub(crate) struct FrameEval {
+    pub points: Vec<V3>,
+    pub jac: DMatrix<f64>,
+}
+
+/// Parameter layout of one robot: `[q (T·dof) | φ (T·3) | Δ (3)]`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Layout {
+    pub frames: usize,
+    pub dof: usize,
+}
+
+impl Layout {
+    pub fn len(&self) -> usize {
+        self.frames * (self.dof + 3) + 3
+    }
+    pub fn q(&self, t: usize) -> std::ops::Range<usize> {
+        t * self.dof..(t + 1) * self.dof
+    }
+    pub fn phi(&self, t: usize) -> usize {
+        self.frames * self.dof + 3 * t
+    }
+    pub fn offset(&self) -> usize {
+        self.frames * (self.dof + 3)
+    }
+}
+
+fn v3(x: &[f64], i: usize) -> V3 {
+    V3::new(x[i], x[i + 1], x[i + 2])
+}
+
+impl<'a> FitProblem<'a> {
+    /// Checks that targets and keypoints agree.
+    pub fn new(robot: &'a Robot, keypoints: KeypointSet, targets: FitTargets) -> Result<Self> {
+        let (t, k) = (targets.frames(), keypoints.len());
+        if t == 0 || targets.pelvis.len() != t || targets.root_rot.len() != t {
+            return Err(RetargetError::param(
+                "targets",
+                "frame counts disagree or are zero",
+            ));
+        }
+        if let Some(bad) = targets.points.iter().position(|p| p.len() != k) {
+            return Err(RetargetError::param(
+                "targets",
+                format!("frame {bad} has the wrong keypoint count"),
+            ));
+        }
+        Ok(Self {
+            robot,
+            keypoints,
+            targets,
+        })
+    }
+
+    pub(crate) fn layout(&self) -> Layout {
+        Layout {
+            frames: self.targets.frames(),
+            dof: self.robot.model.dof(),
+        }
+    }
+
+    /// The initial parameter vector (q = 0, φ = heading of the target root, Δ = 0).
+    pub(crate) fn initial(&self) -> Vec<f64> {
+        let l = self.layout();
+        let mut x = vec![0.0; l.len()];
+        for t in 0..l.frames {
+            let phi = heading(&self.targets.root_rot[t]).scaled_axis();
+            x[l.phi(t)..l.phi(t) + 3].copy_from_slice(phi.as_slice());
+        }
+        x
+    }
+
+    pub(crate) fn root(&self, x: &[f64], t: usize) -> Isometry3<f64> {
+        let l = self.layout();
+        let pos = self.targets.pelvis[t] + v3(x, l.offset());
+        Isometry3::from_parts(Translation3::from(pos), exp(&v3(x, l.phi(t))))
+    }
+
+    /// FK and keypoint Jacobians of every frame.
+    pub(crate) fn evaluate(&self, x: &[f64]) -> Result<Vec<FrameEval>> {
+        let l = self.layout();
+        let model = &self.robot.model;
+        let mut poses = Vec::new();
+        (0..l.frames)
+            .map(|t| {
+                model.fk_into(&self.root(x, t), &x[l.q(t)], &mut poses)?;
+                let points = self.keypoints.positions(&poses)?;
+                let mut jac = DMatrix::zeros(3 * self.keypoints.len(), ROOT_DOF + l.dof);
+                model.keypoint_jacobian_into(&self.keypoints, &poses, &mut jac)?;
+                Ok(FrameEval { points, jac })
+            })
+            .collect()
+    }
+
+    /// Keypoint term: its value and `∂L/∂p` per frame and keypoint (added to `gp`).
+    pub(crate) fn keypoint_term(&self, evals: &[FrameEval], gp: &mut [Vec<V3>]) -> f64 {
+        let n = (evals.len() * self.keypoints.len()) as f64;
+        let mut loss = 0.0;
+        for ((e, tgt), g) in evals.iter().zip(&self.targets.points).zip(gp.iter_mut()) {
+            for ((p, q), gk) in e.points.iter().zip(tgt).zip(g.iter_mut()) {
+                let d = p - q;
+                let norm = d.norm();
+                loss += norm / n;
+                if norm > 1e-12 {
+                    *gk += d / (norm * n);
+                }
+            }
+        }
+        loss
+    }
+
+    /// Pulls `∂L/∂p` back to the parameters and adds the `q²` regulariser; returns its value.
+    pub(crate) fn backprop(
+        &self,
+        x: &[f64],
+        evals: &[FrameEval],
+        gp: &[Vec<V3>],
+        dof_reg: f64,
+        grad: &mut [f64],
+    ) -> f64 {
+        let l = self.layout();
+        grad.iter_mut().for_each(|g| *g = 0.0);
+        let off = l.offset();
+        for (t, (e, g)) in evals.iter().zip(gp).enumerate() {
+            let flat =
+                DVector::from_iterator(3 * g.len(), g.iter().flat_map(|v| v.iter().copied()));
+            let gx = e.jac.tr_mul(&flat);
+            for i in 0..3 {
+                grad[off + i] += gx[i];
+            }
+            let g_local = V3::new(gx[3], gx[4], gx[5]);
+            let g_phi = right_jacobian(&v3(x, l.phi(t))).tr_mul(&g_local);
+            grad[l.phi(t)..l.phi(t) + 3].copy_from_slice(g_phi.as_slice());
+            for (j, gi) in l.q(t).zip(ROOT_DOF..) {
+                grad[j] = gx[gi];
+            }
+        }
+        let n = (l.frames * l.dof) as f64;
+        let mut reg = 0.0;
+        for t in 0..l.frames {
+            for j in l.q(t) {
+                reg += dof_reg * x[j] * x[j] / n;
+                grad[j] += 2.0 * dof_reg * x[j] / n;
+            }
+        }
+        reg
+    }
+
+    /// Clamps and smooths the joint angles of `x` in place.
+    pub(crate) fn project(&self, x: &mut [f64], kernel: &[f64]) {
+        let l = self.layout();
+        let q = &mut x[..l.frames * l.dof];
+        for t in 0..l.frames {
+            self.robot.model.clamp_to_limits(&mut q[l.q(t)]);
+        }
+        // A convex combination of in-range values stays in range.
+        smooth_frames(q, l.dof, kernel);
+    }
+
+    /// The motion encoded by `x`.
+    pub(crate) fn motion(&self, x: &[f64]) -> RobotMotion {
+        let l = self.layout();
+        let roots: Vec<Isometry3<f64>> = (0..l.frames).map(|t| self.root(x, t)).collect();
+        RobotMotion {
+            root_pos: roots.iter().map(|r| r.translation.vector).collect(),
+            root_rot: roots.iter().map(|r| r.rotation).collect(),
+            q: x[..l.frames * l.dof].to_vec(),
+        }
+    }
+}
+
+/// Total loss and gradients of one or two robots (two with an optional interaction term).
+pub(crate) fn loss_grad(
+    problems: &[FitProblem<'_>],
+    ic: Option<&IcTerm>,
+    xs: &[Vec<f64>],
+    dof_reg: f64,
+    grads: &mut [Vec<f64>],
+) -> Result<f64> {
+    let evals: Vec<Vec<FrameEval>> = problems
+        .iter()
+        .zip(xs)
+        .map(|(p, x)| p.evaluate(x))
+        .collect::<Result<_>>()?;
+    let mut gps: Vec<Vec<Vec<V3>>> = problems
+        .iter()
+        .map(|p| vec![vec![V3::zeros(); p.keypoints.len()]; p.targets.frames()])
+        .collect();
+    let mut loss = 0.0;
+    for ((p, e), gp) in problems.iter().zip(&evals).zip(gps.iter_mut()) {
+        loss += p.keypoint_term(e, gp);
+    }
+    if let (Some(ic), [e0, e1]) = (ic, evals.as_slice()) {
+        let (g0, g1) = gps.split_at_mut(1);
+        loss += ic.loss_grad(e0, e1, &mut g0[0], &mut g1[0]);
+    }
+    for (((p, x), (e, gp)), g) in problems
+        .iter()
+        .zip(xs)
+        .zip(evals.iter().zip(&gps))
+        .zip(grads.iter_mut())
+    {
+        loss += p.backprop(x, e, gp, dof_reg, g);
+    }
+    Ok(loss)
+}
+
+/// Fits one robot (PHC) or two robots jointly (with `ic`, PHC + IC).
+pub fn fit_motions(
+    problems: &[FitProblem<'_>],
+    ic: Option<&IcTerm>,
+    params: &MotionFitParams,
+    clip: &str,
+) -> Result<(Vec<RobotMotion>, f64)> {
+    params.validate("motion_fit")?;
+    let kernel = gaussian_kernel(params.smooth_size, params.smooth_sigma);
+    let mut xs: Vec<Vec<f64>> = problems.iter().map(FitProblem::initial).collect();
+    let mut grads: Vec<Vec<f64>> = xs.iter().map(|x| vec![0.0; x.len()]).collect();
+    let mut adams: Vec<Adam> = xs.iter().map(|x| Adam::new(x.len(), params.lr)).collect();
+    let mut loss = f64::NAN;
+    for _ in 0..params.iterations {
+        loss = loss_grad(problems, ic, &xs, params.dof_reg, &mut grads)?;
+        if !loss.is_finite() {
+            return Err(RetargetError::NonFinite {
+                clip: clip.into(),
+                stage: "motion fit",
+            });
+        }
+        for (((x, g), adam), p) in xs.iter_mut().zip(&grads).zip(&mut adams).zip(problems) {
+            adam.step(x, g);
+            p.project(x, &kernel);
+        }
+    }
+    let mut out = Vec::with_capacity(problems.len());
+    for (p, x) in problems.iter().zip(&xs) {
+        let mut m = p.motion(x);
+        if params.ground {
+            m.ground(&p.robot.model, &CollisionSet::of_model(&p.robot.model))?;
+        }
+        out.push(m);
+    }
+    Ok((out, loss))
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+
+    /// A fit problem whose targets come from robot FK of known, smooth joint angles.
+    pub(crate) fn fk_problem(
+        robot: &Robot,
+        frames: usize,
+        shift: V3,
+        seed: f64,
+    ) -> (FitProblem<'_>, RobotMotion) {
+        let model = &robot.model;
+        let dof = model.dof();
+        let (lo, hi) = model.position_limits();
+        let mut q = vec![0.0; frames * dof];
+        for t in 0..frames {
+            for j in 0..dof {
+                let mid = 0.5 * (lo[j] + hi[j]).clamp(-1.0, 1.0);
+                let amp = 0.25 * (hi[j] - lo[j]).min(2.0);
+                let phase = 0.7 * j as f64 + seed;
+                q[t * dof + j] = (mid + amp * (0.08 * t as f64 + phase).sin()).clamp(lo[j], hi[j]);
+            }
+        }
+        let roots: Vec<Isometry3<f64>> = (0..frames)
+            .map(|t| {
+                let yaw =
+                    UnitQuaternion::from_axis_angle(&V3::z_axis(), 0.3 + 0.01 * t as f64 + seed);
+                let tilt = UnitQuaternion::from_axis_angle(&V3::y_axis(), 0.05);
+                Isometry3::from_parts(
+                    Translation3::from(shift + V3::new(0.01 * t as f64, 0.0, 1.0)),
+                    yaw * tilt,
+                )
+            })
+            .collect();
+        let pairs = &robot.resolved().smpl_pairs;
+        let keypoints = KeypointSet {
+            points: pairs
+                .iter()
+                .map(|&(k, _)| robot.keypoints().points[k].clone())
+                .collect(),
+        };
+        let points = (0..frames)
+            .map(|t| {
+                model
+                    .keypoint_positions(&keypoints, &roots[t], &q[t * dof..(t + 1) * dof])
+                    .expect("fk")
+            })
+            .collect();
+        let truth = RobotMotion {
+            root_pos: roots.iter().map(|r| r.translation.vector).collect(),
+            root_rot: roots.iter().map(|r| r.rotation).collect(),
+            q,
+        };
+        let targets = FitTargets {
+            points,
+            pelvis: truth
+                .root_pos
+                .iter()
+                .map(|p| p + V3::new(0.02, -0.01, 0.03))
+                .collect(),
+            root_rot: truth.root_rot.clone(),
+        };
+        (
+            FitProblem::new(robot, keypoints, targets).expect("problem"),
+            truth,
+        )
+    }
+
+    pub(crate) fn perturbed(x: &[f64], seed: f64) -> Vec<f64> {
+        x.iter()
+            .enumerate()
+            .map(|(i, v)| v + 0.2 * ((i as f64) * 1.37 + seed).sin())
+            .collect()
+    }
+
+    #[test]
+    fn gradient_matches_finite_differences() {
+        let robot = Robot::h1();
+        let (p, _) = fk_problem(&robot, 3, V3::zeros(), 0.0);
+        let x = perturbed(&p.initial(), 0.5);
+        let problems = [p];
+        let mut g = vec![vec![0.0; x.len()]];
+        loss_grad(&problems, None, std::slice::from_ref(&x), 0.01, &mut g).expect("grad");
+        let h = 1e-6;
+        let mut scratch = vec![vec![0.0; x.len()]];
+        for i in 0..x.len() {
+            let (mut xp, mut xm) = (x.clone(), x.clone());
+            xp[i] += h;
+            xm[i] -= h;
+            let lp = loss_grad(&problems, None, &[xp], 0.01, &mut scratch).expect("loss");
+            let lm = loss_grad(&problems, None, &[xm], 0.01, &mut scratch).expect("loss");
+            let fd = (lp - lm) / (2.0 * h);
+            assert!(
+                (fd - g[0][i]).abs() < 1e-6,
+                "param {i}: fd {fd} vs {}",
+                g[0][i]
+            );
+        }
+    }
+}
