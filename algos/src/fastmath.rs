@@ -38,7 +38,7 @@ pub fn expm1_neg(x: f32) -> f32 {
     p = p * r + 8.333_452e-3;
     p = p * r + 4.166_579_6e-2;
     p = p * r + 1.666_666_5e-1;
-    p = p * r + 5.000_000_1e-1;
+    p = p * r + 0.5;
     let q = p * r * r + r; // expm1(r)
     let scale = f32::from_bits(((n_int + 127) as u32) << 23); // 2^n
     scale * q + (scale - 1.0)

@@ -650,7 +650,9 @@ mod tests {
         let mut x = vec![1.0, 3.0, 100.0];
         normalize_masked(&mut x, &[true, true, false]);
         assert!(
-            (x[0] + 0.707_106_8).abs() < 1e-5 && (x[1] - 0.707_106_8).abs() < 1e-5 && x[2] == 100.0
+            (x[0] + std::f32::consts::FRAC_1_SQRT_2).abs() < 1e-5
+                && (x[1] - std::f32::consts::FRAC_1_SQRT_2).abs() < 1e-5
+                && x[2] == 100.0
         );
         let ev = explained_variance(&[1.0, 2.0], &[1.0, 2.0], &[true, true]);
         assert!((ev - 1.0).abs() < 1e-12);
