@@ -38,6 +38,9 @@ pub struct GridSpec {
     /// `KEY.PATH=VALUE` overrides applied to every cell (before the axes).
     #[serde(default)]
     pub set: Vec<String>,
+    /// How `interplay report` lays out the results table.
+    #[serde(default)]
+    pub report: crate::report::ReportSpec,
 }
 
 /// One grid cell: an experiment file with overrides and one seed.

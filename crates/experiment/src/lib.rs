@@ -12,8 +12,10 @@
 //! its own cell.
 
 pub mod grid;
+pub mod report;
 pub mod run;
 mod schema;
+pub mod stats;
 
 pub use grid::{Cell, Grid, GridSpec, load_grid};
 pub use run::{GridOptions, Runner, run_grid};
