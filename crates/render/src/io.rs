@@ -1,0 +1,210 @@
+//! PNG and animated GIF writers. Files are written to a temporary file in the destination's
+//! folder and renamed into place, so a killed run never leaves a partial image.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use tempfile::NamedTempFile;
+
+use crate::error::{RenderError, Result};
+use crate::frame::Frame;
+
+/// NeuQuant sampling speed for GIF palettes (1 best .. 30 fastest); 10 is the gif crate's
+/// recommended compromise.
+pub const GIF_QUANT_SPEED: i32 = 10;
+
+/// Writes `frame` as an 8-bit RGB PNG at `path`, atomically.
+pub fn write_png(path: impl AsRef<Path>, frame: &Frame) -> Result<()> {
+    let path = path.as_ref();
+    frame.validate()?;
+    let mut tmp = temp_beside(path)?;
+    let mut out = BufWriter::new(tmp.as_file_mut());
+    encode_png(&mut out, frame).map_err(|e| encode_error(path, e))?;
+    out.flush().map_err(|source| RenderError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    drop(out);
+    persist(tmp, path)
+}
+
+fn encode_png(out: impl Write, frame: &Frame) -> std::result::Result<(), png::EncodingError> {
+    let mut encoder = png::Encoder::new(out, frame.width, frame.height);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    let mut writer = encoder.write_header()?;
+    writer.write_image_data(&frame.rgb)?;
+    writer.finish()
+}
+
+/// Writes `frames` as a looping animated GIF at `fps` frames per second, atomically.
+pub fn write_gif(path: impl AsRef<Path>, frames: &[Frame], fps: f64) -> Result<()> {
+    let path = path.as_ref();
+    let first = frames.first().ok_or_else(|| RenderError::InvalidGif {
+        path: path.to_path_buf(),
+        message: "no frames".into(),
+    })?;
+    let mut gif = GifWriter::create(path, first.width, first.height, fps)?;
+    for frame in frames {
+        gif.push(frame)?;
+    }
+    gif.finish()
+}
+
+/// A streaming animated-GIF writer: push frames one at a time (each gets its own 256-colour
+/// palette), then [`GifWriter::finish`] renames the file into place. Dropping it without
+/// finishing removes the temporary file and leaves `path` untouched.
+pub struct GifWriter {
+    path: PathBuf,
+    width: u32,
+    height: u32,
+    delay_cs: u16,
+    frames: usize,
+    encoder: gif::Encoder<BufWriter<File>>,
+    tmp: NamedTempFile,
+}
+
+impl std::fmt::Debug for GifWriter {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("GifWriter")
+            .field("path", &self.path)
+            .field("size", &(self.width, self.height))
+            .field("delay_cs", &self.delay_cs)
+            .field("frames", &self.frames)
+            .finish()
+    }
+}
+
+impl GifWriter {
+    /// Starts a GIF of `width × height` frames at `fps` (GIF stores delays in 1/100 s, so the
+    /// delay is `round(100 / fps)` centiseconds; fps must be in (0, 100]).
+    pub fn create(path: impl AsRef<Path>, width: u32, height: u32, fps: f64) -> Result<Self> {
+        let path = path.as_ref().to_path_buf();
+        let invalid = |message: String| RenderError::InvalidGif {
+            path: path.clone(),
+            message,
+        };
+        if !(fps > 0.0 && fps <= 100.0) {
+            return Err(invalid(format!("fps must be in (0, 100], got {fps}")));
+        }
+        let (Ok(w), Ok(h)) = (u16::try_from(width), u16::try_from(height)) else {
+            return Err(invalid(format!("size {width}×{height} exceeds 65535")));
+        };
+        Frame::new(width, height)?;
+        let tmp = temp_beside(&path)?;
+        let file = tmp.reopen().map_err(|source| RenderError::Io {
+            path: tmp.path().to_path_buf(),
+            source,
+        })?;
+        let mut encoder = gif::Encoder::new(BufWriter::new(file), w, h, &[])
+            .map_err(|e| encode_error(&path, e))?;
+        encoder
+            .set_repeat(gif::Repeat::Infinite)
+            .map_err(|e| encode_error(&path, e))?;
+        Ok(GifWriter {
+            delay_cs: (100.0 / fps).round().clamp(1.0, f64::from(u16::MAX)) as u16,
+            path,
+            width,
+            height,
+            frames: 0,
+            encoder,
+            tmp,
+        })
+    }
+
+    /// Appends one frame; it must have the size given to [`GifWriter::create`].
+    pub fn push(&mut self, frame: &Frame) -> Result<()> {
+        frame.validate()?;
+        if (frame.width, frame.height) != (self.width, self.height) {
+            return Err(RenderError::InvalidGif {
+                path: self.path.clone(),
+                message: format!(
+                    "frame {} is {}×{}, the GIF is {}×{}",
+                    self.frames, frame.width, frame.height, self.width, self.height
+                ),
+            });
+        }
+        // Sizes were checked against u16 in `create`.
+        let mut gif_frame = gif::Frame::from_rgb_speed(
+            self.width as u16,
+            self.height as u16,
+            &frame.rgb,
+            GIF_QUANT_SPEED,
+        );
+        gif_frame.delay = self.delay_cs;
+        self.encoder
+            .write_frame(&gif_frame)
+            .map_err(|e| encode_error(&self.path, e))?;
+        self.frames += 1;
+        Ok(())
+    }
+
+    /// Number of frames pushed so far.
+    pub fn len(&self) -> usize {
+        self.frames
+    }
+
+    /// Whether no frame was pushed yet.
+    pub fn is_empty(&self) -> bool {
+        self.frames == 0
+    }
+
+    /// Writes the trailer and renames the file into place; fails on a GIF without frames.
+    pub fn finish(self) -> Result<()> {
+        let GifWriter {
+            path,
+            frames,
+            encoder,
+            tmp,
+            ..
+        } = self;
+        if frames == 0 {
+            return Err(RenderError::InvalidGif {
+                path,
+                message: "no frames".into(),
+            });
+        }
+        let mut out = encoder.into_inner().map_err(|e| encode_error(&path, e))?;
+        out.flush().map_err(|source| RenderError::Io {
+            path: path.clone(),
+            source,
+        })?;
+        drop(out);
+        persist(tmp, &path)
+    }
+}
+
+fn temp_beside(path: &Path) -> Result<NamedTempFile> {
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    tempfile::Builder::new()
+        .prefix(".interplay-render-")
+        .suffix(".tmp")
+        .tempfile_in(dir)
+        .map_err(|source| RenderError::Io {
+            path: path.to_path_buf(),
+            source,
+        })
+}
+
+fn persist(tmp: NamedTempFile, path: &Path) -> Result<()> {
+    tmp.as_file().sync_all().map_err(|source| RenderError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    tmp.persist(path).map_err(|e| RenderError::Io {
+        path: path.to_path_buf(),
+        source: e.error,
+    })?;
+    Ok(())
+}
+
+fn encode_error(path: &Path, e: impl std::fmt::Display) -> RenderError {
+    RenderError::Encode {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
+}
