@@ -123,6 +123,51 @@ impl CollisionSet {
         best
     }
 
+    /// Signed distance (negative = penetration), witness point on shape `ia` and the unit
+    /// normal from shape `ia` (this robot) towards shape `ib` (of `other`), when the shapes
+    /// are closer than `prediction`.
+    pub fn signed_contact(
+        &self,
+        poses_a: &[Isometry3<f64>],
+        ia: usize,
+        other: &CollisionSet,
+        poses_b: &[Isometry3<f64>],
+        ib: usize,
+        prediction: f64,
+    ) -> Option<(f64, Vector3<f64>, Vector3<f64>)> {
+        let (sa, sb) = (&self.shapes[ia], &other.shapes[ib]);
+        let (pa, pb) = (self.pose(sa, poses_a), other.pose(sb, poses_b));
+        let c = query::contact(
+            &pa,
+            sa.parry.as_ref(),
+            &pb,
+            sb.parry.as_ref(),
+            prediction as f32,
+        )
+        .ok()??;
+        let v = |x: Vector| Vector3::new(x.x as f64, x.y as f64, x.z as f64);
+        Some((c.dist as f64, v(c.point1), v(c.normal1)))
+    }
+
+    /// World centre of shape `i` and a radius bounding it.
+    pub fn bounding_sphere(&self, poses: &[Isometry3<f64>], i: usize) -> (Vector3<f64>, f64) {
+        let s = &self.shapes[i];
+        let c = (poses[s.link] * s.origin).translation.vector;
+        let r = match s.shape {
+            Shape::Sphere { radius } => radius,
+            Shape::Capsule {
+                radius,
+                half_height,
+            }
+            | Shape::Cylinder {
+                radius,
+                half_height,
+            } => radius + half_height,
+            Shape::Box { half_extents } => half_extents.norm(),
+        };
+        (c, r)
+    }
+
     /// Links that own at least one shape.
     pub fn has_shapes(&self, link: usize) -> bool {
         self.shapes.iter().any(|s| s.link == link)

@@ -17,6 +17,8 @@ pub mod error;
 pub mod interaction;
 pub mod methods;
 pub mod motion_fit;
+pub mod quality;
+pub mod robot_refine;
 pub mod shape_fit;
 pub mod smooth;
 pub mod so3;

@@ -8,6 +8,7 @@ use crate::direct_copy::direct_copy;
 use crate::error::{Result, RetargetError};
 use crate::interaction::{IcParams, IcTerm};
 use crate::motion_fit::{FitProblem, FitTargets, MotionFitParams, RobotMotion, fit_motions};
+use crate::robot_refine::{RefineParams, Refinement, apply_planar};
 use crate::shape_fit::{FittedShape, ShapeFitParams, fit_shape};
 use crate::targets::{PersonTargets, RobotShapedPerson};
 use interplay_human::BodyModel;
@@ -71,6 +72,8 @@ pub struct HarmanoidParams {
     pub shape_fit: ShapeFitParams,
     /// The root-offset optimisation of agent 0.
     pub root_offset: RootOffsetParams,
+    /// The refinement of robot 0's planar offset on the robots' collision shapes.
+    pub refine: RefineParams,
 }
 
 impl Default for HarmanoidParams {
@@ -78,6 +81,7 @@ impl Default for HarmanoidParams {
         Self {
             shape_fit: ShapeFitParams::harmanoid(),
             root_offset: RootOffsetParams::default(),
+            refine: RefineParams::default(),
         }
     }
 }
@@ -118,6 +122,7 @@ impl RetargetParams {
         p.harmanoid.shape_fit.iterations = 600;
         p.motion_fit.iterations = 150;
         p.harmanoid.root_offset.iterations = 150;
+        p.harmanoid.refine.iterations = 60;
         p
     }
 }
@@ -563,10 +568,24 @@ impl Retargeter for Harmanoid {
             *root = rot * *root;
         }
         let fit = targets.map(|t| ctx.fit_targets(&t));
-        let points = [fit[0].points.clone(), fit[1].points.clone()];
-        let motions = timed(&mut times.motion, || {
+        let mut points = [fit[0].points.clone(), fit[1].points.clone()];
+        let mut motions = timed(&mut times.motion, || {
             fit_independently(ctx, fit, &self.params.motion_fit, &clip.clip.name)
         })?;
+        if hp.refine.iterations > 0 {
+            timed(&mut times.root_offset, || {
+                let problem = Refinement::new(ctx, clip, &motions, &hp.refine)?;
+                let (x, _, _) = problem.optimize(&hp.refine);
+                apply_planar(&mut motions[0], &x);
+                // Move robot 0's targets with it: p′ = R(ψ)(p − o) + o + Δ, o = old root.
+                let r = nalgebra::UnitQuaternion::from_axis_angle(&V3::z_axis(), x[2]);
+                let shift = V3::new(x[0], x[1], 0.0);
+                for (frame, m) in points[0].iter_mut().zip(&motions[0].root_pos) {
+                    frame.iter_mut().for_each(|p| *p = r * (*p - m + shift) + m);
+                }
+                Ok(())
+            })?;
+        }
         Ok(PairResult {
             method: self.method(),
             motions,
