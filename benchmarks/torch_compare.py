@@ -96,10 +96,12 @@ def main() -> None:
     t_med = min(statistics.median(before), statistics.median(after))
     t_min = min(before + after)
     print(f"PPO mini-batch update, batch {B}, {args.threads} threads (median / best, ms)")
-    print(f"  torch                    {t_med:8.1f} / {t_min:8.1f}")
+    print(f"  {'torch_update':36s} {t_med:8.1f} / {t_min:8.1f}")
     for name, (med, best) in rust.items():
-        print(f"  {name:24s} {med:8.1f} / {best:8.1f}   ratio vs torch: "
-              f"{med / t_med:.2f}x median, {best / t_min:.2f}x best")
+        line = f"  {name:36s} {med:8.1f} / {best:8.1f}"
+        if name.endswith("_update"):
+            line += f"   ratio vs torch: {med / t_med:.2f}x median, {best / t_min:.2f}x best"
+        print(line)
 
 
 if __name__ == "__main__":

@@ -11,8 +11,8 @@ use std::time::Instant;
 use candle_core::{Device, Tensor};
 use interplay_algos::config::NetworkConfig;
 use interplay_algos::distributions::{entropy, log_prob};
-use interplay_algos::loss::{ppo_loss, LossCoefs, LossInputs};
-use interplay_algos::optim::{clip_grad_norm, collect_grads, Adam};
+use interplay_algos::loss::{LossCoefs, LossInputs, ppo_loss};
+use interplay_algos::optim::{Adam, clip_grad_norm, collect_grads};
 use interplay_algos::policy::{ActorCritic, NetDims};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -35,7 +35,9 @@ struct Batch {
 }
 
 fn randn(rng: &mut ChaCha8Rng, n: usize, scale: f32) -> Vec<f32> {
-    (0..n).map(|_| scale * rng.sample::<f32, _>(rand_distr::StandardNormal)).collect()
+    (0..n)
+        .map(|_| scale * rng.sample::<f32, _>(rand_distr::StandardNormal))
+        .collect()
 }
 
 fn batch(rng: &mut ChaCha8Rng) -> candle_core::Result<Batch> {
@@ -67,7 +69,12 @@ fn update(ac: &ActorCritic, opt: &mut Adam, b: &Batch) -> interplay_algos::error
         mask: &b.mask,
         entropy: &ent,
     };
-    let coefs = LossCoefs { clip: 0.2, clip_value: true, value_coef: 1.0, entropy_coef: 0.01 };
+    let coefs = LossCoefs {
+        clip: 0.2,
+        clip_value: true,
+        value_coef: 1.0,
+        entropy_coef: 0.01,
+    };
     let loss = ppo_loss(&inp, coefs)?;
     let grads = loss.total.backward()?;
     let mut g = collect_grads(&grads, opt.vars())?;
@@ -79,9 +86,16 @@ fn update(ac: &ActorCritic, opt: &mut Adam, b: &Batch) -> interplay_algos::error
 fn time(name: &str, fused: bool, reps: usize) -> interplay_algos::error::Result<()> {
     let mut rng = ChaCha8Rng::seed_from_u64(0);
     let cfg = NetworkConfig::default(); // 512-256-128 ELU
-    let dims = NetDims { actor_in: OBS, critic_in: OBS, act: ACT };
+    let dims = NetDims {
+        actor_in: OBS,
+        critic_in: OBS,
+        act: ACT,
+    };
     let mut ac = ActorCritic::new(&cfg, 1, dims, &mut rng, &Device::Cpu)?;
-    ac.actors.iter_mut().chain(ac.critics.iter_mut()).for_each(|m| m.set_fused(fused));
+    ac.actors
+        .iter_mut()
+        .chain(ac.critics.iter_mut())
+        .for_each(|m| m.set_fused(fused));
     let n_params: usize = ac.vars().iter().map(|v| v.elem_count()).sum();
     assert_eq!(n_params, 536_871);
     let mut opt = Adam::new(ac.vars(), 1e-4, 1e-8);
@@ -97,11 +111,28 @@ fn time(name: &str, fused: bool, reps: usize) -> interplay_algos::error::Result<
         .collect::<Result<_, _>>()?;
     ms.sort_by(f64::total_cmp);
     println!("{name} {:.2} {:.2}", ms[ms.len() / 2], ms[0]);
+    let x = b.obs.flatten_all()?.to_vec1::<f32>()?;
+    let mut fwd: Vec<f64> = (0..reps)
+        .map(|_| {
+            let t = Instant::now();
+            let a = ac.infer_means(&x, B).and_then(|_| ac.infer_values(&x, B));
+            a.map(|_| t.elapsed().as_secs_f64() * 1e3)
+        })
+        .collect::<Result<_, _>>()?;
+    fwd.sort_by(f64::total_cmp);
+    println!(
+        "{name}_forward_only {:.2} {:.2}",
+        fwd[fwd.len() / 2],
+        fwd[0]
+    );
     Ok(())
 }
 
 fn main() -> interplay_algos::error::Result<()> {
-    let reps = std::env::var("BENCH_REPS").ok().and_then(|s| s.parse().ok()).unwrap_or(20);
+    let reps = std::env::var("BENCH_REPS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(20);
     let threads = rayon::current_num_threads();
     println!("# ppo minibatch update, batch {B}, {threads} threads: name median_ms min_ms");
     time("candle_fused_update", true, reps)?;
