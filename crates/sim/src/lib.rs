@@ -16,6 +16,7 @@
 pub mod actuation;
 pub mod backend;
 pub mod batch;
+pub mod bench;
 pub mod config;
 pub mod contacts;
 pub mod error;

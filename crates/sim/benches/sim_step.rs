@@ -1,0 +1,40 @@
+//! Throughput of the standard H1 scenes (`cargo bench -p interplay-sim`).
+//!
+//! Environment overrides: `SIM_SECONDS` (per measurement), `SIM_BATCH`, `SIM_EPISODES`, `SIM_SUBSTEPS`,
+//! `SIM_PGS`, `SIM_LIMITS` (true/false), `SIM_RECYCLE`, `SIM_SCENE` (one_h1 | two_h1_apart | two_h1_touch).
+
+use interplay_sim::bench::{BenchOptions, format_table, run_bench};
+use interplay_sim::scenes::H1Scene;
+
+fn env<T: std::str::FromStr>(key: &str) -> Option<T> {
+    std::env::var(key).ok().and_then(|v| v.parse().ok())
+}
+
+fn main() {
+    let mut opts = BenchOptions::default();
+    opts.seconds = env("SIM_SECONDS").unwrap_or(2.0);
+    opts.batch = env("SIM_BATCH").unwrap_or(16);
+    opts.min_episodes = env("SIM_EPISODES").unwrap_or(1);
+    if let Some(v) = env("SIM_SUBSTEPS") {
+        opts.config.solver.substeps = v;
+    }
+    if let Some(v) = env("SIM_PGS") {
+        opts.config.solver.pgs_iterations = v;
+    }
+    if let Some(v) = env("SIM_LIMITS") {
+        opts.config.joint_limits = v;
+    }
+    if let Some(v) = env("SIM_RECYCLE") {
+        opts.config.solver.contact_recycling = v;
+    }
+    if let Ok(name) = std::env::var("SIM_SCENE") {
+        opts.scenes = H1Scene::ALL
+            .into_iter()
+            .filter(|s| s.name() == name)
+            .collect();
+    }
+    match run_bench(&opts) {
+        Ok(results) => print!("{}", format_table(&results)),
+        Err(e) => eprintln!("benchmark failed: {e}"),
+    }
+}
