@@ -1,7 +1,7 @@
 //! Throughput of the standard H1 scenes (`cargo bench -p interplay-sim`).
 //!
 //! Environment overrides: `SIM_SECONDS` (per measurement), `SIM_BATCH`, `SIM_EPISODES`, `SIM_SUBSTEPS`,
-//! `SIM_PGS`, `SIM_LIMITS` (true/false), `SIM_RECYCLE`, `SIM_SCENE` (one_h1 | two_h1_apart | two_h1_touch).
+//! `SIM_PGS`, `SIM_LIMITS` (true/false), `SIM_RECYCLE`, `SIM_SCENE` (one_h1 | two_h1_apart | two_h1_touch), `SIM_JSON=true` (JSON lines).
 
 use interplay_sim::bench::{BenchOptions, format_table, run_bench};
 use interplay_sim::scenes::H1Scene;
@@ -11,10 +11,12 @@ fn env<T: std::str::FromStr>(key: &str) -> Option<T> {
 }
 
 fn main() {
-    let mut opts = BenchOptions::default();
-    opts.seconds = env("SIM_SECONDS").unwrap_or(2.0);
-    opts.batch = env("SIM_BATCH").unwrap_or(16);
-    opts.min_episodes = env("SIM_EPISODES").unwrap_or(1);
+    let mut opts = BenchOptions {
+        seconds: env("SIM_SECONDS").unwrap_or(2.0),
+        batch: env("SIM_BATCH").unwrap_or(16),
+        min_episodes: env("SIM_EPISODES").unwrap_or(1),
+        ..Default::default()
+    };
     if let Some(v) = env("SIM_SUBSTEPS") {
         opts.config.solver.substeps = v;
     }
@@ -34,6 +36,14 @@ fn main() {
             .collect();
     }
     match run_bench(&opts) {
+        Ok(results) if env::<bool>("SIM_JSON").unwrap_or(false) => {
+            for r in &results {
+                match serde_json::to_string(r) {
+                    Ok(line) => println!("{line}"),
+                    Err(e) => eprintln!("json: {e}"),
+                }
+            }
+        }
         Ok(results) => print!("{}", format_table(&results)),
         Err(e) => eprintln!("benchmark failed: {e}"),
     }

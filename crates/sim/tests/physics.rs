@@ -92,6 +92,33 @@ fn saturated_joint_applies_exactly_the_effort_limit() {
     assert!(scene.robot_state(0).unwrap().joint_pos[0] > 0.5);
 }
 
+#[test]
+fn joint_limits_stop_a_joint_driven_past_them() {
+    for limits in [true, false] {
+        let mut spec = pendulum(100.0);
+        spec.config.joint_limits = limits;
+        let mut model = (*spec.robots[0].model).clone();
+        model.joints[0].upper = 0.3;
+        spec.robots[0].model = Arc::new(model);
+        let mut scene = RapierScene::new(&spec).unwrap();
+        // The PD pushes ~30 N m into the limit (rapier's limit constraint is slightly soft).
+        scene.set_targets(0, &[0.6]).unwrap();
+        let mut max_q = f64::MIN;
+        for _ in 0..50 {
+            scene.step().unwrap();
+            max_q = max_q.max(scene.robot_state(0).unwrap().joint_pos[0]);
+        }
+        if limits {
+            assert!(max_q < 0.3 + 0.03, "limit overshoot: {max_q}");
+        } else {
+            assert!(
+                max_q > 0.55,
+                "without limits the joint reaches its target: {max_q}"
+            );
+        }
+    }
+}
+
 fn standing_h1() -> SceneSpec {
     let model = scenes::h1_model().unwrap();
     // Straight legs, leaning 0.03 rad forward at the ankles so that the centre of mass stays over

@@ -8,8 +8,14 @@ use crate::actuation::{PdCommand, implicit_torque, pd_command};
 /// Index of the revolute coordinate (AngX) in a multibody joint's spatial coordinates.
 const ANG_X: usize = 3;
 
+/// Distance to a position limit (rad) below which the limit constraint is switched on, plus
+/// the travel of `LIMIT_LOOKAHEAD_S` seconds at the current speed.
+const LIMIT_MARGIN: f64 = 0.05;
+const LIMIT_LOOKAHEAD_S: f64 = 0.02;
+
 /// Reads each joint's state, picks implicit or saturated drive, and writes the joint springs,
-/// dampers and (for saturated joints) explicit torques into the world.
+/// dampers and (for saturated joints) explicit torques into the world. Joint-limit constraints
+/// are only active near a limit: each active one costs a factorized-mass-matrix solve.
 pub(crate) fn apply_pd(world: &mut PhysicsWorld, slot: &mut RobotSlot) {
     let Some(mb) = world.multibody_joints.get_multibody_mut(slot.multibody) else {
         return;
@@ -24,6 +30,12 @@ pub(crate) fn apply_pd(world: &mut PhysicsWorld, slot: &mut RobotSlot) {
             continue;
         };
         let q = link.joint.coords()[ANG_X] as f64;
+        if slot.joint_limits {
+            let spec = &slot.model.joints[j];
+            let margin = LIMIT_MARGIN + qd.abs() * LIMIT_LOOKAHEAD_S;
+            let near = q - spec.lower < margin || spec.upper - q < margin;
+            link.joint.data.limit_axes.set(JointAxesMask::ANG_X, near);
+        }
         let cmd = pd_command(act.kp[j], act.kd[j], act.effort[j], slot.targets[j], q, qd);
         let damping = match cmd {
             PdCommand::Implicit { kp, kd, target } => {

@@ -88,6 +88,8 @@ pub(crate) struct RobotSlot {
     pub(crate) explicit_torques: bool,
     /// Whether the root is pinned.
     pub(crate) fixed_base: bool,
+    /// Whether joint position limits are enforced (toggled per joint near the limits).
+    pub(crate) joint_limits: bool,
     /// Pose of the root's rapier body frame in the root link frame.
     pub(crate) root_offset: nalgebra::Isometry3<f64>,
 }
@@ -159,6 +161,7 @@ impl RobotSlot {
             torques: vec![0.0; n],
             explicit_torques: false,
             fixed_base: false,
+            joint_limits: false,
             root_offset: build::root_offset(&model),
             model,
         })
@@ -316,6 +319,7 @@ impl Backend for RapierScene {
             spawn.actuation.validate(&spawn.model)?;
             robots.push(build::add_robot(&mut world, r, spawn, &spec.config)?);
             robots[r].fixed_base = spawn.fixed_base;
+            robots[r].joint_limits = spec.config.joint_limits;
         }
         let hooks = ExcludeHooks::new(spec.robots.iter().map(|s| s.model.as_ref()));
         let mut scene = RapierScene {
