@@ -253,3 +253,40 @@ fn link_velocities_match_finite_differences_of_poses() {
         );
     }
 }
+
+#[test]
+fn self_collision_is_off_by_default_and_reported_when_on() {
+    let model = scenes::h1_model().unwrap();
+    let mut pose: BTreeMap<String, f64> =
+        model.joints.iter().map(|j| (j.name.clone(), 0.0)).collect();
+    // Swing both forearms inward so that they cross in front of the torso.
+    pose.insert("left_shoulder_yaw_joint".into(), -1.2);
+    pose.insert("right_shoulder_yaw_joint".into(), 1.2);
+    let act = Arc::new(scenes::h1_actuation(&model, pose, true).unwrap());
+    let mut spawn = scenes::spawn_standing(&model, &act, 0.0, 0.0);
+    spawn.fixed_base = true;
+    for self_collision in [false, true] {
+        let mut config = SimConfig::default();
+        config.self_collision = self_collision;
+        let spec = SceneSpec {
+            config,
+            robots: vec![spawn.clone()],
+        };
+        let mut scene = RapierScene::new(&spec).unwrap();
+        let mut self_pairs = 0;
+        for _ in 0..25 {
+            scene.step().unwrap();
+            self_pairs += scene
+                .contacts()
+                .pairs
+                .iter()
+                .filter(|p| p.robot_a == p.robot_b)
+                .count();
+        }
+        assert_eq!(
+            self_pairs > 0,
+            self_collision,
+            "self-collision {self_collision}"
+        );
+    }
+}
