@@ -4,12 +4,18 @@
 //! - [`shape_fit`]: PHC shape fit of the body to the robot (optionally regularised, Harmanoid);
 //! - [`targets`]: the human motion on the robot-shaped body (keypoint targets);
 //! - [`motion_fit`]: PHC per-frame motion fit, with the [`interaction`] term for PHC + IC;
-//! - [`collide`]: the robots' collision shapes (grounding, penetration, link distances).
+//! - [`collide`]: the robots' collision shapes (grounding, penetration, link distances);
+//! - [`contact_map`] and [`robot_refine`]: Harmanoid's contact-aware root offset and masks;
+//! - [`direct_copy`]: ExBody's rotation copy;
+//! - [`methods`]: the [`Retargeter`] trait and the four methods;
+//! - [`quality`]: the quality report; [`reference`]: the npz export; [`pipeline`]: many clips
+//!   in parallel with caching; [`bench`]: frames/s per method and stage.
 //!
 //! Conventions: world z-up, SI units; in-memory rotations are nalgebra `UnitQuaternion`
 //! (`i, j, k, w` storage); files store quaternions `w, x, y, z`.
 
 pub mod adam;
+pub mod bench;
 pub mod collide;
 pub mod contact_map;
 pub mod direct_copy;
@@ -17,7 +23,9 @@ pub mod error;
 pub mod interaction;
 pub mod methods;
 pub mod motion_fit;
+pub mod pipeline;
 pub mod quality;
+pub mod reference;
 pub mod robot_refine;
 pub mod shape_fit;
 pub mod smooth;
