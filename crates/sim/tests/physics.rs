@@ -266,8 +266,10 @@ fn self_collision_is_off_by_default_and_reported_when_on() {
     let mut spawn = scenes::spawn_standing(&model, &act, 0.0, 0.0);
     spawn.fixed_base = true;
     for self_collision in [false, true] {
-        let mut config = SimConfig::default();
-        config.self_collision = self_collision;
+        let config = SimConfig {
+            self_collision,
+            ..Default::default()
+        };
         let spec = SceneSpec {
             config,
             robots: vec![spawn.clone()],
