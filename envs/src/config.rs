@@ -1,0 +1,272 @@
+//! The env configuration (`env:` in an experiment YAML). Every field has a documented default;
+//! unknown keys are errors.
+//!
+//! Note on `rewards`: a given map *replaces* the default term table (it does not merge with
+//! it), so overlays that delete a term with `null` (JSON Merge Patch) behave as expected when
+//! the base file lists the terms.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+use serde_json::json;
+
+use interplay_sim::SimConfig;
+
+use crate::bodies::BodySetsConfig;
+use crate::curriculum::CurriculumConfig;
+use crate::error::{EnvsError, Result};
+use crate::obs::ObsTermSpec;
+use crate::rewards::{RewardTermSpec, build_terms};
+use crate::sampling::ResetConfig;
+use crate::terminations::TerminationConfig;
+
+/// The only task so far.
+pub const TASK_INTERACTION_TRACKING: &str = "interaction_tracking";
+
+/// Which clips of the library an env plays.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ClipSelection {
+    /// Every clip.
+    All,
+    /// One clip by name.
+    Clip(String),
+    /// Every clip of a category.
+    Category(String),
+    /// A list of clip names.
+    Names(Vec<String>),
+}
+
+/// Observation groups.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ObservationsConfig {
+    /// The actor's (deployable) terms, with optional noise.
+    pub policy: Vec<ObsTermSpec>,
+    /// The critic's terms per agent (noise ignored).
+    pub critic: Vec<ObsTermSpec>,
+    /// Per-agent terms whose concatenation over both agents is the global state; `None` uses
+    /// the critic terms.
+    pub state: Option<Vec<ObsTermSpec>>,
+}
+
+fn terms(names: &[&str]) -> Vec<ObsTermSpec> {
+    names
+        .iter()
+        .map(|n| ObsTermSpec::Name((*n).to_owned()))
+        .collect()
+}
+
+fn noisy(name: &str, noise: f64) -> ObsTermSpec {
+    ObsTermSpec::WithNoise {
+        term: name.to_owned(),
+        noise,
+    }
+}
+
+impl Default for ObservationsConfig {
+    /// The paper's interactive observation o_i = (s_prop, m̂, s_other, ĉ_i, ĉ_−i, c_i) with
+    /// BeyondMimic's minimal proprioception/targets and noise, plus HOVER body targets; the
+    /// critic adds privileged terms.
+    fn default() -> Self {
+        let mut policy = vec![
+            noisy("base_ang_vel", 0.2),
+            noisy("projected_gravity", 0.05),
+            noisy("joint_pos_rel", 0.01),
+            noisy("joint_vel", 0.5),
+            ObsTermSpec::Name("last_action".into()),
+            ObsTermSpec::Name("ref_joint_pos".into()),
+            ObsTermSpec::Name("ref_joint_vel".into()),
+            noisy("ref_anchor_pos_b", 0.25),
+            noisy("ref_anchor_ori_b", 0.05),
+        ];
+        policy.extend(terms(&[
+            "ref_body_pos_h",
+            "partner_summary",
+            "ref_contact_self",
+            "ref_contact_partner",
+            "contact_state",
+            "ref_phase",
+        ]));
+        let mut critic: Vec<ObsTermSpec> = policy
+            .iter()
+            .map(|s| match s {
+                ObsTermSpec::WithNoise { term, .. } => ObsTermSpec::Name(term.clone()),
+                other => other.clone(),
+            })
+            .collect();
+        critic.extend(terms(&[
+            "base_lin_vel",
+            "body_pos_b",
+            "body_ori_b",
+            "contact_force_mag",
+            "agent_id",
+        ]));
+        ObservationsConfig {
+            policy,
+            critic,
+            state: None,
+        }
+    }
+}
+
+/// Measured-contact settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ContactConfig {
+    /// Force (N) above which a link counts as in contact (observations, metrics); 1 N as in
+    /// HOVER and BeyondMimic.
+    pub threshold: f64,
+}
+
+impl Default for ContactConfig {
+    fn default() -> Self {
+        ContactConfig { threshold: 1.0 }
+    }
+}
+
+/// The full env configuration.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EnvConfig {
+    /// Task id; only `interaction_tracking`.
+    pub task: String,
+    /// Clip selection; default `all`.
+    pub clips: ClipSelection,
+    /// Episode time limit (s); 10 (BeyondMimic). Episodes also end (truncated) at the clip end.
+    pub episode_s: f64,
+    /// Observation groups.
+    pub observations: ObservationsConfig,
+    /// Reward terms by instance name (`null` disables).
+    pub rewards: BTreeMap<String, Option<RewardTermSpec>>,
+    /// Multiply every reward by the control period (IsaacLab); default false (HOVER).
+    pub rewards_scale_by_dt: bool,
+    /// Tracking/interaction curriculum.
+    pub curriculum: CurriculumConfig,
+    /// Terminations.
+    pub terminations: TerminationConfig,
+    /// Reference-state initialization.
+    pub reset: ResetConfig,
+    /// Measured contact.
+    pub contact: ContactConfig,
+    /// Body sets.
+    pub bodies: BodySetsConfig,
+    /// Physics.
+    pub sim: SimConfig,
+}
+
+/// The default reward table: HOVER tracking terms with HOVER's scales (÷ 16, so the joint
+/// velocity term, the curriculum's r_vel, has weight 1), the paper's interaction and contact
+/// terms, and regularizers.
+pub fn default_rewards() -> BTreeMap<String, Option<RewardTermSpec>> {
+    let t = |f: &str, w: f64, p: serde_json::Value| Some(RewardTermSpec::new(f, w, p));
+    BTreeMap::from([
+        (
+            "joint_pos".into(),
+            t("track_joint_pos_exp", 2.0, json!({"sigma": 0.5})),
+        ),
+        (
+            "joint_vel".into(),
+            t("track_joint_vel_exp", 1.0, json!({"sigma": 1.0})),
+        ),
+        (
+            "body_lin_vel".into(),
+            t("track_body_lin_vel_exp", 0.5, json!({"sigma": 10.0})),
+        ),
+        (
+            "body_ang_vel".into(),
+            t("track_body_ang_vel_exp", 0.5, json!({"sigma": 10.0})),
+        ),
+        (
+            "body_pos".into(),
+            t("track_body_pos_extended_exp", 1.875, json!({})),
+        ),
+        (
+            "vr_keypoints".into(),
+            t("track_vr_keypoints_exp", 3.125, json!({"sigma": 0.03})),
+        ),
+        (
+            "interaction".into(),
+            t(
+                "interaction_exp",
+                2.0,
+                json!({"sigma_iw": 0.1, "sigma_int": 2.0, "d_min": 0.03}),
+            ),
+        ),
+        (
+            "contact".into(),
+            t(
+                "contact_expected",
+                0.5,
+                json!({"f_min": 10.0, "f_max": 200.0, "kappa": 0.5, "r_max": 1.0}),
+            ),
+        ),
+        (
+            "contact_penalty".into(),
+            t(
+                "contact_unexpected",
+                -0.5,
+                json!({"tau": 15.0, "kappa": 0.5}),
+            ),
+        ),
+        ("action_rate".into(), t("action_rate_l2", -0.1, json!({}))),
+        ("torques".into(), t("joint_torques_l2", -1e-5, json!({}))),
+        (
+            "joint_limits".into(),
+            t("joint_pos_limits", -10.0, json!({"soft_ratio": 0.9})),
+        ),
+        ("termination".into(), t("termination", -15.0, json!({}))),
+    ])
+}
+
+impl Default for EnvConfig {
+    fn default() -> Self {
+        EnvConfig {
+            task: TASK_INTERACTION_TRACKING.into(),
+            clips: ClipSelection::All,
+            episode_s: 10.0,
+            observations: ObservationsConfig::default(),
+            rewards: default_rewards(),
+            rewards_scale_by_dt: false,
+            curriculum: CurriculumConfig::default(),
+            terminations: TerminationConfig::default(),
+            reset: ResetConfig::default(),
+            contact: ContactConfig::default(),
+            bodies: BodySetsConfig::default(),
+            sim: SimConfig::default(),
+        }
+    }
+}
+
+impl EnvConfig {
+    /// Checks every section that can be checked without a robot (reward parameters included).
+    pub fn validate(&self) -> Result<()> {
+        if self.task != TASK_INTERACTION_TRACKING {
+            return Err(EnvsError::config(
+                "task",
+                format!(
+                    "unknown task `{}`; known: {TASK_INTERACTION_TRACKING}",
+                    self.task
+                ),
+            ));
+        }
+        if !(self.episode_s.is_finite() && self.episode_s > 0.0) {
+            return Err(EnvsError::config(
+                "episode_s",
+                format!("must be finite and > 0, got {}", self.episode_s),
+            ));
+        }
+        if !(self.contact.threshold.is_finite() && self.contact.threshold >= 0.0) {
+            return Err(EnvsError::config(
+                "contact.threshold",
+                "must be finite and >= 0",
+            ));
+        }
+        build_terms(self.rewards.iter())?;
+        self.curriculum.validate()?;
+        self.terminations.validate()?;
+        self.reset.validate()?;
+        self.sim.validate()?;
+        Ok(())
+    }
+}

@@ -1,0 +1,140 @@
+//! The paper's tracking-proficiency curriculum (§3.4) as a module.
+//!
+//! Definition chosen here (the paper leaves it open, see `docs/rewards.md`): once per update
+//! (a training iteration; the learner calls [`crate::InteractionEnv::update_curriculum`]),
+//! `s = k̄_vel / k*`, where `k̄_vel = mean r^vel / γ^vel` is the mean over the steps and agents
+//! since the last update of the joint-velocity tracking kernel (the term's value without weight
+//! and scale) and `k*` the `proficiency` threshold. `α = 1` if `s < 1`, else `1/√s`. Tracking
+//! scales are multiplied by α and interaction and contact scales by 1/α, compounding across
+//! updates and clamped to `[min_tracking_scale, 1]` and `[1, max_interaction_scale]`.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{EnvsError, Result};
+use crate::rewards::RewardGroup;
+
+/// Curriculum settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CurriculumConfig {
+    /// Whether the scales change at all (off: every scale stays 1).
+    pub enabled: bool,
+    /// Instance name of the joint-velocity tracking term whose kernel measures proficiency.
+    pub velocity_term: String,
+    /// Kernel value k* at which tracking counts as proficient (s = 1).
+    pub proficiency: f64,
+    /// Lower clamp of the tracking scale.
+    pub min_tracking_scale: f64,
+    /// Upper clamp of the interaction and contact scale.
+    pub max_interaction_scale: f64,
+}
+
+impl Default for CurriculumConfig {
+    fn default() -> Self {
+        CurriculumConfig {
+            enabled: true,
+            velocity_term: "joint_vel".into(),
+            proficiency: 0.8,
+            min_tracking_scale: 0.25,
+            max_interaction_scale: 4.0,
+        }
+    }
+}
+
+/// The curriculum state: one scale for tracking terms, one for interaction and contact terms.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Curriculum {
+    /// Settings.
+    pub config: CurriculumConfig,
+    /// Current scale of `tracking` terms (γ_k, relative to the configured weights).
+    pub tracking_scale: f64,
+    /// Current scale of `interaction` and `contact` terms.
+    pub interaction_scale: f64,
+}
+
+/// What one update did (logged as `curriculum/<field>`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CurriculumStats {
+    /// Proficiency s (NaN when no step was recorded).
+    pub s: f64,
+    /// Gain α.
+    pub alpha: f64,
+    /// Tracking scale after the update.
+    pub tracking_scale: f64,
+    /// Interaction/contact scale after the update.
+    pub interaction_scale: f64,
+}
+
+impl CurriculumStats {
+    /// `(name, value)` pairs with stable metric names.
+    pub fn metrics(&self) -> [(&'static str, f64); 4] {
+        [
+            ("curriculum/s", self.s),
+            ("curriculum/alpha", self.alpha),
+            ("curriculum/tracking_scale", self.tracking_scale),
+            ("curriculum/interaction_scale", self.interaction_scale),
+        ]
+    }
+}
+
+impl CurriculumConfig {
+    /// Checks ranges.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |k: &str, m: &str| Err(EnvsError::config(format!("curriculum.{k}"), m));
+        if !(self.proficiency.is_finite() && self.proficiency > 0.0 && self.proficiency <= 1.0) {
+            return bad("proficiency", "must be in (0, 1]");
+        }
+        if !(self.min_tracking_scale > 0.0 && self.min_tracking_scale <= 1.0) {
+            return bad("min_tracking_scale", "must be in (0, 1]");
+        }
+        if !(self.max_interaction_scale.is_finite() && self.max_interaction_scale >= 1.0) {
+            return bad("max_interaction_scale", "must be finite and >= 1");
+        }
+        Ok(())
+    }
+}
+
+/// `α(s)`: 1 below 1, `1/√s` from 1 on.
+pub fn gain(s: f64) -> f64 {
+    if s < 1.0 { 1.0 } else { 1.0 / s.sqrt() }
+}
+
+impl Curriculum {
+    /// Scales start at 1.
+    pub fn new(config: CurriculumConfig) -> Self {
+        Curriculum {
+            config,
+            tracking_scale: 1.0,
+            interaction_scale: 1.0,
+        }
+    }
+
+    /// The scale of a reward group.
+    pub fn scale(&self, group: RewardGroup) -> f64 {
+        match group {
+            RewardGroup::Tracking => self.tracking_scale,
+            RewardGroup::Interaction | RewardGroup::Contact => self.interaction_scale,
+            RewardGroup::Regularization => 1.0,
+        }
+    }
+
+    /// One update from the mean velocity kernel `k̄_vel` (`None`: no data, nothing changes).
+    pub fn update(&mut self, mean_kernel: Option<f64>) -> CurriculumStats {
+        let s = mean_kernel.map_or(f64::NAN, |k| k / self.config.proficiency);
+        let alpha = if self.config.enabled && s.is_finite() {
+            gain(s)
+        } else {
+            1.0
+        };
+        self.tracking_scale =
+            (self.tracking_scale * alpha).clamp(self.config.min_tracking_scale, 1.0);
+        self.interaction_scale =
+            (self.interaction_scale / alpha).clamp(1.0, self.config.max_interaction_scale);
+        CurriculumStats {
+            s,
+            alpha,
+            tracking_scale: self.tracking_scale,
+            interaction_scale: self.interaction_scale,
+        }
+    }
+}

@@ -1,0 +1,884 @@
+//! [`InteractionEnv`]: the vectorized two-humanoid `interaction_tracking` env.
+//!
+//! Step order of every env (one rayon task per env; details in the crate docs):
+//! action → decimation × physics → terminations → rewards → reset (if done) → advance the
+//! reference → observations. After a reset to frame k0 the reference advances to k0 + 1; the
+//! observation at frame k shows frame k's targets and the next step is judged against frame k.
+
+use std::sync::Arc;
+
+use nalgebra::Vector3;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+
+use interplay_core::env::{
+    EnvError, EnvSpec, INFO_LENGTH, INFO_RETURN, INFO_TERM_PREFIX, StepOutput, VecMultiAgentEnv,
+    agent_names, check_actions,
+};
+use interplay_core::spaces::BoxSpace;
+use interplay_robot::{KeypointSet, Robot};
+use interplay_sim::{Backend, RapierScene, RobotSpawn, RobotState, SceneSpec};
+
+use crate::bodies::BodySets;
+use crate::config::{ClipSelection, EnvConfig};
+use crate::context::{AgentStep, JointLimits, StepContext};
+use crate::curriculum::{Curriculum, CurriculumStats};
+use crate::error::{EnvsError, Result};
+use crate::metrics::EpisodeRecord;
+use crate::obs::{ObsContext, ObsEntry, resolve_group};
+use crate::reference::{BodyFrame, ReferencePair, ReferenceTrack};
+use crate::rewards::{ActiveTerm, RewardGroup, build_terms};
+use crate::sampling::{ClipBins, ClipOrder, sample_frame};
+use crate::terminations::{TerminationConfig, TerminationReason};
+
+/// Everything the per-env step reads and never writes.
+struct Shared {
+    robot: Robot,
+    sets: BodySets,
+    limits: JointLimits,
+    terms: Vec<ActiveTerm>,
+    policy: Vec<ObsEntry>,
+    critic: Vec<ObsEntry>,
+    state: Vec<ObsEntry>,
+    tracks: Vec<ReferenceTrack>,
+    terminations: TerminationConfig,
+    cfg: EnvConfig,
+    max_steps: usize,
+    dt: f64,
+    n_envs: usize,
+    dims: [usize; 3],
+}
+
+/// Per-step inputs computed serially before the parallel section.
+struct StepInputs<'a> {
+    scales: Vec<f64>,
+    probs: &'a [Vec<f64>],
+    record: bool,
+}
+
+/// One finished episode's statistics.
+#[derive(Clone, Debug, Default)]
+struct Finished {
+    returns: [f64; 2],
+    length: usize,
+    term_sums: Vec<[f64; 2]>,
+    reasons: [Option<TerminationReason>; 2],
+    failure: Option<(usize, usize)>,
+    record: Option<EpisodeRecord>,
+}
+
+/// One env's scene and episode state.
+struct Slot {
+    index: usize,
+    scene: RapierScene,
+    rng: ChaCha8Rng,
+    episodes: usize,
+    clip: usize,
+    frame: usize,
+    steps: usize,
+    action: [Vec<f64>; 2],
+    last_action: [Vec<f64>; 2],
+    sim: [BodyFrame; 2],
+    ground: [Vec<Vector3<f64>>; 2],
+    from_robot: [Vec<Vector3<f64>>; 2],
+    torques: [Vec<f64>; 2],
+    term_sums: Vec<[f64; 2]>,
+    returns: [f64; 2],
+    vel_kernel: (f64, usize),
+    rewards: [f64; 2],
+    terminated: [bool; 2],
+    truncated: bool,
+    done: bool,
+    obs: [Vec<f32>; 3],
+    final_obs: [Vec<f32>; 3],
+    finished: Option<Finished>,
+    record: Option<EpisodeRecord>,
+    /// CPU time of whole steps and of their physics (s), for the benchmark.
+    timing: (f64, f64),
+}
+
+/// The vectorized `interaction_tracking` env (implements [`VecMultiAgentEnv`]).
+pub struct InteractionEnv {
+    spec: EnvSpec,
+    shared: Arc<Shared>,
+    slots: Vec<Slot>,
+    curriculum: Curriculum,
+    bins: Vec<ClipBins>,
+    vel_term: Option<usize>,
+    recording: bool,
+    records: Vec<EpisodeRecord>,
+}
+
+fn select_clips(sel: &ClipSelection, library: &[ReferencePair]) -> Result<Vec<ReferencePair>> {
+    let pick = |f: &dyn Fn(&ReferencePair) -> bool| {
+        library.iter().filter(|c| f(c)).cloned().collect::<Vec<_>>()
+    };
+    let chosen = match sel {
+        ClipSelection::All => library.to_vec(),
+        ClipSelection::Clip(n) => pick(&|c| &c.name == n),
+        ClipSelection::Category(cat) => pick(&|c| &c.category == cat),
+        ClipSelection::Names(names) => {
+            if let Some((i, n)) = names
+                .iter()
+                .enumerate()
+                .find(|(_, n)| !library.iter().any(|c| &c.name == *n))
+            {
+                return Err(EnvsError::config(
+                    format!("clips.names[{i}]"),
+                    format!("no clip `{n}` in the library"),
+                ));
+            }
+            pick(&|c| names.contains(&c.name))
+        }
+    };
+    if chosen.is_empty() {
+        let known: Vec<&str> = library.iter().map(|c| c.name.as_str()).collect();
+        return Err(EnvsError::config(
+            "clips",
+            format!("selects no clip; library: {}", known.join(", ")),
+        ));
+    }
+    Ok(chosen)
+}
+
+fn joint_limits(robot: &Robot) -> JointLimits {
+    let (lower, upper) = robot.model.position_limits();
+    let effort = robot
+        .model
+        .actuated_joints()
+        .iter()
+        .map(|&j| robot.model.joints[j].limit.effort)
+        .collect();
+    JointLimits {
+        lower,
+        upper,
+        effort,
+        default_q: robot.default_q().to_vec(),
+    }
+}
+
+impl InteractionEnv {
+    /// Builds `n_envs` scenes of `robot` playing the clips of `library` that `cfg.clips`
+    /// selects.
+    pub fn new(
+        cfg: &EnvConfig,
+        robot: &Robot,
+        library: &[ReferencePair],
+        n_envs: usize,
+    ) -> Result<Self> {
+        cfg.validate()?;
+        if n_envs == 0 {
+            return Err(EnvsError::config("n_envs", "must be >= 1"));
+        }
+        let dt = cfg.sim.control_dt();
+        let tracks = select_clips(&cfg.clips, library)?
+            .iter()
+            .map(|p| ReferenceTrack::build(p, robot, dt))
+            .collect::<Result<Vec<_>>>()?;
+        if let Some(t) = tracks.iter().find(|t| t.len() < 2) {
+            return Err(EnvsError::reference(
+                &t.name,
+                "shorter than two control steps",
+            ));
+        }
+        let sets = BodySets::resolve(&cfg.bodies, robot)?;
+        let terms = build_terms(cfg.rewards.iter())?;
+        let policy = resolve_group("observations.policy", &cfg.observations.policy, &sets)?;
+        let critic = resolve_group("observations.critic", &cfg.observations.critic, &sets)?;
+        let state_specs = cfg
+            .observations
+            .state
+            .as_ref()
+            .unwrap_or(&cfg.observations.critic);
+        let state = resolve_group("observations.state", state_specs, &sets)?;
+        let dim = |g: &[ObsEntry]| g.iter().map(|e| e.dim).sum::<usize>();
+        let dims = [dim(&policy), dim(&critic), 2 * dim(&state)];
+        let vel_term = terms
+            .iter()
+            .position(|t| t.name == cfg.curriculum.velocity_term);
+        if cfg.curriculum.enabled && vel_term.is_none() {
+            return Err(EnvsError::config(
+                "curriculum.velocity_term",
+                format!("no active reward term `{}`", cfg.curriculum.velocity_term),
+            ));
+        }
+        let n_joints = robot.model.dof();
+        let spec = EnvSpec {
+            n_envs,
+            agent_names: agent_names(2),
+            action_space: BoxSpace::unbounded(n_joints),
+            policy_obs_space: BoxSpace::unbounded(dims[0]),
+            critic_obs_space: BoxSpace::unbounded(dims[1]),
+            state_space: BoxSpace::unbounded(dims[2]),
+            reward_terms: terms.iter().map(|t| t.name.clone()).collect(),
+        };
+        let bins = tracks
+            .iter()
+            .map(|t| ClipBins::new(t.len(), dt, cfg.reset.bin_s))
+            .collect();
+        let max_steps = ((cfg.episode_s / dt).round() as usize).max(1);
+        let shared = Arc::new(Shared {
+            limits: joint_limits(robot),
+            robot: robot.clone(),
+            sets,
+            terms,
+            policy,
+            critic,
+            state,
+            terminations: cfg.terminations.clone(),
+            cfg: cfg.clone(),
+            tracks,
+            max_steps,
+            dt,
+            n_envs,
+            dims,
+        });
+        let slots = (0..n_envs)
+            .map(|e| Slot::new(e, &shared))
+            .collect::<Result<Vec<_>>>()?;
+        Ok(InteractionEnv {
+            spec,
+            shared,
+            slots,
+            curriculum: Curriculum::new(cfg.curriculum.clone()),
+            bins,
+            vel_term,
+            recording: false,
+            records: Vec::new(),
+        })
+    }
+
+    /// The active reward terms `(instance, function, weight, group)` (the start-up table).
+    pub fn reward_table(&self) -> Vec<(String, &'static str, f64, RewardGroup)> {
+        self.shared
+            .terms
+            .iter()
+            .map(|t| (t.name.clone(), t.function, t.weight, t.group))
+            .collect()
+    }
+
+    /// Names and dimensions of the terms of the `policy`, `critic` and per-agent `state` groups.
+    pub fn observation_layout(&self) -> [Vec<(&'static str, usize)>; 3] {
+        let l = |g: &[ObsEntry]| g.iter().map(|e| (e.name, e.dim)).collect();
+        [
+            l(&self.shared.policy),
+            l(&self.shared.critic),
+            l(&self.shared.state),
+        ]
+    }
+
+    /// Clip names in play, in index order.
+    pub fn clip_names(&self) -> Vec<&str> {
+        self.shared.tracks.iter().map(|t| t.name.as_str()).collect()
+    }
+
+    /// Adaptive-sampling failure levels per clip and bin.
+    pub fn failure_bins(&self) -> &[ClipBins] {
+        &self.bins
+    }
+
+    /// The curriculum state.
+    pub fn curriculum(&self) -> &Curriculum {
+        &self.curriculum
+    }
+
+    /// Restores curriculum scales (e.g. when resuming).
+    pub fn set_curriculum_scales(&mut self, tracking: f64, interaction: f64) {
+        self.curriculum.tracking_scale = tracking;
+        self.curriculum.interaction_scale = interaction;
+    }
+
+    /// One curriculum update from the velocity-kernel statistics gathered since the last call
+    /// (call once per training iteration; log the returned stats).
+    pub fn update_curriculum(&mut self) -> CurriculumStats {
+        let (sum, n) = self.slots.iter_mut().fold((0.0, 0), |(s, n), slot| {
+            let (a, b) = std::mem::take(&mut slot.vel_kernel);
+            (s + a, n + b)
+        });
+        self.curriculum.update((n > 0).then(|| sum / n as f64))
+    }
+
+    /// Records every episode (tracked keypoints, contacts, terminations) for evaluation.
+    pub fn set_recording(&mut self, on: bool) {
+        self.recording = on;
+    }
+
+    /// Takes the episodes recorded since the last call (in the order they finished).
+    pub fn take_records(&mut self) -> Vec<EpisodeRecord> {
+        std::mem::take(&mut self.records)
+    }
+
+    /// Simulated state of agent `a` in env `e` (for tests and renderers).
+    pub fn sim_frame(&self, e: usize, a: usize) -> Option<&BodyFrame> {
+        self.slots.get(e).and_then(|s| s.sim.get(a))
+    }
+
+    /// Current `(clip, frame)` of env `e`.
+    pub fn phase(&self, e: usize) -> Option<(usize, usize)> {
+        self.slots.get(e).map(|s| (s.clip, s.frame))
+    }
+
+    /// Mutable access to env `e`'s scene (tests and scripted perturbations).
+    pub fn scene_mut(&mut self, e: usize) -> Option<&mut RapierScene> {
+        self.slots.get_mut(e).map(|s| &mut s.scene)
+    }
+
+    /// CPU seconds spent in env steps and in their physics since the last call, summed over
+    /// envs.
+    pub fn take_timing(&mut self) -> (f64, f64) {
+        self.slots.iter_mut().fold((0.0, 0.0), |(w, p), s| {
+            let (a, b) = std::mem::take(&mut s.timing);
+            (w + a, p + b)
+        })
+    }
+
+    /// Raw physics only (benchmark baseline): sets the actions and advances every scene one
+    /// control step, resetting a scene to a sampled reference state at the clip end or when
+    /// unhealthy; no terminations, rewards or observations.
+    pub fn step_physics_only(&mut self, actions: &[f32]) -> std::result::Result<(), EnvError> {
+        check_actions(&self.spec, actions)?;
+        let probs = self.probabilities();
+        let sh = self.shared.clone();
+        let j = sh.robot.model.dof();
+        self.slots
+            .par_iter_mut()
+            .zip(actions.par_chunks(2 * j))
+            .try_for_each(|(s, act)| {
+                for a in 0..2 {
+                    let v: Vec<f64> = act[a * j..(a + 1) * j]
+                        .iter()
+                        .map(|x| f64::from(*x))
+                        .collect();
+                    s.scene.set_action(a, &v).map_err(backend)?;
+                }
+                let ok = s.scene.step().is_ok();
+                s.frame += 1;
+                if !ok || s.frame + 1 >= sh.tracks[s.clip].len() {
+                    s.reset_episode(&sh, &probs, false)?;
+                }
+                Ok(())
+            })
+    }
+
+    fn probabilities(&self) -> Vec<Vec<f64>> {
+        self.bins
+            .iter()
+            .map(|b| b.probabilities(self.shared.cfg.reset.uniform_ratio))
+            .collect()
+    }
+
+    fn scales(&self) -> Vec<f64> {
+        self.shared
+            .terms
+            .iter()
+            .map(|t| t.weight * self.curriculum.scale(t.group))
+            .collect()
+    }
+
+    fn write_outputs(&mut self, out: &mut StepOutput) {
+        let [pd, cd, sd] = self.shared.dims;
+        for s in &self.slots {
+            let e = s.index;
+            out.policy_obs[e * 2 * pd..(e + 1) * 2 * pd].copy_from_slice(&s.obs[0]);
+            out.critic_obs[e * 2 * cd..(e + 1) * 2 * cd].copy_from_slice(&s.obs[1]);
+            out.state[e * sd..(e + 1) * sd].copy_from_slice(&s.obs[2]);
+            for a in 0..2 {
+                out.rewards[e * 2 + a] = s.rewards[a] as f32;
+                out.terminated[e * 2 + a] = s.terminated[a];
+                out.truncated[e * 2 + a] = s.truncated && !s.terminated[a];
+                out.active[e * 2 + a] = true;
+            }
+            out.episode_done[e] = s.done;
+            if s.done {
+                out.final_policy_obs[e * 2 * pd..(e + 1) * 2 * pd].copy_from_slice(&s.final_obs[0]);
+                out.final_critic_obs[e * 2 * cd..(e + 1) * 2 * cd].copy_from_slice(&s.final_obs[1]);
+                out.final_state[e * sd..(e + 1) * sd].copy_from_slice(&s.final_obs[2]);
+            }
+        }
+    }
+
+    fn collect_finished(&mut self, out: &mut StepOutput) {
+        let names: Vec<String> = self
+            .shared
+            .terms
+            .iter()
+            .map(|t| format!("{INFO_TERM_PREFIX}{}", t.name))
+            .collect();
+        for s in &mut self.slots {
+            let Some(f) = s.finished.take() else { continue };
+            for a in 0..2 {
+                out.episode_info.push(INFO_RETURN, f.returns[a] as f32);
+                out.episode_info.push(INFO_LENGTH, f.length as f32);
+                for (name, sums) in names.iter().zip(&f.term_sums) {
+                    out.episode_info.push(name, sums[a] as f32);
+                }
+                for r in TerminationReason::ALL {
+                    out.episode_info.push(
+                        &format!("termination/{}", r.name()),
+                        f32::from(u8::from(f.reasons[a] == Some(r))),
+                    );
+                }
+            }
+            if let Some((clip, frame)) = f.failure {
+                let b = &mut self.bins[clip];
+                let bin = b.bin(frame);
+                b.current[bin] += 1.0;
+            }
+            if let Some(r) = f.record {
+                self.records.push(r);
+            }
+        }
+        if self.shared.cfg.reset.sampling == crate::sampling::PhaseSampling::Adaptive {
+            let alpha = self.shared.cfg.reset.ema_alpha;
+            self.bins.iter_mut().for_each(|b| b.smooth(alpha));
+        }
+    }
+
+    fn check_finite(&self, out: &StepOutput) -> std::result::Result<(), EnvError> {
+        let [pd, _, _] = self.shared.dims;
+        if let Some(i) = out.rewards.iter().position(|r| !r.is_finite()) {
+            return Err(EnvError::NonFinite {
+                what: "reward",
+                env: i / 2,
+                agent: i % 2,
+            });
+        }
+        if let Some(i) = out.policy_obs.iter().position(|r| !r.is_finite()) {
+            let row = i / pd.max(1);
+            return Err(EnvError::NonFinite {
+                what: "observation",
+                env: row / 2,
+                agent: row % 2,
+            });
+        }
+        Ok(())
+    }
+}
+
+impl VecMultiAgentEnv for InteractionEnv {
+    fn spec(&self) -> &EnvSpec {
+        &self.spec
+    }
+
+    fn reset(&mut self, seed: u64, out: &mut StepOutput) -> std::result::Result<(), EnvError> {
+        out.check(&self.spec)?;
+        out.begin_step();
+        let probs = self.probabilities();
+        let sh = self.shared.clone();
+        let record = self.recording;
+        self.slots.par_iter_mut().try_for_each(|s| {
+            s.rng = ChaCha8Rng::seed_from_u64(seed);
+            s.rng.set_stream(s.index as u64);
+            s.episodes = 0;
+            s.vel_kernel = (0.0, 0);
+            s.reset_episode(&sh, &probs, record)?;
+            s.observe(&sh, false);
+            Ok::<(), EnvError>(())
+        })?;
+        self.records.clear();
+        self.write_outputs(out);
+        out.episode_done.fill(false);
+        self.check_finite(out)
+    }
+
+    fn step(&mut self, actions: &[f32], out: &mut StepOutput) -> std::result::Result<(), EnvError> {
+        out.check(&self.spec)?;
+        check_actions(&self.spec, actions)?;
+        out.begin_step();
+        let probs = self.probabilities();
+        let inputs = StepInputs {
+            scales: self.scales(),
+            probs: &probs,
+            record: self.recording,
+        };
+        let sh = self.shared.clone();
+        let vel_term = self.vel_term;
+        let per_env = 2 * sh.robot.model.dof();
+        self.slots
+            .par_iter_mut()
+            .zip(actions.par_chunks(per_env))
+            .try_for_each(|(s, a)| s.step(&sh, &inputs, a, vel_term))?;
+        self.write_outputs(out);
+        self.collect_finished(out);
+        self.check_finite(out)
+    }
+}
+
+fn backend(e: impl std::fmt::Display) -> EnvError {
+    EnvError::Backend(e.to_string())
+}
+
+impl Slot {
+    fn new(index: usize, sh: &Shared) -> Result<Self> {
+        let model = Arc::new(interplay_sim::ArticulationSpec::from_robot(&sh.robot)?);
+        let tables = interplay_sim::ActuationTables::from_robot_config(&sh.robot.config);
+        let act = Arc::new(interplay_sim::Actuation::from_tables(&model, &tables)?);
+        let feet = sh.robot.config.feet.clone();
+        let first = &sh.tracks[0].frames;
+        let robots = (0..2)
+            .map(|a| {
+                let f = &first[a][0];
+                RobotSpawn {
+                    model: model.clone(),
+                    actuation: act.clone(),
+                    feet: feet.clone(),
+                    initial: RobotState::at_rest(*f.root(), f.q.clone()),
+                    fixed_base: false,
+                }
+            })
+            .collect();
+        let scene = RapierScene::new(&SceneSpec {
+            config: sh.cfg.sim.clone(),
+            robots,
+        })?;
+        let j = sh.robot.model.dof();
+        let l = sh.sets.n_links;
+        Ok(Slot {
+            index,
+            scene,
+            rng: ChaCha8Rng::seed_from_u64(0),
+            episodes: 0,
+            clip: 0,
+            frame: 0,
+            steps: 0,
+            action: [vec![0.0; j], vec![0.0; j]],
+            last_action: [vec![0.0; j], vec![0.0; j]],
+            sim: Default::default(),
+            ground: [vec![Vector3::zeros(); l], vec![Vector3::zeros(); l]],
+            from_robot: [vec![Vector3::zeros(); l], vec![Vector3::zeros(); l]],
+            torques: [vec![0.0; j], vec![0.0; j]],
+            term_sums: vec![[0.0; 2]; sh.terms.len()],
+            returns: [0.0; 2],
+            vel_kernel: (0.0, 0),
+            rewards: [0.0; 2],
+            terminated: [false; 2],
+            truncated: false,
+            done: false,
+            obs: [
+                vec![0.0; 2 * sh.dims[0]],
+                vec![0.0; 2 * sh.dims[1]],
+                vec![0.0; sh.dims[2]],
+            ],
+            final_obs: [
+                vec![0.0; 2 * sh.dims[0]],
+                vec![0.0; 2 * sh.dims[1]],
+                vec![0.0; sh.dims[2]],
+            ],
+            finished: None,
+            record: None,
+            timing: (0.0, 0.0),
+        })
+    }
+
+    /// Reads both robots' state and the contact forces of the last step from the scene.
+    fn read_scene(&mut self, kps: &KeypointSet) -> std::result::Result<(), EnvError> {
+        for a in 0..2 {
+            let links = self.scene.link_states(a).map_err(backend)?;
+            let st = self.scene.robot_state(a).map_err(backend)?;
+            let f = &mut self.sim[a];
+            f.link_pose.clear();
+            f.link_linvel.clear();
+            f.link_angvel.clear();
+            for l in &links {
+                f.link_pose.push(l.pose);
+                f.link_linvel.push(l.linvel);
+                f.link_angvel.push(l.angvel);
+            }
+            kps.positions_into(&f.link_pose, &mut f.keypoints)
+                .map_err(backend)?;
+            f.keypoint_vel.clear();
+            for (p, k) in kps.points.iter().zip(&f.keypoints) {
+                let origin = f.link_pose[p.link].translation.vector;
+                f.keypoint_vel
+                    .push(f.link_linvel[p.link] + f.link_angvel[p.link].cross(&(k - origin)));
+            }
+            f.q = st.joint_pos;
+            f.qd = st.joint_vel;
+            let c = self.scene.contacts();
+            let fill = |dst: &mut Vec<Vector3<f64>>, src: Option<&Vec<Vector3<f64>>>| {
+                dst.iter_mut().enumerate().for_each(|(i, d)| {
+                    *d = src
+                        .and_then(|s| s.get(i))
+                        .copied()
+                        .unwrap_or_else(Vector3::zeros)
+                });
+            };
+            fill(&mut self.ground[a], c.ground.get(a));
+            fill(&mut self.from_robot[a], c.from_robots.get(a));
+            let t = self.scene.applied_torques(a).map_err(backend)?;
+            self.torques[a].copy_from_slice(t);
+        }
+        Ok(())
+    }
+
+    fn agent_step<'a>(&'a self, sh: &'a Shared, a: usize, frame: usize) -> AgentStep<'a> {
+        let track = &sh.tracks[self.clip];
+        AgentStep {
+            sim: &self.sim[a],
+            reference: &track.frames[a][frame],
+            ref_contact: &track.contact[a][frame],
+            ground_force: &self.ground[a],
+            robot_force: &self.from_robot[a],
+            torques: &self.torques[a],
+            action: &self.action[a],
+            last_action: &self.last_action[a],
+            terminated: self.terminated[a],
+        }
+    }
+
+    fn reset_episode(
+        &mut self,
+        sh: &Shared,
+        probs: &[Vec<f64>],
+        record: bool,
+    ) -> std::result::Result<(), EnvError> {
+        let n_clips = sh.tracks.len();
+        self.clip = match sh.cfg.reset.clip_order {
+            ClipOrder::Random => self.rng.random_range(0..n_clips),
+            ClipOrder::RoundRobin => (self.index + self.episodes * sh.n_envs) % n_clips,
+        };
+        self.episodes += 1;
+        let track = &sh.tracks[self.clip];
+        let bins = ClipBins::new(track.len(), sh.dt, sh.cfg.reset.bin_s);
+        self.frame = sample_frame(
+            sh.cfg.reset.sampling,
+            &bins,
+            &probs[self.clip],
+            &mut self.rng,
+        );
+        self.scene.reset();
+        let noise = sh.cfg.reset.joint_pos_noise;
+        for a in 0..2 {
+            let f = &track.frames[a][self.frame];
+            let mut q = f.q.clone();
+            if noise > 0.0 {
+                q.iter_mut()
+                    .for_each(|v| *v += self.rng.random_range(-noise..=noise));
+            }
+            let state = RobotState {
+                root_pose: *f.root(),
+                root_linvel: f.link_linvel[0],
+                root_angvel: f.link_angvel[0],
+                joint_pos: q,
+                joint_vel: f.qd.clone(),
+            };
+            self.scene.set_robot_state(a, &state).map_err(backend)?;
+            self.action[a].fill(0.0);
+            self.last_action[a].fill(0.0);
+        }
+        self.read_scene(&sh.robot.resolved().keypoints)?;
+        for a in 0..2 {
+            self.ground[a].fill(Vector3::zeros());
+            self.from_robot[a].fill(Vector3::zeros());
+        }
+        self.steps = 0;
+        self.returns = [0.0; 2];
+        self.term_sums.iter_mut().for_each(|s| *s = [0.0; 2]);
+        self.record = record.then(|| EpisodeRecord::new(&track.name, &track.category));
+        self.record_frame(sh);
+        // Advance the reference: the first observation shows the target of the first step.
+        self.frame += 1;
+        Ok(())
+    }
+
+    fn record_frame(&mut self, sh: &Shared) {
+        let Some(mut rec) = self.record.take() else {
+            return;
+        };
+        let th = sh.cfg.contact.threshold;
+        for a in 0..2 {
+            let st = self.agent_step(sh, a, self.frame);
+            rec.push(
+                a,
+                &sh.sets.tracked,
+                st.sim,
+                st.reference,
+                st.robot_force,
+                st.ref_contact,
+                th,
+            );
+        }
+        self.record = Some(rec);
+    }
+
+    fn step(
+        &mut self,
+        sh: &Shared,
+        inp: &StepInputs<'_>,
+        actions: &[f32],
+        vel_term: Option<usize>,
+    ) -> std::result::Result<(), EnvError> {
+        let t0 = std::time::Instant::now();
+        let r = self.step_inner(sh, inp, actions, vel_term);
+        self.timing.0 += t0.elapsed().as_secs_f64();
+        r
+    }
+
+    fn step_inner(
+        &mut self,
+        sh: &Shared,
+        inp: &StepInputs<'_>,
+        actions: &[f32],
+        vel_term: Option<usize>,
+    ) -> std::result::Result<(), EnvError> {
+        let j = sh.robot.model.dof();
+        for a in 0..2 {
+            std::mem::swap(&mut self.last_action[a], &mut self.action[a]);
+            for (d, s) in self.action[a].iter_mut().zip(&actions[a * j..(a + 1) * j]) {
+                *d = f64::from(*s);
+            }
+            self.scene.set_action(a, &self.action[a]).map_err(backend)?;
+        }
+        let tp = std::time::Instant::now();
+        let healthy = self.scene.step().is_ok() && self.scene.health().is_healthy();
+        self.timing.1 += tp.elapsed().as_secs_f64();
+        let mut reasons = [None; 2];
+        if healthy {
+            self.read_scene(&sh.robot.resolved().keypoints)?;
+            for (a, r) in reasons.iter_mut().enumerate() {
+                *r = sh
+                    .terminations
+                    .check(&self.agent_step(sh, a, self.frame), &sh.sets);
+            }
+        } else {
+            reasons = [Some(TerminationReason::SimHealth); 2];
+        }
+        self.terminated = [reasons[0].is_some(), reasons[1].is_some()];
+        self.compute_rewards(sh, &inp.scales, healthy, vel_term);
+        self.steps += 1;
+        let track_len = sh.tracks[self.clip].len();
+        let any_term = self.terminated.iter().any(|t| *t);
+        // A partner of a terminated agent is cut off (truncated, bootstrapped): it did not fail.
+        self.truncated = any_term || self.steps >= sh.max_steps || self.frame + 1 >= track_len;
+        self.done = any_term || self.truncated;
+        if healthy {
+            self.record_frame(sh);
+        }
+        if self.done {
+            let next = (self.frame + 1).min(track_len - 1);
+            if healthy {
+                self.frame = next;
+                self.observe(sh, true);
+            } else {
+                self.final_obs.iter_mut().for_each(|o| o.fill(0.0));
+            }
+            self.finish(reasons);
+            self.reset_episode(sh, inp.probs, inp.record)?;
+        } else {
+            self.frame += 1;
+        }
+        self.observe(sh, false);
+        Ok(())
+    }
+
+    fn compute_rewards(
+        &mut self,
+        sh: &Shared,
+        scales: &[f64],
+        healthy: bool,
+        vel_term: Option<usize>,
+    ) {
+        let values: Vec<[f64; 2]> = {
+            let ctx = StepContext {
+                agents: [
+                    self.agent_step(sh, 0, self.frame),
+                    self.agent_step(sh, 1, self.frame),
+                ],
+                sets: &sh.sets,
+                limits: &sh.limits,
+                dt: sh.dt,
+            };
+            sh.terms
+                .iter()
+                .map(|term| {
+                    let mut v = [0.0; 2];
+                    if healthy || !term.term.needs_state() {
+                        term.term.compute(&ctx, &mut v);
+                    }
+                    v
+                })
+                .collect()
+        };
+        if let Some(i) = vel_term.filter(|_| healthy) {
+            self.vel_kernel.0 += values[i][0] + values[i][1];
+            self.vel_kernel.1 += 2;
+        }
+        let dt_scale = if sh.cfg.rewards_scale_by_dt {
+            sh.dt
+        } else {
+            1.0
+        };
+        let mut total = [0.0; 2];
+        for ((v, scale), sums) in values.iter().zip(scales).zip(self.term_sums.iter_mut()) {
+            for a in 0..2 {
+                let r = scale * v[a] * dt_scale;
+                sums[a] += r;
+                total[a] += r;
+            }
+        }
+        self.rewards = total;
+        self.returns[0] += total[0];
+        self.returns[1] += total[1];
+    }
+
+    fn finish(&mut self, reasons: [Option<TerminationReason>; 2]) {
+        let failed = reasons.iter().any(|r| r.is_some());
+        let mut record = self.record.take();
+        if let Some(r) = record.as_mut() {
+            r.terminated = [reasons[0].is_some(), reasons[1].is_some()];
+        }
+        self.finished = Some(Finished {
+            returns: self.returns,
+            length: self.steps,
+            term_sums: self.term_sums.clone(),
+            reasons,
+            failure: failed.then_some((self.clip, self.frame)),
+            record,
+        });
+    }
+
+    /// Writes the observations of the current state and reference frame into `obs` (or
+    /// `final_obs`).
+    fn observe(&mut self, sh: &Shared, into_final: bool) {
+        let mut bufs = std::mem::take(if into_final {
+            &mut self.final_obs
+        } else {
+            &mut self.obs
+        });
+        let track = &sh.tracks[self.clip];
+        let phase = self.frame as f64 / (track.len() - 1).max(1) as f64;
+        bufs.iter_mut().for_each(Vec::clear);
+        let mut noisy = Vec::new();
+        for a in 0..2 {
+            let c = ObsContext {
+                me: self.agent_step(sh, a, self.frame),
+                partner: self.agent_step(sh, 1 - a, self.frame),
+                agent: a,
+                phase,
+                default_q: &sh.limits.default_q,
+                contact_threshold: sh.cfg.contact.threshold,
+                sets: &sh.sets,
+            };
+            for (g, group) in [&sh.policy, &sh.critic, &sh.state].into_iter().enumerate() {
+                for e in group {
+                    let start = bufs[g].len();
+                    e.term.write(&c, &mut bufs[g]);
+                    if g == 0 && e.noise > 0.0 {
+                        noisy.push((start, bufs[g].len(), e.noise));
+                    }
+                }
+            }
+        }
+        for (start, end, noise) in noisy {
+            for v in &mut bufs[0][start..end] {
+                *v += self.rng.random_range(-noise..=noise) as f32;
+            }
+        }
+        if into_final {
+            self.final_obs = bufs;
+        } else {
+            self.obs = bufs;
+        }
+    }
+}

@@ -1,0 +1,313 @@
+//! Observation terms: a sorted registry of named terms, selected per group in YAML, each with
+//! optional uniform noise.
+//!
+//! ```yaml
+//! observations:
+//!   policy: [base_ang_vel, projected_gravity, {term: joint_vel, noise: 0.5}, partner_summary]
+//!   critic: [base_lin_vel, body_pos_b]
+//! ```
+//! Frames: `_b` is the robot's own root (or anchor, where named) frame, `_h` the heading-only
+//! (yaw) frame of the root; world vectors are rotated, positions are relative to the root.
+//! Noise is `U(−noise, +noise)` per element, drawn from the env's seeded generator, applied to
+//! the `policy` group only (the critic and the global state see clean values).
+
+use nalgebra::{UnitQuaternion, Vector3};
+use serde::{Deserialize, Serialize};
+
+use crate::bodies::BodySets;
+use crate::context::AgentStep;
+use crate::error::{EnvsError, Result};
+use crate::math::{heading_inv, projected_gravity, rot6d};
+
+/// The built-in observation terms.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ObsTerm {
+    /// Agent identity (0 or 1); for critics.
+    AgentId,
+    /// Root angular velocity in the root frame (3).
+    BaseAngVel,
+    /// Root linear velocity in the root frame (3; privileged).
+    BaseLinVel,
+    /// Link orientations relative to the anchor link, 6-D (6 × links; privileged).
+    BodyOriB,
+    /// Link positions in the anchor frame (3 × links; privileged).
+    BodyPosB,
+    /// Tracked keypoints relative to the root, heading frame (3 × tracked; HOVER robot state).
+    BodyPosH,
+    /// Contact force magnitude per link (ground + partner) × 0.01 /N (links; privileged).
+    ContactForceMag,
+    /// Measured contact per link: 1 if ground + partner force > threshold (links).
+    ContactState,
+    /// Joint positions relative to the default pose (joints).
+    JointPosRel,
+    /// Joint velocities (joints).
+    JointVel,
+    /// The action applied on the last step (joints).
+    LastAction,
+    /// The partner's interaction keypoints relative to my root, and their velocities, in my
+    /// heading frame (6 × interaction keypoints): the paper's s_other.
+    PartnerSummary,
+    /// Projected gravity in the root frame (3).
+    ProjectedGravity,
+    /// Reference anchor orientation in the robot anchor frame, 6-D (6; BeyondMimic).
+    RefAnchorOriB,
+    /// Reference anchor position in the robot anchor frame (3; BeyondMimic).
+    RefAnchorPosB,
+    /// Reference minus simulated tracked keypoints, heading frame (3 × tracked; HOVER).
+    RefBodyPosH,
+    /// Reference tracked keypoints relative to the reference root, reference heading frame
+    /// (3 × tracked; HOVER).
+    RefBodyRelH,
+    /// Reference minus simulated keypoint velocities, heading frame (3 × tracked; HOVER).
+    RefBodyVelH,
+    /// Partner's reference contact mask (links).
+    RefContactPartner,
+    /// Own reference contact mask (links).
+    RefContactSelf,
+    /// Reference joint positions (joints; BeyondMimic).
+    RefJointPos,
+    /// Reference joint velocities (joints; BeyondMimic).
+    RefJointVel,
+    /// Clip phase in [0, 1] (1).
+    RefPhase,
+}
+
+/// Name → term, sorted by name.
+pub static OBS_REGISTRY: &[(&str, ObsTerm)] = &[
+    ("agent_id", ObsTerm::AgentId),
+    ("base_ang_vel", ObsTerm::BaseAngVel),
+    ("base_lin_vel", ObsTerm::BaseLinVel),
+    ("body_ori_b", ObsTerm::BodyOriB),
+    ("body_pos_b", ObsTerm::BodyPosB),
+    ("body_pos_h", ObsTerm::BodyPosH),
+    ("contact_force_mag", ObsTerm::ContactForceMag),
+    ("contact_state", ObsTerm::ContactState),
+    ("joint_pos_rel", ObsTerm::JointPosRel),
+    ("joint_vel", ObsTerm::JointVel),
+    ("last_action", ObsTerm::LastAction),
+    ("partner_summary", ObsTerm::PartnerSummary),
+    ("projected_gravity", ObsTerm::ProjectedGravity),
+    ("ref_anchor_ori_b", ObsTerm::RefAnchorOriB),
+    ("ref_anchor_pos_b", ObsTerm::RefAnchorPosB),
+    ("ref_body_pos_h", ObsTerm::RefBodyPosH),
+    ("ref_body_rel_h", ObsTerm::RefBodyRelH),
+    ("ref_body_vel_h", ObsTerm::RefBodyVelH),
+    ("ref_contact_partner", ObsTerm::RefContactPartner),
+    ("ref_contact_self", ObsTerm::RefContactSelf),
+    ("ref_joint_pos", ObsTerm::RefJointPos),
+    ("ref_joint_vel", ObsTerm::RefJointVel),
+    ("ref_phase", ObsTerm::RefPhase),
+];
+
+/// A term as written in YAML: a bare name or `{term, noise}`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum ObsTermSpec {
+    /// A term without noise.
+    Name(String),
+    /// A term with uniform noise `±noise`.
+    WithNoise {
+        /// Term name.
+        term: String,
+        /// Noise half-width (the term's units).
+        noise: f64,
+    },
+}
+
+impl ObsTermSpec {
+    fn parts(&self) -> (&str, f64) {
+        match self {
+            ObsTermSpec::Name(n) => (n, 0.0),
+            ObsTermSpec::WithNoise { term, noise } => (term, *noise),
+        }
+    }
+}
+
+/// A resolved term with its noise and dimension.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ObsEntry {
+    /// Name.
+    pub name: &'static str,
+    /// Term.
+    pub term: ObsTerm,
+    /// Noise half-width.
+    pub noise: f64,
+    /// Flat dimension.
+    pub dim: usize,
+}
+
+/// Resolves a group's term list (`key` is e.g. `observations.policy`).
+pub fn resolve_group(key: &str, specs: &[ObsTermSpec], sets: &BodySets) -> Result<Vec<ObsEntry>> {
+    specs
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            let (name, noise) = s.parts();
+            let idx = OBS_REGISTRY
+                .binary_search_by(|(n, _)| n.cmp(&name))
+                .map_err(|_| {
+                    let known: Vec<&str> = OBS_REGISTRY.iter().map(|e| e.0).collect();
+                    EnvsError::config(
+                        format!("{key}[{i}]"),
+                        format!(
+                            "unknown observation term `{name}`; known: {}",
+                            known.join(", ")
+                        ),
+                    )
+                })?;
+            if !(noise.is_finite() && noise >= 0.0) {
+                return Err(EnvsError::config(
+                    format!("{key}[{i}].noise"),
+                    "must be finite and >= 0",
+                ));
+            }
+            let (name, term) = OBS_REGISTRY[idx];
+            Ok(ObsEntry {
+                name,
+                term,
+                noise,
+                dim: term.dim(sets),
+            })
+        })
+        .collect()
+}
+
+/// Everything an observation term reads for one agent.
+#[derive(Clone, Copy, Debug)]
+pub struct ObsContext<'a> {
+    /// This agent.
+    pub me: AgentStep<'a>,
+    /// The partner.
+    pub partner: AgentStep<'a>,
+    /// Agent index.
+    pub agent: usize,
+    /// Clip phase in [0, 1].
+    pub phase: f64,
+    /// Default joint positions.
+    pub default_q: &'a [f64],
+    /// Measured-contact threshold (N).
+    pub contact_threshold: f64,
+    /// Body sets.
+    pub sets: &'a BodySets,
+}
+
+impl ObsTerm {
+    /// Flat dimension for a robot with these body sets.
+    pub fn dim(self, s: &BodySets) -> usize {
+        use ObsTerm::*;
+        match self {
+            AgentId | RefPhase => 1,
+            BaseAngVel | BaseLinVel | ProjectedGravity | RefAnchorPosB => 3,
+            RefAnchorOriB => 6,
+            BodyOriB => 6 * s.n_links,
+            BodyPosB => 3 * s.n_links,
+            BodyPosH | RefBodyPosH | RefBodyRelH | RefBodyVelH => 3 * s.tracked.len(),
+            ContactForceMag | ContactState | RefContactPartner | RefContactSelf => s.n_links,
+            JointPosRel | JointVel | LastAction | RefJointPos | RefJointVel => s.n_joints,
+            PartnerSummary => 6 * s.interaction.len(),
+        }
+    }
+
+    /// Appends the term's values for `c` to `out`.
+    pub fn write(self, c: &ObsContext<'_>, out: &mut Vec<f32>) {
+        use ObsTerm::*;
+        let (me, sim, r, sets) = (&c.me, c.me.sim, c.me.reference, c.sets);
+        let root = sim.root();
+        let hinv = heading_inv(&root.rotation);
+        let anchor = &sim.link_pose[sets.anchor];
+        let push3 = |out: &mut Vec<f32>, v: Vector3<f64>| out.extend(v.iter().map(|x| *x as f32));
+        let push6 = |out: &mut Vec<f32>, q: &UnitQuaternion<f64>| {
+            out.extend(rot6d(q).iter().map(|x| *x as f32))
+        };
+        let scalars = |out: &mut Vec<f32>, it: &mut dyn Iterator<Item = f64>| {
+            out.extend(it.map(|x| x as f32))
+        };
+        let mask =
+            |out: &mut Vec<f32>, m: &[bool]| out.extend(m.iter().map(|&b| f32::from(u8::from(b))));
+        match self {
+            AgentId => out.push(c.agent as f32),
+            RefPhase => out.push(c.phase as f32),
+            BaseAngVel => push3(
+                out,
+                root.rotation.inverse_transform_vector(&sim.link_angvel[0]),
+            ),
+            BaseLinVel => push3(
+                out,
+                root.rotation.inverse_transform_vector(&sim.link_linvel[0]),
+            ),
+            ProjectedGravity => push3(out, projected_gravity(&root.rotation)),
+            RefAnchorPosB => {
+                let ra = &r.link_pose[sets.anchor];
+                push3(
+                    out,
+                    anchor.rotation.inverse_transform_vector(
+                        &(ra.translation.vector - anchor.translation.vector),
+                    ),
+                )
+            }
+            RefAnchorOriB => push6(
+                out,
+                &(anchor.rotation.inverse() * r.link_pose[sets.anchor].rotation),
+            ),
+            BodyOriB => sim
+                .link_pose
+                .iter()
+                .for_each(|p| push6(out, &(anchor.rotation.inverse() * p.rotation))),
+            BodyPosB => sim.link_pose.iter().for_each(|p| {
+                push3(
+                    out,
+                    anchor
+                        .inverse_transform_point(&p.translation.vector.into())
+                        .coords,
+                )
+            }),
+            BodyPosH => sets
+                .tracked
+                .iter()
+                .for_each(|&k| push3(out, hinv * (sim.keypoints[k] - root.translation.vector))),
+            RefBodyPosH => sets
+                .tracked
+                .iter()
+                .for_each(|&k| push3(out, hinv * (r.keypoints[k] - sim.keypoints[k]))),
+            RefBodyVelH => sets
+                .tracked
+                .iter()
+                .for_each(|&k| push3(out, hinv * (r.keypoint_vel[k] - sim.keypoint_vel[k]))),
+            RefBodyRelH => {
+                let rh = heading_inv(&r.root().rotation);
+                sets.tracked
+                    .iter()
+                    .for_each(|&k| push3(out, rh * (r.keypoints[k] - r.root().translation.vector)))
+            }
+            ContactForceMag => scalars(
+                out,
+                &mut (0..sets.n_links)
+                    .map(|l| 0.01 * (me.ground_force[l] + me.robot_force[l]).norm()),
+            ),
+            ContactState => scalars(
+                out,
+                &mut (0..sets.n_links).map(|l| {
+                    f64::from(u8::from(
+                        (me.ground_force[l] + me.robot_force[l]).norm() > c.contact_threshold,
+                    ))
+                }),
+            ),
+            RefContactSelf => mask(out, me.ref_contact),
+            RefContactPartner => mask(out, c.partner.ref_contact),
+            JointPosRel => scalars(out, &mut sim.q.iter().zip(c.default_q).map(|(q, d)| q - d)),
+            JointVel => scalars(out, &mut sim.qd.iter().copied()),
+            LastAction => scalars(out, &mut me.action.iter().copied()),
+            RefJointPos => scalars(out, &mut r.q.iter().copied()),
+            RefJointVel => scalars(out, &mut r.qd.iter().copied()),
+            PartnerSummary => {
+                let p = c.partner.sim;
+                for &k in &sets.interaction {
+                    push3(out, hinv * (p.keypoints[k] - root.translation.vector));
+                }
+                for &k in &sets.interaction {
+                    push3(out, hinv * p.keypoint_vel[k]);
+                }
+            }
+        }
+    }
+}

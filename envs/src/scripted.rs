@@ -1,0 +1,164 @@
+//! Scripted reference pairs built from robot forward kinematics, for tests, benchmarks and as
+//! the built-in library until retargeted clips are supplied.
+//!
+//! - `reach_hands` (category `handshake`): both H1s stand in the default pose facing each
+//!   other; their arms rise forward (shoulder pitch to −1.2, elbow to 0.3) over the first half
+//!   of the clip and hold, so the hands meet. Contact masks mark the link a hand keypoint is
+//!   attached to whenever it is within [`CONTACT_DISTANCE`] of a partner's hand keypoint.
+//! - `stand` (category `idle`): both stand still; no expected contacts.
+
+use std::f64::consts::PI;
+
+use nalgebra::{Translation3, UnitQuaternion, Vector3};
+
+use interplay_robot::Robot;
+use interplay_sim::ArticulationSpec;
+use interplay_sim::scenes::standing_height;
+
+use crate::error::Result;
+use crate::reference::{ReferenceMotion, ReferencePair};
+
+/// Hand-keypoint distance (m) under which the scripted references mark a contact.
+pub const CONTACT_DISTANCE: f64 = 0.12;
+
+/// Options of a scripted pair.
+#[derive(Clone, Debug)]
+pub struct ScriptOptions {
+    /// Clip name.
+    pub name: String,
+    /// Category.
+    pub category: String,
+    /// Pelvis-to-pelvis distance (m).
+    pub distance: f64,
+    /// Clip length (s).
+    pub seconds: f64,
+    /// Source frame rate (Hz).
+    pub fps: f64,
+    /// Final shoulder pitch and elbow angles of the reach (rad); `None` stands still.
+    pub reach: Option<(f64, f64)>,
+}
+
+impl ScriptOptions {
+    /// The `reach_hands` clip: 0.75 m apart, 3 s at 30 fps, shoulder pitch −1.2, elbow 0.3.
+    pub fn reach_hands() -> Self {
+        ScriptOptions {
+            name: "reach_hands".into(),
+            category: "handshake".into(),
+            distance: 0.75,
+            seconds: 3.0,
+            fps: 30.0,
+            reach: Some((-1.2, 0.3)),
+        }
+    }
+    /// The `stand` clip: 1 m apart, 2 s at 30 fps.
+    pub fn stand() -> Self {
+        ScriptOptions {
+            name: "stand".into(),
+            category: "idle".into(),
+            distance: 1.0,
+            seconds: 2.0,
+            fps: 30.0,
+            reach: None,
+        }
+    }
+}
+
+/// The built-in scripted library: `reach_hands` and `stand`.
+pub fn library(robot: &Robot) -> Result<Vec<ReferencePair>> {
+    Ok(vec![
+        scripted_pair(robot, &ScriptOptions::reach_hands())?,
+        scripted_pair(robot, &ScriptOptions::stand())?,
+    ])
+}
+
+/// Builds a scripted pair for `robot` (it must have `*_shoulder_pitch_joint` and
+/// `*_elbow_joint` joints and `left_hand_link` / `right_hand_link` keypoints to reach).
+pub fn scripted_pair(robot: &Robot, o: &ScriptOptions) -> Result<ReferencePair> {
+    let spec = ArticulationSpec::from_robot(robot)?;
+    let default_q = robot.default_q().to_vec();
+    let frames = (o.seconds * o.fps).round().max(1.0) as usize + 1;
+    let joints = |name: &str| robot.model.dof_index(name);
+    let arm: Vec<(usize, usize)> = ["left", "right"]
+        .iter()
+        .filter_map(|s| {
+            Some((
+                joints(&format!("{s}_shoulder_pitch_joint"))?,
+                joints(&format!("{s}_elbow_joint"))?,
+            ))
+        })
+        .collect();
+    let mut agents: [ReferenceMotion; 2] = Default::default();
+    for (a, agent) in agents.iter_mut().enumerate() {
+        let (x, yaw) = if a == 0 {
+            (-o.distance / 2.0, 0.0)
+        } else {
+            (o.distance / 2.0, PI)
+        };
+        let rot = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw);
+        for f in 0..frames {
+            let t = f as f64 / o.fps;
+            let mut q = default_q.clone();
+            if let Some((pitch, elbow)) = o.reach {
+                let s = reach_profile(t / (o.seconds / 2.0));
+                for &(sp, el) in &arm {
+                    q[sp] = default_q[sp] + (pitch - default_q[sp]) * s;
+                    q[el] = default_q[el] + (elbow - default_q[el]) * s;
+                }
+            }
+            let z = standing_height(&spec, &q, 0.0);
+            agent.root_pos.push(Vector3::new(x, 0.0, z));
+            agent.root_rot.push(rot);
+            agent.joint_pos.push(q);
+        }
+    }
+    let contact = hand_contacts(robot, &agents)?;
+    for (agent, c) in agents.iter_mut().zip(contact) {
+        agent.contact = c;
+    }
+    Ok(ReferencePair {
+        name: o.name.clone(),
+        category: o.category.clone(),
+        fps: o.fps,
+        agents,
+    })
+}
+
+/// Smooth 0 → 1 ramp over `u ∈ [0, 1]`, 1 after.
+fn reach_profile(u: f64) -> f64 {
+    0.5 * (1.0 - (PI * u.clamp(0.0, 1.0)).cos())
+}
+
+/// Contact masks from hand-keypoint proximity.
+fn hand_contacts(robot: &Robot, agents: &[ReferenceMotion; 2]) -> Result<[Vec<Vec<bool>>; 2]> {
+    let kps = robot.keypoints();
+    let hands: Vec<usize> = ["left_hand_link", "right_hand_link"]
+        .iter()
+        .filter_map(|n| kps.index(n))
+        .collect();
+    let links = robot.model.links.len();
+    let frames = agents[0].frames();
+    let mut masks = [
+        vec![vec![false; links]; frames],
+        vec![vec![false; links]; frames],
+    ];
+    #[allow(clippy::needless_range_loop)] // f indexes four parallel arrays
+    for f in 0..frames {
+        let mut pts = Vec::new();
+        for agent in agents {
+            let root = nalgebra::Isometry3::from_parts(
+                Translation3::from(agent.root_pos[f]),
+                agent.root_rot[f],
+            );
+            pts.push(kps.positions(&robot.model.fk(&root, &agent.joint_pos[f])?)?);
+        }
+        for &h0 in &hands {
+            for &h1 in &hands {
+                if (pts[0][h0] - pts[1][h1]).norm() < CONTACT_DISTANCE {
+                    masks[0][f][kps.points[h0].link] = true;
+                    masks[1][f][kps.points[h1].link] = true;
+                }
+            }
+        }
+    }
+    Ok(masks)
+}

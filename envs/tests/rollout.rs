@@ -1,0 +1,201 @@
+//! Short rollouts of the interaction env: zero and random actions stay finite, the contract's
+//! flags and buffers are consistent, a scripted fall terminates, and a seed gives bit-identical
+//! results on 1 and 2 threads.
+
+use interplay_core::env::{INFO_LENGTH, StepOutput, VecMultiAgentEnv};
+use interplay_envs::config::ClipSelection;
+use interplay_envs::sampling::PhaseSampling;
+use interplay_envs::scripted::library;
+use interplay_envs::{EnvConfig, InteractionEnv};
+use interplay_robot::Robot;
+use interplay_sim::{Backend, RobotState};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn env(n_envs: usize, cfg: &EnvConfig) -> InteractionEnv {
+    let robot = Robot::h1();
+    let lib = library(&robot).expect("scripted library");
+    InteractionEnv::new(cfg, &robot, &lib, n_envs).expect("env builds")
+}
+
+fn short_cfg() -> EnvConfig {
+    EnvConfig {
+        episode_s: 0.5,
+        ..EnvConfig::default()
+    }
+}
+
+fn rollout(
+    env: &mut InteractionEnv,
+    steps: usize,
+    noise: f32,
+    seed: u64,
+) -> (StepOutput, Vec<u8>, usize) {
+    let spec = env.spec().clone();
+    let mut out = StepOutput::new(&spec);
+    env.reset(seed, &mut out).expect("reset");
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut bytes = Vec::new();
+    let mut episodes = 0;
+    for _ in 0..steps {
+        let actions: Vec<f32> = (0..spec.n_envs * 2 * spec.act_dim())
+            .map(|_| {
+                if noise > 0.0 {
+                    rng.random_range(-noise..noise)
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        env.step(&actions, &mut out).expect("step");
+        for v in out
+            .policy_obs
+            .iter()
+            .chain(&out.critic_obs)
+            .chain(&out.state)
+            .chain(&out.rewards)
+        {
+            assert!(v.is_finite());
+            bytes.extend_from_slice(&v.to_le_bytes());
+        }
+        for e in 0..spec.n_envs {
+            let (t, tr) = (
+                &out.terminated[2 * e..2 * e + 2],
+                &out.truncated[2 * e..2 * e + 2],
+            );
+            assert_eq!(
+                out.episode_done[e],
+                t.iter().chain(tr).any(|x| *x),
+                "done iff some flag"
+            );
+            assert!(
+                !(t[0] && tr[0] || t[1] && tr[1]),
+                "terminated and truncated are exclusive"
+            );
+            bytes.push(u8::from(out.episode_done[e]));
+        }
+        episodes += out.episode_info.get(INFO_LENGTH).len() / 2;
+    }
+    (out, bytes, episodes)
+}
+
+#[test]
+fn zero_and_random_actions_stay_finite() {
+    let mut e = env(2, &short_cfg());
+    let (_, _, episodes) = rollout(&mut e, 40, 0.0, 1);
+    assert!(
+        episodes >= 2,
+        "0.5 s episodes end within 40 steps: {episodes}"
+    );
+    let (out, _, _) = rollout(&mut e, 40, 1.0, 2);
+    assert_eq!(out.policy_obs.len(), 2 * 2 * e.spec().policy_dim());
+}
+
+#[test]
+fn episode_info_logs_every_reward_term() {
+    let mut e = env(1, &short_cfg());
+    let spec = e.spec().clone();
+    let mut out = StepOutput::new(&spec);
+    e.reset(3, &mut out).expect("reset");
+    let zeros = vec![0.0; 2 * spec.act_dim()];
+    let mut seen = false;
+    for _ in 0..30 {
+        e.step(&zeros, &mut out).expect("step");
+        if out.episode_done[0] {
+            for t in &spec.reward_terms {
+                assert_eq!(
+                    out.episode_info.get(&format!("episode_reward/{t}")).len(),
+                    2,
+                    "{t}"
+                );
+            }
+            seen = true;
+            break;
+        }
+    }
+    assert!(seen, "an episode ended");
+}
+
+#[test]
+fn scripted_fall_terminates_and_partner_is_truncated() {
+    let cfg = EnvConfig {
+        episode_s: 5.0,
+        ..EnvConfig::default()
+    };
+    let mut e = env(1, &cfg);
+    let spec = e.spec().clone();
+    let mut out = StepOutput::new(&spec);
+    e.reset(4, &mut out).expect("reset");
+    // Knock robot 0 over: lay its root 0.3 m above the ground, tilted 90° about y.
+    let f = e.sim_frame(0, 0).expect("frame").clone();
+    let pose = Isometry3::from_parts(
+        Translation3::new(f.root().translation.x - 0.5, 0.0, 0.3),
+        UnitQuaternion::from_axis_angle(&Vector3::y_axis(), std::f64::consts::FRAC_PI_2),
+    );
+    let state = RobotState::at_rest(pose, f.q.clone());
+    e.scene_mut(0)
+        .expect("scene")
+        .set_robot_state(0, &state)
+        .expect("set state");
+    let zeros = vec![0.0; 2 * spec.act_dim()];
+    e.step(&zeros, &mut out).expect("step");
+    assert!(out.terminated[0], "the fallen robot terminates");
+    assert!(
+        !out.terminated[1] && out.truncated[1],
+        "its partner is cut off (bootstrapped)"
+    );
+    assert!(out.episode_done[0]);
+    let fired = ["anchor_height", "anchor_orientation", "ground_contact"]
+        .iter()
+        .any(|k| out.episode_info.get(&format!("termination/{k}")).first() == Some(&1.0));
+    assert!(fired, "an anchor or ground termination is logged");
+    assert!(out.rewards.iter().all(|r| r.is_finite()));
+}
+
+#[test]
+fn same_seed_same_bytes_on_one_and_two_threads() {
+    let cfg = EnvConfig {
+        episode_s: 0.3,
+        clips: ClipSelection::All,
+        ..EnvConfig::default()
+    };
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("pool");
+        pool.install(|| {
+            let mut e = env(3, &cfg);
+            rollout(&mut e, 25, 0.5, 9).1
+        })
+    };
+    let (a, b) = (run(1), run(2));
+    assert_eq!(a.len(), b.len());
+    assert!(a == b, "1-thread and 2-thread rollouts differ");
+}
+
+#[test]
+fn start_sampling_round_robin_records_every_clip() {
+    let mut cfg = EnvConfig {
+        episode_s: 0.2,
+        ..EnvConfig::default()
+    };
+    cfg.reset.sampling = PhaseSampling::Start;
+    cfg.reset.clip_order = interplay_envs::sampling::ClipOrder::RoundRobin;
+    let mut e = env(2, &cfg);
+    e.set_recording(true);
+    rollout(&mut e, 11, 0.0, 5);
+    let records = e.take_records();
+    assert!(records.len() >= 2);
+    let clips: std::collections::BTreeSet<_> = records.iter().map(|r| r.clip.clone()).collect();
+    assert_eq!(clips.len(), 2, "round robin visits both clips: {clips:?}");
+    for r in &records {
+        // 10 steps + the initial frame, tracked keypoints of both agents.
+        assert_eq!(r.pred[0].len(), r.gt[0].len());
+        assert_eq!(r.pred[0][0].len(), 23);
+    }
+    let report = interplay_envs::EvalReport::from_records(&records);
+    assert_eq!(report.per_category.len(), 2);
+    assert!(report.all.g_mpjpe_mm.is_finite());
+}
