@@ -8,14 +8,17 @@
 //! frame (built once); `Bvh::leaf_pairs` for candidates; a plane-separation rejection and the
 //! exact f64 triangle distance of [`crate::tri_dist`] on each candidate. Penetration: from
 //! the vertices of intersecting faces, a flood fill over the vertices of each mesh that lie
-//! inside the other (sign from the angle-weighted pseudo-normal of the closest feature), the
-//! depth being the largest distance of such a vertex to the other surface.
+//! inside the other (ray-crossing parity), the depth being the largest distance of such a
+//! vertex to the other surface.
 
-use crate::tri_dist::{Feature, closest_point_triangle, separated_by_plane, triangle_distance};
+use crate::tri_dist::{
+    closest_point_triangle, segment_hits_triangle, separated_by_plane, triangles_intersect,
+    within_distance,
+};
 use nalgebra::Vector3;
 use rapier3d::parry::bounding_volume::Aabb;
 use rapier3d::parry::math::Vector as PVec;
-use rapier3d::parry::partitioning::{Bvh, BvhBuildStrategy, BvhNode, BvhWorkspace};
+use rapier3d::parry::partitioning::{Bvh, BvhBuildStrategy, BvhNode};
 use std::collections::VecDeque;
 
 type V3 = Vector3<f64>;
@@ -32,18 +35,15 @@ pub struct MeshTopology {
     pub face_joint: Vec<u8>,
     /// Number of vertices.
     pub num_vertices: usize,
-    vertex_faces: Vec<Vec<u32>>,
     vertex_nbrs: Vec<Vec<u32>>,
 }
 
 impl MeshTopology {
     /// Builds adjacency for `faces` over `num_vertices` vertices.
     pub fn new(faces: Vec<[u32; 3]>, face_joint: Vec<u8>, num_vertices: usize) -> Self {
-        let mut vertex_faces = vec![Vec::new(); num_vertices];
         let mut vertex_nbrs = vec![Vec::new(); num_vertices];
-        for (fi, f) in faces.iter().enumerate() {
+        for f in &faces {
             for e in 0..3 {
-                vertex_faces[f[e] as usize].push(fi as u32);
                 vertex_nbrs[f[e] as usize].push(f[(e + 1) % 3]);
                 vertex_nbrs[f[(e + 1) % 3] as usize].push(f[e]);
             }
@@ -56,7 +56,6 @@ impl MeshTopology {
             faces,
             face_joint,
             num_vertices,
-            vertex_faces,
             vertex_nbrs,
         }
     }
@@ -118,7 +117,6 @@ pub struct ContactDetector {
     b: MeshTopology,
     eps: f64,
     bvh: Option<(Bvh, Bvh)>,
-    workspace: BvhWorkspace,
     /// Whether to compute the penetration depth.
     pub penetration: bool,
 }
@@ -131,7 +129,7 @@ impl ContactDetector {
             b,
             eps,
             bvh: None,
-            workspace: BvhWorkspace::default(),
+
             penetration: true,
         }
     }
@@ -162,12 +160,11 @@ impl ContactDetector {
             if separated_by_plane(&ta, &tb, self.eps) {
                 continue;
             }
-            let d = triangle_distance(&ta, &tb);
-            if d <= self.eps {
+            if triangles_intersect(&ta, &tb) {
                 out.pairs.push((fa, fb));
-                if d == 0.0 {
-                    hits.push((fa, fb));
-                }
+                hits.push((fa, fb));
+            } else if within_distance(&ta, &tb, self.eps) {
+                out.pairs.push((fa, fb));
             }
         }
         out.pairs.sort_unstable();
@@ -180,6 +177,15 @@ impl ContactDetector {
             out.penetration = da.max(db);
         }
         out
+    }
+
+    /// Broad phase only: refits the BVHs and counts candidate face pairs.
+    pub fn candidates(&mut self, va: &[V3], vb: &[V3]) -> usize {
+        self.refit(va, vb);
+        self.bvh.as_ref().map_or(0, |(a, b)| {
+            a.leaf_pairs(b, |n1: &BvhNode, n2: &BvhNode| n1.intersects(n2))
+                .count()
+        })
     }
 
     fn refit(&mut self, va: &[V3], vb: &[V3]) {
@@ -202,7 +208,7 @@ impl ContactDetector {
                     for (i, aabb) in aabbs.iter().enumerate() {
                         bvh.insert_or_update_partially(*aabb, i as u32, 0.0);
                     }
-                    bvh.refit(&mut self.workspace);
+                    bvh.refit_without_opt();
                 }
             }
         }
@@ -248,9 +254,6 @@ fn depth_inside(
     other_verts: &[V3],
     other_bvh: &Bvh,
 ) -> f64 {
-    let normals: Vec<V3> = (0..other.faces.len())
-        .map(|f| face_normal(&other.tri(other_verts, f as u32)))
-        .collect();
     let mut seen = vec![false; mesh.num_vertices];
     let mut queue = VecDeque::new();
     for f in seed_faces {
@@ -262,8 +265,7 @@ fn depth_inside(
     }
     let mut depth: f64 = 0.0;
     while let Some(v) = queue.pop_front() {
-        let Some(d) = inside_depth(&verts[v as usize], other, other_verts, other_bvh, &normals)
-        else {
+        let Some(d) = inside_depth(&verts[v as usize], other, other_verts, other_bvh) else {
             continue;
         };
         depth = depth.max(d);
@@ -276,69 +278,60 @@ fn depth_inside(
     depth
 }
 
-fn face_normal(t: &[V3; 3]) -> V3 {
-    (t[1] - t[0])
-        .cross(&(t[2] - t[0]))
-        .try_normalize(1e-30)
-        .unwrap_or_else(V3::zeros)
-}
-
-/// `Some(distance to the surface)` if `p` is inside the closed mesh `m`.
-fn inside_depth(p: &V3, m: &MeshTopology, verts: &[V3], bvh: &Bvh, normals: &[V3]) -> Option<f64> {
+/// `Some(distance to the surface)` if `p` is inside the closed mesh `m`: inside-ness by the
+/// parity of crossings of an oblique ray (robust to the local folds that skinning can make),
+/// distance by a best-first BVH search with exact point–triangle distances.
+fn inside_depth(p: &V3, m: &MeshTopology, verts: &[V3], bvh: &Bvh) -> Option<f64> {
+    if !inside_by_parity(p, m, verts, bvh) {
+        return None;
+    }
     let pf = PVec::new(p.x as f32, p.y as f32, p.z as f32);
-    let (face, (_, (q, feature))) = bvh.find_best(
+    let (_, (_, d)) = bvh.find_best(
         f32::MAX,
         |node: &BvhNode, _| aabb_distance(&node.aabb(), pf),
         |f, _| {
-            let (q, feat) = closest_point_triangle(p, &m.tri(verts, f));
-            Some(((q - p).norm() as f32, (q, feat)))
+            let d = (closest_point_triangle(p, &m.tri(verts, f)).0 - p).norm();
+            Some((d as f32, d))
         },
     )?;
-    let n = pseudo_normal(m, verts, normals, face, feature);
-    ((p - q).dot(&n) < 0.0).then(|| (p - q).norm())
+    Some(d)
+}
+
+/// Ray direction for the parity test: oblique, so it rarely grazes an edge or vertex.
+const RAY: V3 = V3::new(0.573_462, 0.579_391, 0.578_934);
+
+fn inside_by_parity(p: &V3, m: &MeshTopology, verts: &[V3], bvh: &Bvh) -> bool {
+    let q = p + RAY * 10.0;
+    let (o, d) = (
+        PVec::new(p.x as f32, p.y as f32, p.z as f32),
+        PVec::new(RAY.x as f32, RAY.y as f32, RAY.z as f32) * 10.0,
+    );
+    let crossings = bvh
+        .leaves(|node: &BvhNode| segment_meets_aabb(o, d, &node.aabb()))
+        .filter(|&f| segment_hits_triangle(p, &q, &m.tri(verts, f)))
+        .count();
+    crossings % 2 == 1
+}
+
+/// Slab test of the segment `o + t d`, `t ∈ [0, 1]`, against a box.
+fn segment_meets_aabb(o: PVec, d: PVec, b: &Aabb) -> bool {
+    let (mut t0, mut t1) = (0.0f32, 1.0f32);
+    for k in 0..3 {
+        let inv = 1.0 / d[k];
+        let (mut a, mut c) = ((b.mins[k] - o[k]) * inv, (b.maxs[k] - o[k]) * inv);
+        if a > c {
+            std::mem::swap(&mut a, &mut c);
+        }
+        t0 = t0.max(a);
+        t1 = t1.min(c);
+        if t0 > t1 {
+            return false;
+        }
+    }
+    true
 }
 
 fn aabb_distance(b: &Aabb, p: PVec) -> f32 {
     let d = (b.mins - p).max(p - b.maxs).max(PVec::ZERO);
     d.length()
-}
-
-/// Angle-weighted pseudo-normal of the closest feature (Bærentzen & Aanæs): its sign test is
-/// exact for closed, consistently oriented meshes.
-fn pseudo_normal(
-    m: &MeshTopology,
-    verts: &[V3],
-    normals: &[V3],
-    face: u32,
-    feature: Feature,
-) -> V3 {
-    let f = m.faces[face as usize];
-    match feature {
-        Feature::Face => normals[face as usize],
-        Feature::Edge(e) => {
-            let (a, b) = (f[e as usize], f[(e as usize + 1) % 3]);
-            m.vertex_faces[a as usize]
-                .iter()
-                .filter(|&&g| m.faces[g as usize].contains(&b))
-                .map(|&g| normals[g as usize])
-                .sum()
-        }
-        Feature::Vertex(k) => {
-            let v = f[k as usize];
-            m.vertex_faces[v as usize]
-                .iter()
-                .map(|&g| {
-                    let t = m.faces[g as usize];
-                    let i = t.iter().position(|&x| x == v).unwrap_or(0);
-                    let (p, a, b) = (
-                        verts[v as usize],
-                        verts[t[(i + 1) % 3] as usize],
-                        verts[t[(i + 2) % 3] as usize],
-                    );
-                    let angle = (a - p).angle(&(b - p));
-                    normals[g as usize] * angle
-                })
-                .sum()
-        }
-    }
 }

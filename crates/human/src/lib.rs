@@ -12,6 +12,7 @@
 //! models keep SMPL's own rest frame (y up, facing +z). In-memory quaternions are
 //! nalgebra's `UnitQuaternion`; files store quaternions `w, x, y, z`.
 
+pub mod bench;
 pub mod body;
 pub mod builtin_body;
 pub mod clip;

@@ -161,3 +161,22 @@ pub fn separated_by_plane(a: &[V3; 3], b: &[V3; 3], eps: f64) -> bool {
     };
     side(a, b) || side(b, a)
 }
+
+/// Whether two non-intersecting triangles are within `eps` (early exit on the first
+/// vertex–face or edge–edge pair closer than `eps`); equals `triangle_distance(a, b) <= eps`.
+pub fn within_distance(a: &[V3; 3], b: &[V3; 3], eps: f64) -> bool {
+    let e2 = eps * eps;
+    for p in a {
+        if (closest_point_triangle(p, b).0 - p).norm_squared() <= e2 {
+            return true;
+        }
+    }
+    for p in b {
+        if (closest_point_triangle(p, a).0 - p).norm_squared() <= e2 {
+            return true;
+        }
+    }
+    (0..3).any(|i| {
+        (0..3).any(|j| segment_segment_dist2(&a[i], &a[(i + 1) % 3], &b[j], &b[(j + 1) % 3]) <= e2)
+    })
+}

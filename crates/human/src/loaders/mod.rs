@@ -107,3 +107,20 @@ fn frames(
         })
         .collect()
 }
+
+/// Resolves a clip spec: a built-in clip name (`handshake_03`), our clip npz file, or an
+/// Inter-X sequence folder (converted to z-up with the built-in body and resampled to 30 fps).
+pub fn load_any(spec: &str) -> Result<crate::clip::TwoPersonClip> {
+    let path = std::path::Path::new(spec);
+    if path.is_dir() {
+        return interx::load_sequence(
+            path,
+            crate::builtin_body::BuiltinBody::shared(),
+            Some(crate::library::FPS),
+        );
+    }
+    if path.extension().is_some_and(|e| e == "npz") || path.exists() {
+        return clip_npz::load_clip(path);
+    }
+    crate::library::by_name(spec)
+}
