@@ -2,7 +2,11 @@
 //!
 //! Exit codes: 0 success, 2 configuration or input error, 1 runtime error.
 
+mod bench_sim;
 mod config_cmd;
+mod motion_cmd;
+mod render_cmd;
+mod retarget_cmd;
 mod robot_cmd;
 
 use std::path::PathBuf;
@@ -30,6 +34,84 @@ enum Command {
     /// Inspect robot models.
     #[command(subcommand)]
     Robot(RobotCommand),
+    /// Two-person human motion clips: the built-in library and dataset folders.
+    #[command(subcommand)]
+    Motion(MotionCommand),
+    /// Per-frame mesh–mesh contacts between the two people of a clip.
+    Contacts {
+        /// A built-in clip name (see `interplay motion list`) or a clip file.
+        clip: String,
+    },
+    /// Retarget two-person clips onto two robots (direct_copy | phc | phc_ic | harmanoid).
+    Retarget(RetargetArgs),
+    /// Render robots to a PNG (one still) or GIF (a turntable).
+    Render {
+        /// A built-in robot (`h1`), a URDF file or a robot config `.yaml`.
+        target: String,
+        /// Output file: `.png` or `.gif`.
+        #[arg(long)]
+        out: PathBuf,
+        /// Image width in pixels.
+        #[arg(long, default_value_t = 640)]
+        width: u32,
+        /// Image height in pixels.
+        #[arg(long, default_value_t = 480)]
+        height: u32,
+    },
+    /// Benchmarks (print side-by-side numbers; see benchmarks/README.md for the comparisons).
+    #[command(subcommand)]
+    Bench(BenchCommand),
+}
+
+#[derive(Debug, Subcommand)]
+enum MotionCommand {
+    /// List the built-in clips (and the clips of a dataset folder).
+    List {
+        /// A dataset folder (Inter-X layout or our clip files).
+        dir: Option<PathBuf>,
+    },
+    /// Frames, fps, category, shapes and source of a clip.
+    Info {
+        /// A built-in clip name or a clip file.
+        clip: String,
+    },
+    /// Write a clip to our clip npz format.
+    Export {
+        /// A built-in clip name or a clip file.
+        clip: String,
+        /// The output `.npz` file.
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+#[derive(Debug, Args)]
+struct RetargetArgs {
+    /// Method(s): direct_copy, phc, phc_ic, harmanoid (comma-separated) or `all`.
+    #[arg(long, default_value = "harmanoid")]
+    method: String,
+    /// Clip selection: `all`, a category (`hug`), or comma-separated clip names.
+    #[arg(long, default_value = "all")]
+    clips: String,
+    /// Output directory for reference motions and the quality report.
+    #[arg(long)]
+    out: PathBuf,
+    /// JSON object merged over the method parameters, e.g. '{"motion_fit": {"iterations": 200}}'.
+    #[arg(long)]
+    params: Option<String>,
+    /// Crop every clip to at most this many frames.
+    #[arg(long)]
+    max_frames: Option<usize>,
+}
+
+#[derive(Debug, Subcommand)]
+enum BenchCommand {
+    /// Physics throughput of the standard H1 scenes (compare: benchmarks/mujoco_compare.py).
+    Sim(bench_sim::BenchSimOpts),
+    /// Per-frame mesh–mesh contact query (compare: benchmarks/trimesh_compare.py).
+    Contacts,
+    /// Retargeting frames/s per method on the built-in library.
+    Retarget,
 }
 
 #[derive(Debug, Subcommand)]
@@ -126,6 +208,49 @@ fn run(cli: Cli) -> Result<(), Failure> {
             };
             println!("{text}");
         }
+        Command::Motion(MotionCommand::List { dir }) => {
+            print!(
+                "{}",
+                motion_cmd::list(dir.as_deref()).map_err(Failure::input)?
+            );
+        }
+        Command::Motion(MotionCommand::Info { clip }) => {
+            print!("{}", motion_cmd::info(&clip).map_err(Failure::input)?);
+        }
+        Command::Motion(MotionCommand::Export { clip, out }) => {
+            motion_cmd::export(&clip, &out).map_err(Failure::input)?;
+            println!("wrote {}", out.display());
+        }
+        Command::Contacts { clip } => {
+            print!("{}", motion_cmd::contacts(&clip).map_err(Failure::input)?)
+        }
+        Command::Retarget(a) => {
+            let progress = std::io::IsTerminal::is_terminal(&std::io::stderr());
+            let text = retarget_cmd::retarget(
+                &a.method,
+                &a.clips,
+                &a.out,
+                a.params.as_deref(),
+                a.max_frames,
+                progress,
+            )?;
+            print!("{text}");
+        }
+        Command::Render {
+            target,
+            out,
+            width,
+            height,
+        } => {
+            println!(
+                "{}",
+                render_cmd::render_robot_pose(&target, &out, width, height)
+                    .map_err(Failure::input)?
+            );
+        }
+        Command::Bench(BenchCommand::Sim(opts)) => print!("{}", bench_sim::bench_sim(&opts)?),
+        Command::Bench(BenchCommand::Contacts) => print!("{}", motion_cmd::bench_contacts()?),
+        Command::Bench(BenchCommand::Retarget) => print!("{}", retarget_cmd::bench_retarget()?),
     }
     Ok(())
 }
