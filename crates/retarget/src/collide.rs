@@ -8,7 +8,7 @@
 use interplay_robot::{RobotModel, Shape};
 use nalgebra::{Isometry3, Vector3};
 use rapier3d::parry::math::{Pose, Rotation, Vector};
-use rapier3d::parry::query;
+use rapier3d::parry::query::{self, ClosestPoints};
 use rapier3d::parry::shape::{Ball, Capsule, Cuboid, Cylinder, SharedShape};
 
 /// One collision primitive of one link.
@@ -137,16 +137,22 @@ impl CollisionSet {
     ) -> Option<(f64, Vector3<f64>, Vector3<f64>)> {
         let (sa, sb) = (&self.shapes[ia], &other.shapes[ib]);
         let (pa, pb) = (self.pose(sa, poses_a), other.pose(sb, poses_b));
-        let c = query::contact(
-            &pa,
-            sa.parry.as_ref(),
-            &pb,
-            sb.parry.as_ref(),
-            prediction as f32,
-        )
-        .ok()??;
+        let (ga, gb) = (sa.parry.as_ref(), sb.parry.as_ref());
         let v = |x: Vector| Vector3::new(x.x as f64, x.y as f64, x.z as f64);
-        Some((c.dist as f64, v(c.point1), v(c.normal1)))
+        // Separated: exact closest points (parry's `contact` with a large prediction can
+        // return a non-closest pair); overlapping: the contact's minimum translation.
+        match query::closest_points(&pa, ga, &pb, gb, prediction as f32).ok()? {
+            ClosestPoints::WithinMargin(p1, p2) => {
+                let (p1, p2) = (v(p1), v(p2));
+                let n = (p2 - p1).try_normalize(1e-12)?;
+                Some(((p2 - p1).norm(), p1, n))
+            }
+            ClosestPoints::Intersecting => {
+                let c = query::contact(&pa, ga, &pb, gb, 0.0).ok()??;
+                Some((c.dist as f64, v(c.point1), v(c.normal1)))
+            }
+            ClosestPoints::Disjoint => None,
+        }
     }
 
     /// World centre of shape `i` and a radius bounding it.
