@@ -1,5 +1,7 @@
 //! The built-in body: mesh topology, rig and shape space.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use interplay_human::skeleton::{JOINT_NAMES, PARENTS};
 use interplay_human::{BodyModel, BodyPose, BuiltinBody};
 use nalgebra::Vector3;

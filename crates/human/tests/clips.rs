@@ -1,5 +1,7 @@
 //! Clip editing, file formats and the Inter-X conversion.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use interplay_human::clip::TwoPersonClip;
 use interplay_human::library::{self, generate};
 use interplay_human::loaders::{amass::load_amass, clip_npz, interx};

@@ -1,6 +1,8 @@
 //! Contact detection: exact triangle distance vs. parry, face pairs and penetration on
 //! simple closed meshes with known answers.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use interplay_human::contact::{ContactDetector, MeshTopology};
 use interplay_human::tri_dist::triangle_distance;
 use nalgebra::Vector3;
@@ -13,7 +15,7 @@ type V3 = Vector3<f64>;
 #[test]
 fn triangle_distance_agrees_with_parry() {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
-    let mut tri = |rng: &mut rand_chacha::ChaCha8Rng, off: f64| -> [V3; 3] {
+    let tri = |rng: &mut rand_chacha::ChaCha8Rng, off: f64| -> [V3; 3] {
         std::array::from_fn(|_| {
             V3::new(
                 rng.random_range(-1.0..1.0) + off,

@@ -1,5 +1,7 @@
 //! The built-in interaction library: intended contacts per category, determinism, realism.
 
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop)]
+
 use interplay_human::clip::TwoPersonClip;
 use interplay_human::contact::{ContactDetector, DEFAULT_EPS, FrameContacts, MeshTopology};
 use interplay_human::library::{CATEGORIES, generate};
@@ -32,7 +34,8 @@ fn joints(parts: &[&str]) -> Vec<u8> {
 
 /// (category, parts of A, parts of B, fraction window where contact must occur, whether the
 /// first frames must be contact-free).
-const EXPECT: [(&str, &[&str], &[&str], (f64, f64)); 8] = [
+type Expect = (&'static str, &'static [&'static str], &'static [&'static str], (f64, f64));
+const EXPECT: [Expect; 8] = [
     (
         "hug",
         &["left_hand", "right_hand", "left_forearm", "right_forearm"],

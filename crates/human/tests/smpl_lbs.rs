@@ -1,5 +1,7 @@
 //! SMPL-format loading and LBS on tiny synthetic model files, against hand-computed values.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use interplay_human::npz::NpzOut;
 use interplay_human::smpl::{ModelKind, write_smpl_npz};
 use interplay_human::{BodyModel, BodyPose, BuiltinBody, HumanError, SmplModel};
@@ -38,7 +40,8 @@ fn tiny_model(path: &Path, v0: [f64; 3], skip: Option<&str>, nan: bool) {
         .map(|&p| if p < 0 { 4294967295 } else { p })
         .collect();
     kin.extend(0..nj as i64);
-    let entries: Vec<(&str, Box<dyn Fn(&mut NpzOut)>)> = vec![
+    type Add = Box<dyn Fn(&mut NpzOut)>;
+    let entries: Vec<(&str, Add)> = vec![
         (
             "v_template",
             Box::new(move |z: &mut NpzOut| z.f64("v_template", &[3, 3], vt.clone()).unwrap()),
