@@ -2,8 +2,9 @@
 //! the built-in library until retargeted clips are supplied.
 //!
 //! - `reach_hands` (category `handshake`): both H1s stand in the default pose facing each
-//!   other; their arms rise forward (shoulder pitch to −1.2, elbow to 0.3) over the first half
-//!   of the clip and hold, so the hands meet. Contact masks mark the link a hand keypoint is
+//!   other 0.84 m apart; their arms rise forward (shoulder pitch to −0.25, elbow to 0.45) over
+//!   the first half of the clip and hold, so the hand keypoints end about 6 cm apart in front
+//!   of the chests, at handshake height. Contact masks mark the link a hand keypoint is
 //!   attached to whenever it is within [`CONTACT_DISTANCE`] of a partner's hand keypoint.
 //! - `stand` (category `idle`): both stand still; no expected contacts.
 
@@ -39,15 +40,15 @@ pub struct ScriptOptions {
 }
 
 impl ScriptOptions {
-    /// The `reach_hands` clip: 0.75 m apart, 3 s at 30 fps, shoulder pitch −1.2, elbow 0.3.
+    /// The `reach_hands` clip: 0.84 m apart, 3 s at 30 fps, shoulder pitch −0.25, elbow 0.45.
     pub fn reach_hands() -> Self {
         ScriptOptions {
             name: "reach_hands".into(),
             category: "handshake".into(),
-            distance: 0.75,
+            distance: 0.84,
             seconds: 3.0,
             fps: 30.0,
-            reach: Some((-1.2, 0.3)),
+            reach: Some((-0.25, 0.45)),
         }
     }
     /// The `stand` clip: 1 m apart, 2 s at 30 fps.
