@@ -65,7 +65,7 @@ pub fn render_robot_pose(target: &str, out: &Path, width: u32, height: u32) -> R
     ))
 }
 
-/// The model, its default joint positions and its root spawn height.
+/// The model, its default joint positions and its root spawn height (0 for a bare URDF).
 fn load_pose(target: &str) -> Result<(RobotModel, Vec<f64>, f64)> {
     let path = Path::new(target);
     let robot = if target == "h1" {
@@ -80,34 +80,32 @@ fn load_pose(target: &str) -> Result<(RobotModel, Vec<f64>, f64)> {
     ) {
         Robot::from_config_file(path)?
     } else {
-        // A bare URDF: zero pose, root raised so the lowest shape touches the ground.
+        // A bare URDF: zero pose.
         let model = RobotModel::from_urdf_file(path)?;
         let q = vec![0.0; model.dof()];
-        let height = standing_height(&model, &q)?;
-        return Ok((model, q, height));
+        return Ok((model, q, 0.0));
     };
     let q = robot.default_q().to_vec();
     Ok((robot.model, q, robot.config.spawn_height))
 }
 
-/// Root height at which the lowest collision shape of pose `q` touches z = 0.
-fn standing_height(model: &RobotModel, q: &[f64]) -> Result<f64> {
-    let poses = model.fk(&Isometry3::identity(), q)?;
-    let mut scene = Scene::new();
-    scene.add_robot(model, &poses, &RobotLook::solid(palette::ROBOT_0))?;
-    let lowest = scene
-        .bounding_spheres()
+/// Two copies facing each other along x, `PAIR_DISTANCE` apart, centred on the origin, with
+/// the roots at the height where the lowest collision shape touches the ground (a config's
+/// spawn height is meant for dropping into the simulator, usually a few cm above).
+fn pair_scene(model: &RobotModel, q: &[f64], spawn_height: f64) -> Result<Scene> {
+    let spawned = place_pair(model, q, spawn_height)?;
+    let lowest = spawned
+        .bodies
         .iter()
-        .map(|(c, r)| c.z - r)
+        .map(|b| b.min_z())
         .fold(f64::INFINITY, f64::min);
     if !lowest.is_finite() {
         bail!("robot '{}' has no collision shapes to render", model.name);
     }
-    Ok(-lowest)
+    place_pair(model, q, spawn_height - lowest)
 }
 
-/// Two copies facing each other along x, `PAIR_DISTANCE` apart, centred on the origin.
-fn pair_scene(model: &RobotModel, q: &[f64], height: f64) -> Result<Scene> {
+fn place_pair(model: &RobotModel, q: &[f64], height: f64) -> Result<Scene> {
     let half = PAIR_DISTANCE / 2.0;
     let placements = [
         (-half, 0.0, palette::ROBOT_0),

@@ -50,6 +50,28 @@ fn bench_render(c: &mut Criterion) {
                     .expect("render")
             })
         });
+        let mut no_shadows = scene.clone();
+        if let Some(g) = no_shadows.ground.as_mut() {
+            g.shadows = false;
+        }
+        c.bench_function(&format!("render_h1_pair_{w}x{h}_no_shadows"), |b| {
+            b.iter(|| {
+                renderer
+                    .render(black_box(&no_shadows), &camera, &mut frame)
+                    .expect("render")
+            })
+        });
+        let no_ground = Scene {
+            ground: None,
+            ..scene.clone()
+        };
+        c.bench_function(&format!("render_h1_pair_{w}x{h}_no_ground"), |b| {
+            b.iter(|| {
+                renderer
+                    .render(black_box(&no_ground), &camera, &mut frame)
+                    .expect("render")
+            })
+        });
         let mut ssaa = Renderer::new(RenderOptions { supersample: 2 });
         c.bench_function(&format!("render_h1_pair_{w}x{h}_ssaa2"), |b| {
             b.iter(|| {

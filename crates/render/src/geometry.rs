@@ -160,18 +160,40 @@ fn sphere(o: Vec3, d: Vec3, r: f32, t_min: f32) -> Option<Hit> {
     sphere_at(o, d, Vec3::zeros(), r, t_min)
 }
 
-/// Entry through the side of the infinite z-cylinder of radius `r`, if it lies in |z| ≤ h.
+/// How a ray meets the infinite z-cylinder of radius `r`.
+enum Tube {
+    /// The ray's line misses it: nothing inside it can be hit.
+    Miss,
+    /// No side entry after `t_min` (parallel to the axis within the radius, or the entry lies
+    /// before `t_min`): only the ends can still be entered.
+    NoEntry,
+    /// Side entry at `t`, point `p`.
+    Entry(f32, Vec3),
+}
+
 #[inline]
-fn cylinder_side(o: Vec3, d: Vec3, r: f32, h: f32, t_min: f32) -> Option<Hit> {
+fn infinite_cylinder(o: Vec3, d: Vec3, r: f32, t_min: f32) -> Tube {
     let a = d.x * d.x + d.y * d.y;
-    let b = o.x * d.x + o.y * d.y;
     let c = o.x * o.x + o.y * o.y - r * r;
-    let t = entry_root(a, b, c, t_min)?;
-    let p = o + d * t;
-    (p.z.abs() <= h).then(|| Hit {
-        t,
-        normal: Vec3::new(p.x / r, p.y / r, 0.0),
-    })
+    if a <= 1e-12 * d.z * d.z {
+        return if c <= 0.0 { Tube::NoEntry } else { Tube::Miss };
+    }
+    let b = o.x * d.x + o.y * d.y;
+    let disc = b * b - a * c;
+    if disc < 0.0 {
+        return Tube::Miss;
+    }
+    let t = (-b - disc.sqrt()) / a;
+    if t > t_min {
+        Tube::Entry(t, o + d * t)
+    } else {
+        Tube::NoEntry
+    }
+}
+
+#[inline]
+fn side_normal(p: Vec3, r: f32) -> Vec3 {
+    Vec3::new(p.x / r, p.y / r, 0.0)
 }
 
 #[inline]
@@ -183,28 +205,47 @@ fn nearer(a: Option<Hit>, b: Option<Hit>) -> Option<Hit> {
     }
 }
 
-/// A capsule is the union of its side and two end spheres; the union's first entry is the
-/// nearest of the pieces' entries (the flat ends of the side lie inside the spheres).
+/// A capsule lies inside the infinite cylinder of its radius, so a ray missing that misses
+/// the capsule. An entry into the infinite cylinder with |z| ≤ h is the capsule's first hit;
+/// one above the top (below the bottom) means the first hit, if any, is on the top (bottom)
+/// sphere: to reach the side the ray would cross the end disc, which lies inside that sphere.
 #[inline]
 fn capsule(o: Vec3, d: Vec3, r: f32, h: f32, t_min: f32) -> Option<Hit> {
-    let side = cylinder_side(o, d, r, h, t_min);
-    let top = sphere_at(o, d, Vec3::new(0.0, 0.0, h), r, t_min);
-    let bottom = sphere_at(o, d, Vec3::new(0.0, 0.0, -h), r, t_min);
-    nearer(nearer(side, top), bottom)
+    match infinite_cylinder(o, d, r, t_min) {
+        Tube::Miss => None,
+        Tube::Entry(t, p) if p.z.abs() <= h => Some(Hit {
+            t,
+            normal: side_normal(p, r),
+        }),
+        Tube::Entry(_, p) => sphere_at(o, d, Vec3::new(0.0, 0.0, h.copysign(p.z)), r, t_min),
+        Tube::NoEntry => {
+            let top = sphere_at(o, d, Vec3::new(0.0, 0.0, h), r, t_min);
+            nearer(top, sphere_at(o, d, Vec3::new(0.0, 0.0, -h), r, t_min))
+        }
+    }
 }
 
+/// Like the capsule: the side entry is final when |z| ≤ h; otherwise a flat cap may be hit.
 #[inline]
 fn cylinder(o: Vec3, d: Vec3, r: f32, h: f32, t_min: f32) -> Option<Hit> {
-    let side = cylinder_side(o, d, r, h, t_min);
+    match infinite_cylinder(o, d, r, t_min) {
+        Tube::Miss => return None,
+        Tube::Entry(t, p) if p.z.abs() <= h => {
+            return Some(Hit {
+                t,
+                normal: side_normal(p, r),
+            });
+        }
+        _ => {}
+    }
     // A cap is entered from outside its plane only: from above the top, from below the bottom.
-    let cap = if o.z > h && d.z < 0.0 {
+    if o.z > h && d.z < 0.0 {
         cap_hit(o, d, r, h, 1.0, t_min)
     } else if o.z < -h && d.z > 0.0 {
         cap_hit(o, d, r, -h, -1.0, t_min)
     } else {
         None
-    };
-    nearer(side, cap)
+    }
 }
 
 #[inline]

@@ -191,10 +191,18 @@ fn temp_beside(path: &Path) -> Result<NamedTempFile> {
 }
 
 fn persist(tmp: NamedTempFile, path: &Path) -> Result<()> {
-    tmp.as_file().sync_all().map_err(|source| RenderError::Io {
+    let io = |source| RenderError::Io {
         path: path.to_path_buf(),
         source,
-    })?;
+    };
+    // Temporary files are private (0600); images are ordinary readable files.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let perms = std::fs::Permissions::from_mode(0o644);
+        tmp.as_file().set_permissions(perms).map_err(io)?;
+    }
+    tmp.as_file().sync_all().map_err(io)?;
     tmp.persist(path).map_err(|e| RenderError::Io {
         path: path.to_path_buf(),
         source: e.error,

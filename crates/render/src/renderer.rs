@@ -144,7 +144,13 @@ impl Renderer {
                 self.solids.push(p);
             }
         }
-        // Far to near, so nearer ghosts blend over farther ones.
+        // Solids near to far, so farther ones are mostly rejected by the depth test before
+        // any intersection; ghosts far to near, so nearer ghosts blend over farther ones.
+        self.solids.sort_by(|a, b| {
+            a.depth
+                .partial_cmp(&b.depth)
+                .unwrap_or(std::cmp::Ordering::Equal)
+        });
         self.ghosts.sort_by(|a, b| {
             b.depth
                 .partial_cmp(&a.depth)
@@ -167,9 +173,14 @@ impl Renderer {
     fn cast_solids(&mut self) {
         let w = self.width;
         for (id, s) in self.solids.iter().enumerate() {
+            // No point of the body is nearer than this view depth.
+            let nearest = s.depth - s.prim.bounding_radius();
             for y in s.rect.y0..=s.rect.y1 {
                 let row = y * w;
                 for x in s.rect.x0..=s.rect.x1 {
+                    if self.depth[row + x] <= nearest {
+                        continue;
+                    }
                     let ray = Ray {
                         origin: s.eye,
                         dir: s.dir(x, y),
@@ -190,51 +201,30 @@ impl Renderer {
 
     fn shade(&mut self, scene: &Scene, rays: &PixelRays, frame: &mut Frame) {
         let light = LightTerms::new(&scene.light);
+        let ground = scene.ground.as_ref().map(|g| GroundTerms::new(g, &light));
         let w = self.width;
         for y in 0..self.height {
             for x in 0..w {
                 let i = y * w + x;
                 let dir = rays.dir(x, y);
-                let t_ground = scene
-                    .ground
+                let t_ground = ground
                     .as_ref()
-                    .map_or(f32::INFINITY, |g| ground_t(g, rays.eye, dir));
+                    .map_or(f32::INFINITY, |g| g.hit(rays.eye, dir));
                 let color = if self.ids[i] != NO_BODY && self.depth[i] <= t_ground {
                     let s = &self.solids[self.ids[i] as usize];
                     light.surface(s.color, self.normals[i], dir)
-                } else if let (Some(g), true) = (&scene.ground, t_ground.is_finite()) {
+                } else if let (Some(g), true) = (&ground, t_ground.is_finite()) {
                     self.ids[i] = NO_BODY;
                     self.depth[i] = t_ground;
-                    self.ground_color(g, &light, rays.eye, dir, t_ground)
+                    let p = rays.eye + dir * t_ground;
+                    let shadowed = g.shadows && self.shadows.occluded(p, &self.solids);
+                    g.color(p, (dir * t_ground).norm(), shadowed, &light)
                 } else {
                     light.sky(dir)
                 };
                 frame.rgb[3 * i..3 * i + 3].copy_from_slice(&to_u8(color));
             }
         }
-    }
-
-    fn ground_color(
-        &self,
-        g: &Ground,
-        light: &LightTerms,
-        eye: Vec3,
-        dir: Vec3,
-        t: f32,
-    ) -> [f32; 3] {
-        let p = eye + dir * t;
-        let tile = (g.tile as f32).max(1e-3);
-        let parity = ((p.x / tile).floor() as i64 + (p.y / tile).floor() as i64) & 1;
-        let base = g.colors[parity as usize].map(f32::from);
-        let mut k = light.ground;
-        if g.shadows && self.shadows.occluded(p, &self.solids) {
-            k *= light.shadow;
-        }
-        let lit = base.map(|c| c * k);
-        let distance = (dir * t).norm();
-        let span = (g.fade_end - g.fade_start).max(1e-3) as f32;
-        let fade = ((distance - g.fade_start as f32) / span).clamp(0.0, 1.0);
-        lerp(lit, light.horizon, fade)
     }
 
     fn blend_ghosts(&mut self, light: &Light, rays: &PixelRays, frame: &mut Frame) {
@@ -264,14 +254,55 @@ impl Renderer {
     }
 }
 
-/// Ray parameter where `eye + t * dir` meets the ground (∞ when it does not, going up).
-#[inline]
-fn ground_t(g: &Ground, eye: Vec3, dir: Vec3) -> f32 {
-    let t = (g.height as f32 - eye.z) / dir.z;
-    if dir.z < 0.0 && t > NEAR {
-        t
-    } else {
-        f32::INFINITY
+/// Ground parameters in `f32`, with the lighting folded into the checker colours.
+struct GroundTerms {
+    height: f32,
+    inv_tile: f32,
+    /// Lit and shadowed colours of the two checker squares.
+    lit: [[f32; 3]; 2],
+    dark: [[f32; 3]; 2],
+    fade_start: f32,
+    inv_fade_span: f32,
+    shadows: bool,
+}
+
+impl GroundTerms {
+    fn new(g: &Ground, light: &LightTerms) -> Self {
+        let scaled = |k: f32| g.colors.map(|c| c.map(|v| f32::from(v) * k));
+        GroundTerms {
+            height: g.height as f32,
+            inv_tile: 1.0 / (g.tile as f32).max(1e-3),
+            lit: scaled(light.ground),
+            dark: scaled(light.ground * light.shadow),
+            fade_start: g.fade_start as f32,
+            inv_fade_span: 1.0 / ((g.fade_end - g.fade_start) as f32).max(1e-3),
+            shadows: g.shadows,
+        }
+    }
+
+    /// Ray parameter where `eye + t * dir` meets the ground (∞ when it does not, going up).
+    #[inline]
+    fn hit(&self, eye: Vec3, dir: Vec3) -> f32 {
+        let t = (self.height - eye.z) / dir.z;
+        if dir.z < 0.0 && t > NEAR {
+            t
+        } else {
+            f32::INFINITY
+        }
+    }
+
+    /// The colour of ground point `p` seen from `distance` away.
+    #[inline]
+    fn color(&self, p: Vec3, distance: f32, shadowed: bool, light: &LightTerms) -> [f32; 3] {
+        let parity =
+            ((floor_i64(p.x * self.inv_tile) + floor_i64(p.y * self.inv_tile)) & 1) as usize;
+        let base = if shadowed {
+            self.dark[parity]
+        } else {
+            self.lit[parity]
+        };
+        let fade = ((distance - self.fade_start) * self.inv_fade_span).clamp(0.0, 1.0);
+        lerp(base, light.horizon, fade)
     }
 }
 
@@ -333,9 +364,18 @@ fn lerp(a: [f32; 3], b: [f32; 3], t: f32) -> [f32; 3] {
     ]
 }
 
+/// Rounds to the nearest level. `f32::round`/`floor` are library calls on baseline x86-64;
+/// adding 0.5 and truncating (`as` saturates, NaN → 0) is one instruction.
 #[inline]
 fn to_u8(c: [f32; 3]) -> Rgb {
-    c.map(|v| v.round().clamp(0.0, 255.0) as u8)
+    c.map(|v| (v + 0.5) as u8)
+}
+
+/// `floor` as an integer, without the library call (exact for |x| < 2^31).
+#[inline]
+fn floor_i64(x: f32) -> i64 {
+    let i = x as i64;
+    if (i as f32) > x { i - 1 } else { i }
 }
 
 /// Box-filters `src` (s× larger on each side) into `dst`.

@@ -53,6 +53,30 @@ impl Body {
         self.alpha < 1.0
     }
 
+    /// Lowest world z of the shape (exact: its support point in the -z direction).
+    pub fn min_z(&self) -> f64 {
+        let c = self.pose.translation.vector.z;
+        let r = self.pose.rotation.to_rotation_matrix();
+        let row = r.matrix().row(2); // world z of each local axis
+        match self.shape {
+            Shape::Sphere { radius } => c - radius,
+            Shape::Capsule {
+                radius,
+                half_height,
+            } => c - row[2].abs() * half_height - radius,
+            Shape::Cylinder {
+                radius,
+                half_height,
+            } => {
+                let az = row[2].abs();
+                c - az * half_height - radius * (1.0 - az * az).max(0.0).sqrt()
+            }
+            Shape::Box { half_extents } => {
+                c - (0..3).map(|j| row[j].abs() * half_extents[j]).sum::<f64>()
+            }
+        }
+    }
+
     /// World-space bounding sphere `(centre, radius)`.
     pub fn bounding_sphere(&self) -> (Point3<f64>, f64) {
         let radius = crate::geometry::Primitive::from_shape(&self.shape).bounding_radius();

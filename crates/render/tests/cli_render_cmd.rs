@@ -44,13 +44,3 @@ fn rejects_unknown_targets_and_extensions() {
     assert!(err.to_string().contains("use .png or .gif"), "{err}");
     assert!(!dir.path().join("a.bmp").exists());
 }
-
-/// Writes the still for a visual check when `INTERPLAY_RENDER_PREVIEW` names an output file.
-#[test]
-fn preview_when_asked() {
-    if let Some(out) = std::env::var_os("INTERPLAY_RENDER_PREVIEW") {
-        let msg = render_cmd::render_robot_pose("h1", std::path::Path::new(&out), 640, 480)
-            .expect("preview");
-        println!("{msg}");
-    }
-}
