@@ -42,7 +42,10 @@ pub fn bench_sim(opts: &BenchSimOpts) -> anyhow::Result<String> {
         ..Default::default()
     };
     if let Some(name) = &opts.scene {
-        bench.scenes = H1Scene::ALL.into_iter().filter(|s| s.name() == name).collect();
+        bench.scenes = H1Scene::ALL
+            .into_iter()
+            .filter(|s| s.name() == name)
+            .collect();
         if bench.scenes.is_empty() {
             bail!("unknown scene `{name}` (one_h1, two_h1_apart, two_h1_touch)");
         }

@@ -2,12 +2,14 @@
 //!
 //! Exit codes: 0 success, 2 configuration or input error, 1 runtime error.
 
+mod bench_env;
 mod bench_sim;
 mod config_cmd;
 mod motion_cmd;
 mod render_cmd;
 mod retarget_cmd;
 mod robot_cmd;
+mod train_cmd;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -57,6 +59,41 @@ enum Command {
         /// Image height in pixels.
         #[arg(long, default_value_t = 480)]
         height: u32,
+    },
+    /// Train one experiment: env from the YAML → PPO/MAPPO → evaluation, into runs/<name>/<run-id>/.
+    Train {
+        /// The experiment YAML.
+        file: PathBuf,
+        /// Override a key: `--set run.iterations=10` (value parsed as YAML).
+        #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
+        set: Vec<String>,
+        /// Run id (directory name); default `seed<k>`.
+        #[arg(long)]
+        run_id: Option<String>,
+    },
+    /// Run a grid of experiments × axes × seeds (resume skips completed cells).
+    Grid {
+        /// The grid YAML.
+        file: PathBuf,
+        /// Override keys of the grid file.
+        #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
+        set: Vec<String>,
+        /// List the cells and check their configs without running anything.
+        #[arg(long)]
+        dry_run: bool,
+        /// Cells run at the same time (the cores are shared between them).
+        #[arg(long, default_value_t = 1)]
+        workers: usize,
+        /// Rerun cells that already completed.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Results table (mean ± 95 % CI over seeds) of a grid run, as Markdown and CSV.
+    Report {
+        /// The grid YAML (for the table layout).
+        grid: PathBuf,
+        /// The grid summary `<output_dir>/<grid name>.grid.json`.
+        summary: PathBuf,
     },
     /// Benchmarks (print side-by-side numbers; see benchmarks/README.md for the comparisons).
     #[command(subcommand)]
@@ -108,6 +145,21 @@ struct RetargetArgs {
 enum BenchCommand {
     /// Physics throughput of the standard H1 scenes (compare: benchmarks/mujoco_compare.py).
     Sim(bench_sim::BenchSimOpts),
+    /// Env control steps/s (observations + rewards + terminations) vs raw physics of the same scenes.
+    Env {
+        /// Parallel scenes.
+        #[arg(long, default_value_t = 4)]
+        n_envs: usize,
+        /// Control steps per measurement.
+        #[arg(long, default_value_t = 150)]
+        steps: usize,
+        /// Threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Per-frame mesh–mesh contact query (compare: benchmarks/trimesh_compare.py).
     Contacts,
     /// Retargeting frames/s per method on the built-in library.
@@ -248,7 +300,34 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     .map_err(Failure::input)?
             );
         }
+        Command::Train { file, set, run_id } => {
+            print!(
+                "{}",
+                train_cmd::train(&file, &set, run_id.as_deref()).map_err(Failure::input)?
+            );
+        }
+        Command::Grid {
+            file,
+            set,
+            dry_run,
+            workers,
+            force,
+        } => {
+            print!(
+                "{}",
+                train_cmd::grid(&file, &set, dry_run, workers, force).map_err(Failure::input)?
+            );
+        }
+        Command::Report { grid, summary } => print!("{}", train_cmd::report(&grid, &summary)?),
         Command::Bench(BenchCommand::Sim(opts)) => print!("{}", bench_sim::bench_sim(&opts)?),
+        Command::Bench(BenchCommand::Env {
+            n_envs,
+            steps,
+            threads,
+            json,
+        }) => {
+            print!("{}", bench_env::bench_env(n_envs, steps, threads, json)?);
+        }
         Command::Bench(BenchCommand::Contacts) => print!("{}", motion_cmd::bench_contacts()?),
         Command::Bench(BenchCommand::Retarget) => print!("{}", retarget_cmd::bench_retarget()?),
     }

@@ -114,3 +114,65 @@ fn robot_info_unknown_target_is_an_input_error() {
     assert_eq!(code, 2);
     assert!(stderr.contains("no_such_robot.urdf"), "{stderr}");
 }
+
+#[test]
+fn train_writes_a_complete_run_directory() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let out = tempfile::tempdir().expect("tmp");
+    let out_dir = format!("run.output_dir={}", out.path().display());
+    let (code, stdout, stderr) = interplay(
+        &[
+            "train",
+            "experiments/quickstart.yaml",
+            "--set",
+            "run.iterations=1",
+            "--set",
+            "run.n_envs=1",
+            "--set",
+            "run.eval_episodes=1",
+            "--set",
+            &out_dir,
+        ],
+        &root,
+    );
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("\"iterations\": 1"), "{stdout}");
+    let dir = out.path().join("quickstart/seed0");
+    for file in [
+        "config.resolved.yaml",
+        "config.hash",
+        "metrics.jsonl",
+        "metrics.csv",
+        "eval.json",
+    ] {
+        assert!(dir.join(file).exists(), "missing {file}");
+    }
+    let eval: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("eval.json")).expect("eval"))
+            .expect("json");
+    assert_eq!(eval["final"]["episodes"], 1);
+    assert!(eval["final"]["success_rate"].is_number());
+}
+
+#[test]
+fn grid_dry_run_lists_cells() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .canonicalize()
+        .expect("root");
+    let base = root.join("experiments/quickstart.yaml");
+    write(
+        dir.path(),
+        "g.yaml",
+        &format!(
+            "name: g\nexperiments: [{}]\nseeds: [0, 1]\naxes:\n  algo.n_epochs: [1, 2]\n",
+            base.display()
+        ),
+    );
+    let (code, stdout, stderr) = interplay(&["grid", "g.yaml", "--dry-run"], dir.path());
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("4 cells"), "{stdout}");
+    assert!(stdout.contains("quickstart/n_epochs=2__seed1"), "{stdout}");
+    assert_eq!(stdout.matches(" ok").count(), 4, "{stdout}");
+}

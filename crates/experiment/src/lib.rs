@@ -16,10 +16,11 @@ pub mod report;
 pub mod run;
 mod schema;
 pub mod stats;
+pub mod train;
 
 pub use grid::{Cell, Grid, GridSpec, load_grid};
 pub use run::{GridOptions, Runner, run_grid};
-pub use schema::{Experiment, RobotSection, RunSection};
+pub use schema::{DataSection, DataSource, Experiment, RobotSection, RunSection};
 
 use std::path::{Path, PathBuf};
 

@@ -16,6 +16,15 @@ pub struct Experiment {
     /// The robot both agents use.
     #[serde(default)]
     pub robot: RobotSection,
+    /// Where the reference motions come from.
+    #[serde(default)]
+    pub data: DataSection,
+    /// The multi-agent env: task, clips, observations, rewards, curriculum, terminations, sim.
+    #[serde(default)]
+    pub env: interplay_envs::EnvConfig,
+    /// PPO / MAPPO settings.
+    #[serde(default)]
+    pub algo: interplay_algos::config::PpoConfig,
     /// Seeds, output directory, threads.
     #[serde(default)]
     pub run: RunSection,
@@ -63,6 +72,49 @@ pub struct RunSection {
     /// Worker threads for a run; 0 uses every core.
     #[serde(default)]
     pub threads: usize,
+    /// Training iterations (each collects `algo.n_steps` steps in every env, then updates).
+    #[serde(default = "default_iterations")]
+    pub iterations: u64,
+    /// Parallel scenes.
+    #[serde(default = "default_n_envs")]
+    pub n_envs: usize,
+    /// Save a checkpoint every this many iterations (0: only at the end).
+    #[serde(default)]
+    pub checkpoint_every: u64,
+    /// Episodes of the deterministic policy in the evaluation before and after training.
+    #[serde(default = "default_eval_episodes")]
+    pub eval_episodes: usize,
+}
+
+fn default_iterations() -> u64 {
+    100
+}
+
+fn default_n_envs() -> usize {
+    8
+}
+
+fn default_eval_episodes() -> usize {
+    8
+}
+
+/// The source of reference motions.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DataSection {
+    /// `scripted`: robot-FK interaction scripts (standing pair reaching to meet hands, ...),
+    /// needing no human data. Retargeted human clips arrive with the retargeting wiring.
+    #[serde(default)]
+    pub source: DataSource,
+}
+
+/// Reference-motion sources.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DataSource {
+    /// The env crate's scripted robot references.
+    #[default]
+    Scripted,
 }
 
 impl Default for RunSection {
@@ -71,6 +123,10 @@ impl Default for RunSection {
             seeds: default_seeds(),
             output_dir: default_output_dir(),
             threads: 0,
+            iterations: default_iterations(),
+            n_envs: default_n_envs(),
+            checkpoint_every: 0,
+            eval_episodes: default_eval_episodes(),
         }
     }
 }

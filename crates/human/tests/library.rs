@@ -34,7 +34,12 @@ fn joints(parts: &[&str]) -> Vec<u8> {
 
 /// (category, parts of A, parts of B, fraction window where contact must occur, whether the
 /// first frames must be contact-free).
-type Expect = (&'static str, &'static [&'static str], &'static [&'static str], (f64, f64));
+type Expect = (
+    &'static str,
+    &'static [&'static str],
+    &'static [&'static str],
+    (f64, f64),
+);
 const EXPECT: [Expect; 8] = [
     (
         "hug",
