@@ -5,6 +5,7 @@
 //!   `--set` overrides, typed deserialization with file/key/line errors, stable hashing.
 //! - [`env`]: the vectorized multi-agent env trait learners train against.
 //! - [`spaces`]: Box observation/action spaces.
+//! - [`smpl`]: SMPL joint names shared by the human side and robot configs.
 //!
 //! Conventions used across the workspace: world frame z-up, x forward, SI units;
 //! quaternions are stored `w, x, y, z` in every file.
@@ -12,4 +13,5 @@
 pub mod config;
 pub mod env;
 pub mod io;
+pub mod smpl;
 pub mod spaces;

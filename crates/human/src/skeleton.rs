@@ -9,32 +9,7 @@ pub const NUM_BODY_JOINTS: usize = 21;
 pub const NUM_POSED_JOINTS: usize = NUM_BODY_JOINTS + 1;
 
 /// SMPL joint names in order (`SMPL_BONE_ORDER_NAMES`).
-pub const JOINT_NAMES: [&str; NUM_JOINTS] = [
-    "Pelvis",
-    "L_Hip",
-    "R_Hip",
-    "Torso",
-    "L_Knee",
-    "R_Knee",
-    "Spine",
-    "L_Ankle",
-    "R_Ankle",
-    "Chest",
-    "L_Toe",
-    "R_Toe",
-    "Neck",
-    "L_Thorax",
-    "R_Thorax",
-    "Head",
-    "L_Shoulder",
-    "R_Shoulder",
-    "L_Elbow",
-    "R_Elbow",
-    "L_Wrist",
-    "R_Wrist",
-    "L_Hand",
-    "R_Hand",
-];
+pub const JOINT_NAMES: [&str; NUM_JOINTS] = interplay_core::smpl::SMPL_JOINT_NAMES;
 
 /// Parent of each joint (−1 for the root).
 pub const PARENTS: [i32; NUM_JOINTS] = [

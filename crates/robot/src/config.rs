@@ -15,33 +15,7 @@ use crate::error::{Result, RobotError};
 use crate::kinematics::{Keypoint, KeypointSet};
 use crate::model::{JointKind, RobotModel};
 
-/// The 24 SMPL joint names in SMPL order (`SMPL_BONE_ORDER_NAMES` of smpl_sim / PHC).
-pub const SMPL_JOINT_NAMES: [&str; 24] = [
-    "Pelvis",
-    "L_Hip",
-    "R_Hip",
-    "Torso",
-    "L_Knee",
-    "R_Knee",
-    "Spine",
-    "L_Ankle",
-    "R_Ankle",
-    "Chest",
-    "L_Toe",
-    "R_Toe",
-    "Neck",
-    "L_Thorax",
-    "R_Thorax",
-    "Head",
-    "L_Shoulder",
-    "R_Shoulder",
-    "L_Elbow",
-    "R_Elbow",
-    "L_Wrist",
-    "R_Wrist",
-    "L_Hand",
-    "R_Hand",
-];
+pub use interplay_core::smpl::SMPL_JOINT_NAMES;
 
 /// The embedded H1 config (`assets/robots/h1/h1.yaml`).
 pub const H1_CONFIG_YAML: &str = include_str!("../../../assets/robots/h1/h1.yaml");
