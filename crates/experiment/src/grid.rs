@@ -16,7 +16,7 @@ use interplay_core::config::Config;
 use serde::Deserialize;
 use serde_json::Value;
 
-use crate::{ExperimentError, LoadedExperiment};
+use crate::{ExperimentError, LoadedExperiment, invalid_at as invalid};
 
 /// The typed grid file.
 #[derive(Debug, Clone, Deserialize)]
@@ -215,16 +215,4 @@ fn ensure_unique(cells: &[Cell], config: &Config) -> Result<(), ExperimentError>
         }
     }
     Ok(())
-}
-
-fn invalid(config: &Config, key_path: &str, message: String) -> ExperimentError {
-    let origin = config.origin(key_path).map_or_else(
-        || config.source().display().to_string(),
-        ToString::to_string,
-    );
-    ExperimentError::Invalid {
-        origin,
-        key_path: key_path.to_owned(),
-        message,
-    }
 }

@@ -105,16 +105,21 @@ impl LoadedExperiment {
         }
     }
 
-    fn invalid(&self, key_path: &str, message: String) -> ExperimentError {
-        let origin = self.config.origin(key_path).map_or_else(
-            || self.config.source().display().to_string(),
-            ToString::to_string,
-        );
-        ExperimentError::Invalid {
-            origin,
-            key_path: key_path.to_owned(),
-            message,
-        }
+    pub(crate) fn invalid(&self, key_path: &str, message: String) -> ExperimentError {
+        invalid_at(&self.config, key_path, message)
+    }
+}
+
+/// An [`ExperimentError::Invalid`] pointing at where `key_path` was set (or at the file).
+pub(crate) fn invalid_at(config: &Config, key_path: &str, message: String) -> ExperimentError {
+    let origin = config.origin(key_path).map_or_else(
+        || config.source().display().to_string(),
+        ToString::to_string,
+    );
+    ExperimentError::Invalid {
+        origin,
+        key_path: key_path.to_owned(),
+        message,
     }
 }
 

@@ -48,14 +48,7 @@ pub fn build_env(
 }
 
 fn invalid(exp: &LoadedExperiment, key: &str, e: impl std::fmt::Display) -> ExperimentError {
-    ExperimentError::Invalid {
-        origin: exp.config.origin(key).map_or_else(
-            || exp.config.source().display().to_string(),
-            ToString::to_string,
-        ),
-        key_path: key.to_owned(),
-        message: e.to_string(),
-    }
+    exp.invalid(key, e.to_string())
 }
 
 /// Trains one experiment into `run_dir` and evaluates the final policy; returns the summary.
