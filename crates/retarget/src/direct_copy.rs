@@ -15,7 +15,7 @@
 use crate::collide::CollisionSet;
 use crate::error::{Result, RetargetError};
 use crate::motion_fit::RobotMotion;
-use crate::shape_fit::{posed_joints, rest_modifier};
+use crate::shape_fit::{chain_axis_angles, posed_joints, rest_modifier};
 use interplay_human::BodyModel;
 use interplay_human::clip::PersonMotion;
 use interplay_robot::RobotModel;
@@ -42,16 +42,7 @@ pub const DIRECT_COPY_MAP: [(&str, usize); 11] = [
 const ITERATIONS: usize = 12;
 
 fn global_rotations(body: &dyn BodyModel, rest: &[V3], rots: &[V3]) -> Vec<Matrix3<f64>> {
-    let mats: Vec<Matrix3<f64>> = (0..rest.len())
-        .map(|j| {
-            rots.get(j).map_or_else(Matrix3::identity, |r| {
-                *UnitQuaternion::from_scaled_axis(*r)
-                    .to_rotation_matrix()
-                    .matrix()
-            })
-        })
-        .collect();
-    body.lbs().chain(rest, &mats).0
+    chain_axis_angles(body, rest, rots).0
 }
 
 /// Retargets one person by direct rotation copy.

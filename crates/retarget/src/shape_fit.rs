@@ -108,6 +108,16 @@ pub fn root_modifier() -> UnitQuaternion<f64> {
 /// Posed joints (before the global translation) for rest joints `rest` and per-joint
 /// axis-angles `rots` (missing joints unrotated).
 pub fn posed_joints(body: &dyn BodyModel, rest: &[V3], rots: &[V3]) -> Vec<V3> {
+    chain_axis_angles(body, rest, rots).1
+}
+
+/// The kinematic chain for per-joint axis-angles `rots` (missing joints unrotated):
+/// global joint rotations and posed joint positions.
+pub fn chain_axis_angles(
+    body: &dyn BodyModel,
+    rest: &[V3],
+    rots: &[V3],
+) -> (Vec<Matrix3<f64>>, Vec<V3>) {
     let mats: Vec<Matrix3<f64>> = (0..rest.len())
         .map(|j| {
             rots.get(j).map_or_else(Matrix3::identity, |r| {
@@ -117,7 +127,7 @@ pub fn posed_joints(body: &dyn BodyModel, rest: &[V3], rots: &[V3]) -> Vec<V3> {
             })
         })
         .collect();
-    body.lbs().chain(rest, &mats).1
+    body.lbs().chain(rest, &mats)
 }
 
 /// The linear shape model of the fit: for each correspondence pair, the robot keypoint `r_k`,
