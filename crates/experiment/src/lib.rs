@@ -11,6 +11,7 @@
 //! prepares run directories and runs cells on local workers, each failure kept to
 //! its own cell.
 
+pub mod data;
 pub mod grid;
 pub mod report;
 pub mod run;

@@ -84,6 +84,17 @@ pub struct RunSection {
     /// Episodes of the deterministic policy in the evaluation before and after training.
     #[serde(default = "default_eval_episodes")]
     pub eval_episodes: usize,
+    /// Evaluate the deterministic policy every this many iterations during training (0: only
+    /// before and after).
+    #[serde(default)]
+    pub eval_every: u64,
+    /// Save a GIF of the first episode of every evaluated clip in the final evaluation.
+    #[serde(default = "default_true")]
+    pub eval_video: bool,
+}
+
+fn default_true() -> bool {
+    true
 }
 
 fn default_iterations() -> u64 {
@@ -127,6 +138,8 @@ impl Default for RunSection {
             n_envs: default_n_envs(),
             checkpoint_every: 0,
             eval_episodes: default_eval_episodes(),
+            eval_every: 0,
+            eval_video: true,
         }
     }
 }
