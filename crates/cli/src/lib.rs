@@ -1,0 +1,366 @@
+//! The `interplay` command-line tool, as a library so that the Python package's console
+//! script runs the very same commands ([`run_from`]).
+//!
+//! Exit codes: 0 success, 2 configuration or input error, 1 runtime error.
+
+mod bench_env;
+mod bench_sim;
+mod config_cmd;
+mod motion_cmd;
+mod render_cmd;
+mod retarget_cmd;
+mod robot_cmd;
+mod train_cmd;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Args, Parser, Subcommand};
+
+/// interplay: multi-agent RL for interacting humanoid robots.
+///
+/// Every experiment is one YAML file (presets compose with `extends:`). Start with
+/// `interplay config show experiments/base.yaml` to see every key, and
+/// `interplay robot info h1` to see the robot.
+#[derive(Debug, Parser)]
+#[command(name = "interplay", version, about, long_about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Resolve, print and check experiment configs.
+    #[command(subcommand)]
+    Config(ConfigCommand),
+    /// Inspect robot models.
+    #[command(subcommand)]
+    Robot(RobotCommand),
+    /// Two-person human motion clips: the built-in library and dataset folders.
+    #[command(subcommand)]
+    Motion(MotionCommand),
+    /// Per-frame mesh–mesh contacts between the two people of a clip.
+    Contacts {
+        /// A built-in clip name (see `interplay motion list`) or a clip file.
+        clip: String,
+    },
+    /// Retarget two-person clips onto two robots (direct_copy | phc | phc_ic | harmanoid).
+    Retarget(RetargetArgs),
+    /// Render robots to a PNG (one still) or GIF (a turntable).
+    Render {
+        /// A built-in robot (`h1`), a URDF file or a robot config `.yaml`.
+        target: String,
+        /// Output file: `.png` or `.gif`.
+        #[arg(long)]
+        out: PathBuf,
+        /// Image width in pixels.
+        #[arg(long, default_value_t = 640)]
+        width: u32,
+        /// Image height in pixels.
+        #[arg(long, default_value_t = 480)]
+        height: u32,
+    },
+    /// Train one experiment: env from the YAML → PPO/MAPPO → evaluation, into runs/<name>/<run-id>/.
+    Train {
+        /// The experiment YAML.
+        file: PathBuf,
+        /// Override a key: `--set run.iterations=10` (value parsed as YAML).
+        #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
+        set: Vec<String>,
+        /// Run id (directory name); default `seed<k>`.
+        #[arg(long)]
+        run_id: Option<String>,
+    },
+    /// Run a grid of experiments × axes × seeds (resume skips completed cells).
+    Grid {
+        /// The grid YAML.
+        file: PathBuf,
+        /// Override keys of the grid file.
+        #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
+        set: Vec<String>,
+        /// List the cells and check their configs without running anything.
+        #[arg(long)]
+        dry_run: bool,
+        /// Cells run at the same time (the cores are shared between them).
+        #[arg(long, default_value_t = 1)]
+        workers: usize,
+        /// Rerun cells that already completed.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Results table (mean ± 95 % CI over seeds) of a grid run, as Markdown and CSV.
+    Report {
+        /// The grid YAML (for the table layout).
+        grid: PathBuf,
+        /// The grid summary `<output_dir>/<grid name>.grid.json`.
+        summary: PathBuf,
+    },
+    /// Benchmarks (print side-by-side numbers; see benchmarks/README.md for the comparisons).
+    #[command(subcommand)]
+    Bench(BenchCommand),
+}
+
+#[derive(Debug, Subcommand)]
+enum MotionCommand {
+    /// List the built-in clips (and the clips of a dataset folder).
+    List {
+        /// A dataset folder (Inter-X layout or our clip files).
+        dir: Option<PathBuf>,
+    },
+    /// Frames, fps, category, shapes and source of a clip.
+    Info {
+        /// A built-in clip name or a clip file.
+        clip: String,
+    },
+    /// Write a clip to our clip npz format.
+    Export {
+        /// A built-in clip name or a clip file.
+        clip: String,
+        /// The output `.npz` file.
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+#[derive(Debug, Args)]
+struct RetargetArgs {
+    /// Method(s): direct_copy, phc, phc_ic, harmanoid (comma-separated) or `all`.
+    #[arg(long, default_value = "harmanoid")]
+    method: String,
+    /// Clip selection: `all`, a category (`hug`), or comma-separated clip names.
+    #[arg(long, default_value = "all")]
+    clips: String,
+    /// Output directory for reference motions and the quality report.
+    #[arg(long)]
+    out: PathBuf,
+    /// JSON object merged over the method parameters, e.g. '{"motion_fit": {"iterations": 200}}'.
+    #[arg(long)]
+    params: Option<String>,
+    /// Crop every clip to at most this many frames.
+    #[arg(long)]
+    max_frames: Option<usize>,
+}
+
+#[derive(Debug, Subcommand)]
+enum BenchCommand {
+    /// Physics throughput of the standard H1 scenes (compare: benchmarks/mujoco_compare.py).
+    Sim(bench_sim::BenchSimOpts),
+    /// Env control steps/s (observations + rewards + terminations) vs raw physics of the same scenes.
+    Env {
+        /// Parallel scenes.
+        #[arg(long, default_value_t = 4)]
+        n_envs: usize,
+        /// Control steps per measurement.
+        #[arg(long, default_value_t = 150)]
+        steps: usize,
+        /// Threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Per-frame mesh–mesh contact query (compare: benchmarks/trimesh_compare.py).
+    Contacts,
+    /// Retargeting frames/s per method on the built-in library.
+    Retarget,
+}
+
+#[derive(Debug, Subcommand)]
+enum ConfigCommand {
+    /// Print the fully resolved config (after `extends:` and `--set`) and its hash.
+    Show(ConfigArgs),
+    /// Check a config: YAML, `extends:` chain, types, unknown keys, robot files.
+    ///
+    /// Errors name the file, the dotted key path and the line, e.g.
+    /// `experiments/my.yaml:12: env.rewards.pos.sdt: unknown field `sdt``.
+    Check(ConfigArgs),
+}
+
+#[derive(Debug, Args)]
+struct ConfigArgs {
+    /// The experiment YAML file.
+    file: PathBuf,
+    /// Override a key: `--set algo.lr=3e-4` (value parsed as YAML; `null` deletes).
+    #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
+    set: Vec<String>,
+    /// Print JSON instead of YAML (`show` only).
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Debug, Subcommand)]
+enum RobotCommand {
+    /// Joints (order, axes, limits, effort, velocity, gains), links and masses, keypoints.
+    Info {
+        /// A built-in robot name (`h1`) or a URDF file (a `.yaml` robot config
+        /// with the same stem beside it is used when present).
+        target: String,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+/// A failure with its exit code.
+struct Failure {
+    code: u8,
+    error: anyhow::Error,
+}
+
+impl Failure {
+    fn input(error: impl Into<anyhow::Error>) -> Self {
+        Self {
+            code: 2,
+            error: error.into(),
+        }
+    }
+}
+
+impl From<anyhow::Error> for Failure {
+    fn from(error: anyhow::Error) -> Self {
+        Self { code: 1, error }
+    }
+}
+
+/// Parses `args` (the program name first) and runs the command; returns the exit code.
+/// `--help`, `--version` and usage errors print and return as clap does.
+pub fn run_from<I, T>(args: I) -> ExitCode
+where
+    I: IntoIterator<Item = T>,
+    T: Into<std::ffi::OsString> + Clone,
+{
+    init_logging();
+    let cli = match Cli::try_parse_from(args) {
+        Ok(cli) => cli,
+        Err(e) => {
+            let _ = e.print();
+            return ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(2));
+        }
+    };
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(f) => {
+            eprintln!("error: {:#}", f.error);
+            ExitCode::from(f.code)
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<(), Failure> {
+    match cli.command {
+        Command::Config(ConfigCommand::Show(a)) => {
+            print!(
+                "{}",
+                config_cmd::show(&a.file, &a.set, a.json).map_err(Failure::input)?
+            );
+        }
+        Command::Config(ConfigCommand::Check(a)) => {
+            println!(
+                "{}",
+                config_cmd::check(&a.file, &a.set).map_err(Failure::input)?
+            );
+        }
+        Command::Robot(RobotCommand::Info { target, json }) => {
+            let text = if json {
+                serde_json::to_string_pretty(
+                    &robot_cmd::info_json(&target).map_err(Failure::input)?,
+                )
+                .map_err(|e| Failure::from(anyhow::Error::from(e)))?
+            } else {
+                robot_cmd::info(&target).map_err(Failure::input)?
+            };
+            println!("{text}");
+        }
+        Command::Motion(MotionCommand::List { dir }) => {
+            print!(
+                "{}",
+                motion_cmd::list(dir.as_deref()).map_err(Failure::input)?
+            );
+        }
+        Command::Motion(MotionCommand::Info { clip }) => {
+            print!("{}", motion_cmd::info(&clip).map_err(Failure::input)?);
+        }
+        Command::Motion(MotionCommand::Export { clip, out }) => {
+            motion_cmd::export(&clip, &out).map_err(Failure::input)?;
+            println!("wrote {}", out.display());
+        }
+        Command::Contacts { clip } => {
+            print!("{}", motion_cmd::contacts(&clip).map_err(Failure::input)?)
+        }
+        Command::Retarget(a) => {
+            let progress = std::io::IsTerminal::is_terminal(&std::io::stderr());
+            let text = retarget_cmd::retarget(
+                &a.method,
+                &a.clips,
+                &a.out,
+                a.params.as_deref(),
+                a.max_frames,
+                progress,
+            )?;
+            print!("{text}");
+        }
+        Command::Render {
+            target,
+            out,
+            width,
+            height,
+        } => {
+            println!(
+                "{}",
+                render_cmd::render_robot_pose(&target, &out, width, height)
+                    .map_err(Failure::input)?
+            );
+        }
+        Command::Train { file, set, run_id } => {
+            print!(
+                "{}",
+                train_cmd::train(&file, &set, run_id.as_deref()).map_err(Failure::input)?
+            );
+        }
+        Command::Grid {
+            file,
+            set,
+            dry_run,
+            workers,
+            force,
+        } => {
+            print!(
+                "{}",
+                train_cmd::grid(&file, &set, dry_run, workers, force).map_err(Failure::input)?
+            );
+        }
+        Command::Report { grid, summary } => print!("{}", train_cmd::report(&grid, &summary)?),
+        Command::Bench(BenchCommand::Sim(opts)) => print!("{}", bench_sim::bench_sim(&opts)?),
+        Command::Bench(BenchCommand::Env {
+            n_envs,
+            steps,
+            threads,
+            json,
+        }) => {
+            print!("{}", bench_env::bench_env(n_envs, steps, threads, json)?);
+        }
+        Command::Bench(BenchCommand::Contacts) => print!("{}", motion_cmd::bench_contacts()?),
+        Command::Bench(BenchCommand::Retarget) => print!("{}", retarget_cmd::bench_retarget()?),
+    }
+    Ok(())
+}
+
+/// Logs go to stderr; `INTERPLAY_LOG` (or `RUST_LOG`) sets the filter, default `info`.
+fn init_logging() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(init_subscriber);
+}
+
+fn init_subscriber() {
+    let filter = std::env::var("INTERPLAY_LOG")
+        .or_else(|_| std::env::var("RUST_LOG"))
+        .unwrap_or_else(|_| "info".into());
+    tracing_subscriber::fmt()
+        .with_env_filter(tracing_subscriber::EnvFilter::new(filter))
+        .with_writer(std::io::stderr)
+        .with_target(false)
+        .try_init()
+        .ok();
+}
