@@ -13,7 +13,6 @@ mod robot_cmd;
 mod train_cmd;
 
 use std::path::PathBuf;
-use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand};
 
@@ -226,7 +225,7 @@ impl From<anyhow::Error> for Failure {
 
 /// Parses `args` (the program name first) and runs the command; returns the exit code.
 /// `--help`, `--version` and usage errors print and return as clap does.
-pub fn run_from<I, T>(args: I) -> ExitCode
+pub fn run_from<I, T>(args: I) -> u8
 where
     I: IntoIterator<Item = T>,
     T: Into<std::ffi::OsString> + Clone,
@@ -236,14 +235,14 @@ where
         Ok(cli) => cli,
         Err(e) => {
             let _ = e.print();
-            return ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(2));
+            return u8::try_from(e.exit_code()).unwrap_or(2);
         }
     };
     match run(cli) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(()) => 0,
         Err(f) => {
             eprintln!("error: {:#}", f.error);
-            ExitCode::from(f.code)
+            f.code
         }
     }
 }
