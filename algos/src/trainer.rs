@@ -76,6 +76,7 @@ pub fn train(
     let mut last = Metrics::new();
     while algo.iteration() < opts.iterations {
         last = algo.train_iteration(env)?;
+        last.extend(env.end_iteration());
         let it = algo.iteration();
         if let Some(l) = logger.as_mut() {
             l.log(it, &last)?;

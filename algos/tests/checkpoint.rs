@@ -125,3 +125,51 @@ fn round_trip_restores_state_and_errors_name_the_file() {
         .expect("error");
     assert!(e.to_string().contains("last.policy_obs"), "{e}");
 }
+
+/// Delegates to the rendezvous env and counts the learner's end-of-iteration calls.
+struct Counting {
+    inner: VecRendezvous,
+    calls: u32,
+}
+
+impl VecMultiAgentEnv for Counting {
+    fn spec(&self) -> &interplay_core::env::EnvSpec {
+        self.inner.spec()
+    }
+    fn reset(
+        &mut self,
+        seed: u64,
+        out: &mut interplay_core::env::StepOutput,
+    ) -> Result<(), interplay_core::env::EnvError> {
+        self.inner.reset(seed, out)
+    }
+    fn step(
+        &mut self,
+        actions: &[f32],
+        out: &mut interplay_core::env::StepOutput,
+    ) -> Result<(), interplay_core::env::EnvError> {
+        self.inner.step(actions, out)
+    }
+    fn end_iteration(&mut self) -> Vec<(String, f64)> {
+        self.calls += 1;
+        vec![("schedule/calls".into(), f64::from(self.calls))]
+    }
+}
+
+#[test]
+fn the_trainer_ends_every_iteration_on_the_env_and_logs_its_metrics() {
+    let mut env = Counting {
+        inner: VecRendezvous::new(2),
+        calls: 0,
+    };
+    let mut ppo = Ppo::new(config(true), env.spec(), &Device::Cpu).expect("ppo");
+    let opts = interplay_algos::trainer::TrainOptions {
+        iterations: 3,
+        run_dir: None,
+        checkpoint_every: 0,
+        progress: false,
+    };
+    let last = interplay_algos::trainer::train(&mut ppo, &mut env, &opts).expect("train");
+    assert_eq!(env.calls, 3);
+    assert_eq!(last.get("schedule/calls"), Some(&3.0));
+}

@@ -461,6 +461,36 @@ impl VecMultiAgentEnv for InteractionEnv {
         &self.spec
     }
 
+    fn end_iteration(&mut self) -> Vec<(String, f64)> {
+        let stats = self.update_curriculum();
+        stats
+            .metrics()
+            .into_iter()
+            .filter(|(_, v)| v.is_finite())
+            .map(|(k, v)| (k.to_owned(), v))
+            .collect()
+    }
+
+    fn schedule_state(&self) -> Vec<f64> {
+        vec![
+            self.curriculum.tracking_scale,
+            self.curriculum.interaction_scale,
+        ]
+    }
+
+    fn set_schedule_state(&mut self, state: &[f64]) -> std::result::Result<(), EnvError> {
+        match *state {
+            [tracking, interaction] => {
+                self.set_curriculum_scales(tracking, interaction);
+                Ok(())
+            }
+            _ => Err(EnvError::Schedule(format!(
+                "expected the 2 curriculum scales (tracking, interaction), got {} values",
+                state.len()
+            ))),
+        }
+    }
+
     fn reset(&mut self, seed: u64, out: &mut StepOutput) -> std::result::Result<(), EnvError> {
         out.check(&self.spec)?;
         out.begin_step();

@@ -199,3 +199,34 @@ fn start_sampling_round_robin_records_every_clip() {
     assert_eq!(report.per_category.len(), 2);
     assert!(report.all.g_mpjpe_mm.is_finite());
 }
+
+#[test]
+fn end_iteration_advances_the_curriculum_and_its_state_round_trips() {
+    let mut e = env(2, &short_cfg());
+    let _ = rollout(&mut e, 10, 0.0, 3);
+    let metrics: std::collections::BTreeMap<String, f64> = e.end_iteration().into_iter().collect();
+    let s = metrics["curriculum/s"];
+    assert!(s > 0.0 && s.is_finite(), "s = {s}");
+    // The paper's rule: α = 1 when s < 1, else 1/√s; the tracking scale starts at 1.
+    let alpha = if s < 1.0 { 1.0 } else { 1.0 / s.sqrt() };
+    assert!((metrics["curriculum/alpha"] - alpha).abs() < 1e-12);
+    let tracking = alpha.clamp(0.25, 1.0);
+    assert!((metrics["curriculum/tracking_scale"] - tracking).abs() < 1e-12);
+    assert!(
+        (metrics["curriculum/interaction_scale"] - (1.0 / alpha).clamp(1.0, 4.0)).abs() < 1e-12
+    );
+    assert_eq!(
+        e.schedule_state(),
+        vec![tracking, (1.0 / alpha).clamp(1.0, 4.0)]
+    );
+
+    // No steps since the last update: s is undefined and left out of the metrics.
+    let idle: Vec<String> = e.end_iteration().into_iter().map(|(k, _)| k).collect();
+    assert!(!idle.contains(&"curriculum/s".to_owned()));
+
+    let mut fresh = env(1, &short_cfg());
+    fresh.set_schedule_state(&[0.5, 2.0]).expect("two scales");
+    assert_eq!(fresh.schedule_state(), vec![0.5, 2.0]);
+    let err = fresh.set_schedule_state(&[1.0]).expect_err("one value");
+    assert!(err.to_string().contains("2 curriculum scales"), "{err}");
+}

@@ -89,6 +89,9 @@ pub enum EnvError {
         /// Agent index.
         agent: usize,
     },
+    /// A schedule state that does not fit this env (see `set_schedule_state`).
+    #[error("schedule state: {0}")]
+    Schedule(String),
     /// A failure inside the env's backend (physics, data loading, ...).
     #[error("env backend: {0}")]
     Backend(String),
@@ -287,6 +290,30 @@ pub trait VecMultiAgentEnv {
     /// Steps every env with `actions` (`[n_envs, n_agents, act_dim]`, contiguous) and writes the
     /// results into `out`, auto-resetting envs whose episode ended.
     fn step(&mut self, actions: &[f32], out: &mut StepOutput) -> Result<(), EnvError>;
+
+    /// Called by the learner once after every training iteration: envs with schedules (a
+    /// curriculum) advance them here. Returns `(metric name, value)` pairs to log.
+    fn end_iteration(&mut self) -> Vec<(String, f64)> {
+        Vec::new()
+    }
+
+    /// The schedule state that checkpoints save so a resumed run continues it exactly
+    /// (empty for envs without schedules).
+    fn schedule_state(&self) -> Vec<f64> {
+        Vec::new()
+    }
+
+    /// Restores [`VecMultiAgentEnv::schedule_state`]; a state of the wrong length is an error.
+    fn set_schedule_state(&mut self, state: &[f64]) -> Result<(), EnvError> {
+        if state.is_empty() {
+            Ok(())
+        } else {
+            Err(EnvError::Schedule(format!(
+                "this env has no schedule, got {} values",
+                state.len()
+            )))
+        }
+    }
 }
 
 /// Checks the action length and finiteness (for envs to call on entry to `step`).
