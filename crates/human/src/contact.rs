@@ -11,6 +11,7 @@
 //! inside the other (ray-crossing parity), the depth being the largest distance of such a
 //! vertex to the other surface.
 
+use crate::error::{HumanError, Result};
 use crate::tri_dist::{
     closest_point_triangle, segment_hits_triangle, separated_by_plane, triangles_intersect,
     within_distance,
@@ -40,7 +41,37 @@ pub struct MeshTopology {
 
 impl MeshTopology {
     /// Builds adjacency for `faces` over `num_vertices` vertices.
+    ///
+    /// # Panics
+    /// On a face index `>= num_vertices` or a label count other than the face count;
+    /// [`Self::try_new`] returns an error instead.
     pub fn new(faces: Vec<[u32; 3]>, face_joint: Vec<u8>, num_vertices: usize) -> Self {
+        match Self::try_new(faces, face_joint, num_vertices) {
+            Ok(t) => t,
+            Err(e) => panic!("{e}"),
+        }
+    }
+
+    /// [`Self::new`] with an error for out-of-range face indices or a label count other than
+    /// the face count.
+    pub fn try_new(faces: Vec<[u32; 3]>, face_joint: Vec<u8>, num_vertices: usize) -> Result<Self> {
+        let ctx = "contact mesh topology";
+        if face_joint.len() != faces.len() {
+            return Err(HumanError::invalid(
+                ctx,
+                format!("{} face labels for {} faces", face_joint.len(), faces.len()),
+            ));
+        }
+        if let Some((f, tri)) = faces
+            .iter()
+            .enumerate()
+            .find(|(_, t)| t.iter().any(|&i| i as usize >= num_vertices))
+        {
+            return Err(HumanError::invalid(
+                ctx,
+                format!("face {f} {tri:?} indexes past the {num_vertices} vertices"),
+            ));
+        }
         let mut vertex_nbrs = vec![Vec::new(); num_vertices];
         for f in &faces {
             for e in 0..3 {
@@ -52,12 +83,12 @@ impl MeshTopology {
             n.sort_unstable();
             n.dedup();
         }
-        Self {
+        Ok(Self {
             faces,
             face_joint,
             num_vertices,
             vertex_nbrs,
-        }
+        })
     }
 
     /// Topology of a body model's mesh with its dominant-joint face labels.
@@ -145,9 +176,26 @@ impl ContactDetector {
     }
 
     /// Contacts for one frame's vertex positions.
+    ///
+    /// # Panics
+    /// If a vertex count differs from its topology's; [`Self::try_detect`] returns an error
+    /// instead and is the call for vertices that do not come from this topology's body model.
     pub fn detect(&mut self, va: &[V3], vb: &[V3]) -> FrameContacts {
-        assert_eq!(va.len(), self.a.num_vertices, "mesh A vertex count");
-        assert_eq!(vb.len(), self.b.num_vertices, "mesh B vertex count");
+        match self.try_detect(va, vb) {
+            Ok(c) => c,
+            Err(e) => panic!("{e}"),
+        }
+    }
+
+    /// Contacts for one frame's vertex positions; an error if a vertex count differs from
+    /// its mesh's topology or a vertex is not finite.
+    pub fn try_detect(&mut self, va: &[V3], vb: &[V3]) -> Result<FrameContacts> {
+        check_vertices("mesh A", &self.a, va)?;
+        check_vertices("mesh B", &self.b, vb)?;
+        Ok(self.detect_checked(va, vb))
+    }
+
+    fn detect_checked(&mut self, va: &[V3], vb: &[V3]) -> FrameContacts {
         self.refit(va, vb);
         let Some((bvh_a, bvh_b)) = &self.bvh else {
             return FrameContacts::default();
@@ -179,8 +227,14 @@ impl ContactDetector {
         out
     }
 
-    /// Broad phase only: refits the BVHs and counts candidate face pairs.
+    /// Broad phase only: refits the BVHs and counts candidate face pairs (0 when a vertex
+    /// count differs from its topology's).
     pub fn candidates(&mut self, va: &[V3], vb: &[V3]) -> usize {
+        if check_vertices("mesh A", &self.a, va).is_err()
+            || check_vertices("mesh B", &self.b, vb).is_err()
+        {
+            return 0;
+        }
         self.refit(va, vb);
         self.bvh.as_ref().map_or(0, |(a, b)| {
             a.leaf_pairs(b, |n1: &BvhNode, n2: &BvhNode| n1.intersects(n2))
@@ -212,6 +266,29 @@ impl ContactDetector {
                 }
             }
         }
+    }
+}
+
+/// Vertex count and finiteness: a wrong count would index out of bounds, a NaN would
+/// poison the BVH.
+fn check_vertices(which: &str, topo: &MeshTopology, verts: &[V3]) -> Result<()> {
+    let ctx = format!("contact detection, {which}");
+    if verts.len() != topo.num_vertices {
+        return Err(HumanError::invalid(
+            ctx,
+            format!(
+                "{} vertices given, the topology has {}",
+                verts.len(),
+                topo.num_vertices
+            ),
+        ));
+    }
+    match verts.iter().position(|v| !v.iter().all(|x| x.is_finite())) {
+        Some(i) => Err(HumanError::invalid(
+            ctx,
+            format!("vertex {i} is not finite: {:?}", verts[i]),
+        )),
+        None => Ok(()),
     }
 }
 

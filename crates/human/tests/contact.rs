@@ -102,3 +102,34 @@ fn boxes_report_pairs_and_penetration() {
         deep.penetration
     );
 }
+
+#[test]
+fn bad_input_is_an_error_not_a_panic() {
+    let (v, topo) = cube(0.5);
+    let mut det = ContactDetector::new(topo.clone(), topo, 0.01);
+    let err = det.try_detect(&v[..7], &v).unwrap_err().to_string();
+    assert!(
+        err.contains("mesh A") && err.contains("7 vertices"),
+        "{err}"
+    );
+    let err = det.try_detect(&v, &v[..5]).unwrap_err().to_string();
+    assert!(err.contains("mesh B") && err.contains("has 8"), "{err}");
+    let mut nan = v.clone();
+    nan[3].y = f64::NAN;
+    let err = det.try_detect(&v, &nan).unwrap_err().to_string();
+    assert!(err.contains("vertex 3 is not finite"), "{err}");
+    assert_eq!(det.candidates(&v[..2], &v), 0);
+    // The detector still works after rejected input.
+    assert!(det.try_detect(&v, &v).unwrap().intersecting > 0);
+    let err = MeshTopology::try_new(vec![[0, 1, 9]], vec![0], 8)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("face 0") && err.contains("8 vertices"),
+        "{err}"
+    );
+    let err = MeshTopology::try_new(vec![[0, 1, 2]], vec![], 8)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("0 face labels for 1 faces"), "{err}");
+}
