@@ -6,10 +6,14 @@
 //! `critic_norm.*`, `value_norm.*`) and the rollout's last observation (`last.*`). Metadata
 //! (strings): format, config JSON, counters, the learning rate and normalizer counts as exact
 //! f64 bit patterns, and the ChaCha8 generator state (seed, stream, word position).
-//! Files are written to a temporary sibling and renamed (atomic).
+//! Files are written to a temporary sibling and renamed (atomic). The env's schedule state
+//! (curriculum scales, failure bins) rides along as exact f64 bit patterns (`env_schedule`),
+//! and a `checksum` (FNV-1a 64 over every tensor and metadata entry) lets [`verify`] tell a
+//! corrupt or partial file from a good one, so [`latest_valid`] can fall back to the previous
+//! checkpoint after a crash.
 
 use std::collections::HashMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use candle_core::{Device, Tensor};
 use interplay_core::env::{EnvSpec, StepOutput};
@@ -74,6 +78,11 @@ fn io_err(path: &Path, source: std::io::Error) -> AlgoError {
 impl Ppo {
     /// Writes a checkpoint to `path` (atomically).
     pub fn save(&self, path: &Path) -> Result<()> {
+        self.save_with_schedule(path, &[])
+    }
+
+    /// Writes a checkpoint to `path` (atomically) with the env's schedule state.
+    pub fn save_with_schedule(&self, path: &Path, env_schedule: &[f64]) -> Result<()> {
         let mut entries = Vec::new();
         let mut meta = HashMap::new();
         let names = self.ac.var_names();
@@ -125,9 +134,11 @@ impl Ppo {
             ("rng_seed", seed),
             ("rng_stream", self.rng.get_stream().to_string()),
             ("rng_word_pos", self.rng.get_word_pos().to_string()),
+            ("env_schedule", bits_text(env_schedule)),
         ] {
             meta.insert(k.to_owned(), v);
         }
+        meta.insert("checksum".into(), entries_checksum(&entries, &meta));
         let views: Vec<(String, TensorView)> = entries
             .iter()
             .map(|e| {
@@ -148,6 +159,15 @@ impl Ppo {
 
     /// Loads a checkpoint written by [`Ppo::save`] for envs shaped like `spec`.
     pub fn load(path: &Path, spec: &EnvSpec, device: &Device) -> Result<Self> {
+        Ok(Self::load_with_schedule(path, spec, device)?.0)
+    }
+
+    /// Loads a checkpoint and the env schedule state saved with it (empty if none).
+    pub fn load_with_schedule(
+        path: &Path,
+        spec: &EnvSpec,
+        device: &Device,
+    ) -> Result<(Self, Vec<f64>)> {
         let bytes = std::fs::read(path).map_err(|e| io_err(path, e))?;
         let ck = Reader::new(path, &bytes)?;
         if ck.meta("format")? != FORMAT {
@@ -183,8 +203,130 @@ impl Ppo {
         ppo.opt.step = ck.parse("adam_step")?;
         ppo.opt.lr = f64::from_bits(ck.parse("lr_bits")?);
         ppo.rng = ck.rng()?;
-        Ok(ppo)
+        let schedule = match ck.meta.get("env_schedule") {
+            Some(text) => {
+                parse_bits(text).ok_or_else(|| ck.err("metadata `env_schedule`".into()))?
+            }
+            None => Vec::new(),
+        };
+        Ok((ppo, schedule))
     }
+}
+
+/// Checks that `path` is a complete, uncorrupted checkpoint; returns its iteration.
+pub fn verify(path: &Path) -> Result<u64> {
+    let bytes = std::fs::read(path).map_err(|e| io_err(path, e))?;
+    let ck = Reader::new(path, &bytes)?;
+    if ck.meta("format")? != FORMAT {
+        return Err(ck.err(format!("metadata `format` is not {FORMAT}")));
+    }
+    ck.parse("iteration")
+}
+
+/// The newest checkpoint `iter_*.safetensors` in `dir` that [`verify`] accepts, with its
+/// iteration, and the rejected newer ones with the reason (a crash mid-write, a truncated
+/// copy). `None` if there is no usable checkpoint (or no directory).
+pub fn latest_valid(dir: &Path) -> (Option<(PathBuf, u64)>, Vec<AlgoError>) {
+    let Ok(read) = std::fs::read_dir(dir) else {
+        return (None, Vec::new());
+    };
+    let mut files: Vec<(u64, PathBuf)> = read
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter_map(|p| {
+            let n = p.file_name()?.to_str()?;
+            let it = n.strip_prefix("iter_")?.strip_suffix(".safetensors")?;
+            Some((it.parse().ok()?, p))
+        })
+        .collect();
+    files.sort_by_key(|f| std::cmp::Reverse(f.0));
+    let mut rejected = Vec::new();
+    for (named, path) in files {
+        match verify(&path) {
+            Ok(it) if it == named => return (Some((path, it)), rejected),
+            Ok(it) => rejected.push(AlgoError::Checkpoint {
+                path,
+                msg: format!("holds iteration {it}, its name says {named}"),
+            }),
+            Err(e) => rejected.push(e),
+        }
+    }
+    (None, rejected)
+}
+
+fn bits_text(v: &[f64]) -> String {
+    v.iter()
+        .map(|x| x.to_bits().to_string())
+        .collect::<Vec<_>>()
+        .join(",")
+}
+
+fn parse_bits(text: &str) -> Option<Vec<f64>> {
+    if text.is_empty() {
+        return Some(Vec::new());
+    }
+    text.split(',')
+        .map(|t| t.parse::<u64>().ok().map(f64::from_bits))
+        .collect()
+}
+
+/// FNV-1a 64: fast and dependency-free; it guards against truncation and bit rot, not tampering.
+struct Fnv(u64);
+
+impl Fnv {
+    fn new() -> Self {
+        Fnv(0xcbf2_9ce4_8422_2325)
+    }
+    fn eat(&mut self, bytes: &[u8]) {
+        for b in bytes {
+            self.0 ^= u64::from(*b);
+            self.0 = self.0.wrapping_mul(0x0100_0000_01b3);
+        }
+        // A length marker so that ("ab", "c") and ("a", "bc") differ.
+        for b in (bytes.len() as u64).to_le_bytes() {
+            self.0 ^= u64::from(b);
+            self.0 = self.0.wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+}
+
+/// Checksum over tensors (sorted by name: name, dtype, shape, data) and metadata (sorted,
+/// without `checksum` itself), as a 16-digit hex string.
+fn checksum<'a>(
+    tensors: impl Iterator<Item = (&'a str, String, &'a [usize], &'a [u8])>,
+    meta: &HashMap<String, String>,
+) -> String {
+    let mut t: Vec<_> = tensors.collect();
+    t.sort_by(|a, b| a.0.cmp(b.0));
+    let mut h = Fnv::new();
+    for (name, dtype, shape, data) in t {
+        h.eat(name.as_bytes());
+        h.eat(dtype.as_bytes());
+        for d in shape {
+            h.eat(&(*d as u64).to_le_bytes());
+        }
+        h.eat(data);
+    }
+    let mut m: Vec<_> = meta.iter().filter(|(k, _)| *k != "checksum").collect();
+    m.sort();
+    for (k, v) in m {
+        h.eat(k.as_bytes());
+        h.eat(v.as_bytes());
+    }
+    format!("{:016x}", h.0)
+}
+
+fn entries_checksum(entries: &[Entry], meta: &HashMap<String, String>) -> String {
+    checksum(
+        entries.iter().map(|e| {
+            (
+                e.name.as_str(),
+                format!("{:?}", e.dtype),
+                e.shape.as_slice(),
+                e.bytes.as_slice(),
+            )
+        }),
+        meta,
+    )
 }
 
 /// Writes `bytes` to `path` through a temporary sibling file and a rename.
@@ -209,6 +351,21 @@ impl<'a> Reader<'a> {
         let (_, header) = SafeTensors::read_metadata(bytes).map_err(|e| err(e.to_string()))?;
         let meta = header.metadata().clone().unwrap_or_default();
         let st = SafeTensors::deserialize(bytes).map_err(|e| err(e.to_string()))?;
+        // Files from before checksums were added carry none and load unchecked.
+        if let Some(stored) = meta.get("checksum") {
+            let views = st.tensors();
+            let actual = checksum(
+                views
+                    .iter()
+                    .map(|(n, v)| (n.as_str(), format!("{:?}", v.dtype()), v.shape(), v.data())),
+                &meta,
+            );
+            if &actual != stored {
+                return Err(err(format!(
+                    "checksum mismatch (stored {stored}, computed {actual}): the file is corrupt"
+                )));
+            }
+        }
         Ok(Self { path, st, meta })
     }
     fn err(&self, msg: String) -> AlgoError {

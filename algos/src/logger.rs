@@ -1,5 +1,7 @@
 //! Metrics files: `metrics.jsonl` (one JSON object per iteration, appended) and `metrics.csv`
 //! (rewritten atomically each iteration with the union of all keys seen so far as columns).
+//! [`MetricsLogger::resume`] keeps the rows of a previous (killed) run up to a checkpoint's
+//! iteration and drops the rest, including a partial last line.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::io::Write;
@@ -29,6 +31,50 @@ impl MetricsLogger {
             rows: vec![],
             keys: BTreeSet::new(),
         })
+    }
+
+    /// Logger continuing the files in `dir` after iteration `iteration`: rows of `metrics.jsonl`
+    /// with `iteration <= iteration` are kept (reading stops at the first line that does not
+    /// parse, e.g. one cut by a kill), everything after is dropped, and both files are
+    /// rewritten atomically. `iteration == 0` starts empty files.
+    pub fn resume(dir: &Path, iteration: u64) -> Result<Self> {
+        let mut log = Self::new(dir)?;
+        let text = match std::fs::read_to_string(&log.jsonl) {
+            Ok(t) => t,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => String::new(),
+            Err(source) => {
+                return Err(AlgoError::Io {
+                    path: log.jsonl.clone(),
+                    source,
+                });
+            }
+        };
+        let mut kept = String::new();
+        for line in text.lines() {
+            let Ok(row) = serde_json::from_str::<BTreeMap<String, Option<f64>>>(line) else {
+                break;
+            };
+            match row.get("iteration").copied().flatten() {
+                Some(it) if it <= iteration as f64 => {}
+                _ => break,
+            }
+            let row: BTreeMap<String, f64> = row
+                .into_iter()
+                .map(|(k, v)| (k, v.unwrap_or(f64::NAN)))
+                .collect();
+            kept.push_str(line);
+            kept.push('\n');
+            log.keys.extend(row.keys().cloned());
+            log.rows.push(row);
+        }
+        write_atomic(&log.jsonl, kept.as_bytes())?;
+        write_atomic(&log.csv, log.csv_text().as_bytes())?;
+        Ok(log)
+    }
+
+    /// Rows held (those of this run, including kept ones of a resumed run).
+    pub fn rows(&self) -> &[BTreeMap<String, f64>] {
+        &self.rows
     }
 
     /// Records one row (`iteration` is added as a column).
@@ -116,6 +162,37 @@ mod tests {
             csv,
             "charts/episodic_return,iteration,losses/policy_loss\n,0,0.5\n-3,1,NaN\n"
         );
+        Ok(())
+    }
+
+    #[test]
+    fn resume_keeps_rows_up_to_the_checkpoint_and_drops_a_partial_line() -> Result<()> {
+        let dir = tempfile::tempdir().map_err(|source| AlgoError::Io {
+            path: "tmp".into(),
+            source,
+        })?;
+        let mut log = MetricsLogger::new(dir.path())?;
+        for it in 1..=4 {
+            log.log(it, &BTreeMap::from([("a".to_string(), it as f64 * 0.5)]))?;
+        }
+        let jsonl = dir.path().join("metrics.jsonl");
+        let mut text = std::fs::read_to_string(&jsonl).expect("jsonl");
+        text.push_str(r#"{"a":9.0,"itera"#);
+        std::fs::write(&jsonl, text).expect("write");
+        let mut log = MetricsLogger::resume(dir.path(), 2)?;
+        assert_eq!(log.rows().len(), 2);
+        log.log(3, &BTreeMap::from([("a".to_string(), 7.0)]))?;
+        let text = std::fs::read_to_string(&jsonl).expect("jsonl");
+        assert_eq!(
+            text,
+            "{\"a\":0.5,\"iteration\":1.0}\n{\"a\":1.0,\"iteration\":2.0}\n{\"a\":7.0,\"iteration\":3.0}\n"
+        );
+        let csv = std::fs::read_to_string(dir.path().join("metrics.csv")).expect("csv");
+        assert_eq!(csv, "a,iteration\n0.5,1\n1,2\n7,3\n");
+        // A partial line in the middle ends the kept rows too.
+        let log = MetricsLogger::resume(dir.path(), 0)?;
+        assert!(log.rows().is_empty());
+        assert_eq!(std::fs::read_to_string(&jsonl).expect("jsonl"), "");
         Ok(())
     }
 }

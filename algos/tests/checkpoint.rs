@@ -154,6 +154,127 @@ impl VecMultiAgentEnv for Counting {
         self.calls += 1;
         vec![("schedule/calls".into(), f64::from(self.calls))]
     }
+    fn schedule_state(&self) -> Vec<f64> {
+        vec![f64::from(self.calls)]
+    }
+    fn set_schedule_state(&mut self, state: &[f64]) -> Result<(), interplay_core::env::EnvError> {
+        self.calls = state.first().copied().unwrap_or(0.0) as u32;
+        Ok(())
+    }
+}
+
+fn counting(n: usize) -> Counting {
+    Counting {
+        inner: VecRendezvous::new(n),
+        calls: 0,
+    }
+}
+
+fn iterations_logged(dir: &std::path::Path) -> Vec<u64> {
+    std::fs::read_to_string(dir.join("metrics.jsonl"))
+        .expect("jsonl")
+        .lines()
+        .map(|l| {
+            let v: serde_json::Value = serde_json::from_str(l).expect("row");
+            v["iteration"].as_f64().expect("iteration") as u64
+        })
+        .collect()
+}
+
+#[test]
+fn a_crashed_run_resumes_past_a_corrupt_checkpoint_bit_for_bit() {
+    use interplay_algos::trainer::{TrainOptions, resume_ppo, train, train_with};
+    let opts = |dir: &std::path::Path| TrainOptions {
+        iterations: 6,
+        run_dir: Some(dir.to_owned()),
+        checkpoint_every: 2,
+        progress: false,
+    };
+    let straight_dir = tempfile::tempdir().expect("tmp");
+    let mut env_a = counting(3);
+    let mut straight = Ppo::new(config(false), env_a.spec(), &Device::Cpu).expect("ppo");
+    train(&mut straight, &mut env_a, &opts(straight_dir.path())).expect("train");
+
+    // The crash: the process dies in iteration 5 (after checkpoints 2 and 4) ...
+    let dir = tempfile::tempdir().expect("tmp");
+    let mut env_b = counting(3);
+    let mut crashed = Ppo::new(config(false), env_b.spec(), &Device::Cpu).expect("ppo");
+    let err = train_with(
+        &mut crashed,
+        &mut env_b,
+        &opts(dir.path()),
+        &mut |_, it, _| {
+            if it == 5 {
+                Err(AlgoError::Mismatch("simulated crash".into()))
+            } else {
+                Ok(())
+            }
+        },
+    );
+    assert!(err.is_err());
+    drop((crashed, env_b));
+    // ... while writing checkpoint 4, which is cut short, and mid-way through a metrics line.
+    let ck = dir.path().join("checkpoints");
+    let newest = ck.join("iter_000004.safetensors");
+    let len = std::fs::metadata(&newest).expect("ck").len();
+    let file = std::fs::OpenOptions::new()
+        .write(true)
+        .open(&newest)
+        .expect("open");
+    file.set_len(len - 100).expect("truncate");
+    let mut jsonl = std::fs::read_to_string(dir.path().join("metrics.jsonl")).expect("jsonl");
+    jsonl.push_str(r#"{"charts/episodic_return":-1.2,"iterat"#);
+    std::fs::write(dir.path().join("metrics.jsonl"), jsonl).expect("write");
+
+    let mut env_c = counting(3);
+    let resumed = resume_ppo(dir.path(), &mut env_c, &Device::Cpu)
+        .expect("resume")
+        .expect("a checkpoint");
+    assert!(resumed.checkpoint.ends_with("iter_000002.safetensors"));
+    assert_eq!(resumed.rejected.len(), 1, "{:?}", resumed.rejected);
+    assert!(resumed.rejected[0].to_string().contains("iter_000004"));
+    assert_eq!(env_c.calls, 2, "schedule state restored");
+    let mut ppo = resumed.ppo;
+    train(&mut ppo, &mut env_c, &opts(dir.path())).expect("resume training");
+
+    assert_eq!(params(&straight), params(&ppo), "parameters differ");
+    assert_eq!(straight.env_steps(), ppo.env_steps());
+    assert_eq!(iterations_logged(dir.path()), vec![1, 2, 3, 4, 5, 6]);
+    assert_eq!(
+        iterations_logged(straight_dir.path()),
+        vec![1, 2, 3, 4, 5, 6]
+    );
+    let csv = std::fs::read_to_string(dir.path().join("metrics.csv")).expect("csv");
+    assert_eq!(csv.lines().count(), 7, "header + 6 rows");
+    assert_eq!(straight.obs_normalizer(), ppo.obs_normalizer());
+    assert_eq!(
+        straight.learning_rate().to_bits(),
+        ppo.learning_rate().to_bits()
+    );
+    assert_eq!(env_a.calls, env_c.calls);
+}
+
+#[test]
+fn a_flipped_byte_fails_the_checksum() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let path = dir.path().join("ck.safetensors");
+    let mut env = VecRendezvous::new(2);
+    let mut ppo = Ppo::new(config(true), env.spec(), &Device::Cpu).expect("ppo");
+    ppo.train_iteration(&mut env).expect("iter");
+    ppo.save_with_schedule(&path, &[0.5, 2.0]).expect("save");
+    assert_eq!(
+        interplay_algos::checkpoint::verify(&path).expect("valid"),
+        1
+    );
+    let (_, schedule) = Ppo::load_with_schedule(&path, env.spec(), &Device::Cpu).expect("load");
+    assert_eq!(schedule, vec![0.5, 2.0]);
+    let mut bytes = std::fs::read(&path).expect("read");
+    let n = bytes.len();
+    bytes[n - 3] ^= 0x10;
+    std::fs::write(&path, bytes).expect("write");
+    let e = interplay_algos::checkpoint::verify(&path).expect_err("corrupt");
+    assert!(e.to_string().contains("checksum mismatch"), "{e}");
+    assert!(e.to_string().contains("ck.safetensors"), "{e}");
 }
 
 #[test]
