@@ -1,10 +1,29 @@
 //! Where an experiment's reference motions come from, and the env built on them.
+//!
+//! Human clips (`data.source: library | clips | interx`) are retargeted with the `retarget`
+//! section, in parallel over clips. With `retarget.cache_dir` set, every retargeted pair is
+//! kept as `<cache_dir>/<clip>/<method>-<hash>.npz` (+ `.report.json`), the hash covering
+//! every input (`interplay_retarget::pipeline::input_hash`: crate version, method, params,
+//! robot, body model, the clip's full content), so repeated runs and grid cells reuse it.
+//! Each miss is computed in a private temporary folder and renamed into place, so parallel
+//! cells never see a partial file (the same inputs give the same bytes either way).
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use interplay_envs::sampling::{ClipOrder, PhaseSampling};
-use interplay_envs::{InteractionEnv, ReferencePair};
+use interplay_envs::{InteractionEnv, ReferenceMotion, ReferencePair};
+use interplay_human::BodyModel;
+use interplay_human::clip::TwoPersonClip;
+use interplay_human::npz::NpzIn;
+use interplay_retarget::pipeline::{input_hash, run_one};
+use interplay_retarget::{Method, PreparedClip, RetargetContext, RetargetParams};
 use interplay_robot::Robot;
+use nalgebra::{UnitQuaternion, Vector3};
+use rayon::prelude::*;
 
-use crate::schema::DataSource;
+use crate::schema::{BUILTIN_BODY, DataSource};
 use crate::{ExperimentError, LoadedExperiment};
 
 /// The reference pairs an experiment trains on.
@@ -12,11 +31,293 @@ pub fn references(
     exp: &LoadedExperiment,
     robot: &Robot,
 ) -> Result<Vec<ReferencePair>, ExperimentError> {
-    match exp.experiment.data.source {
-        DataSource::Scripted => {
-            interplay_envs::scripted::library(robot).map_err(|e| invalid(exp, "data.source", e))
+    let data = &exp.experiment.data;
+    if data.source == DataSource::Scripted {
+        return interplay_envs::scripted::library(robot)
+            .map_err(|e| invalid(exp, "data.source", e));
+    }
+    let clips = load_clips(exp)?;
+    let body = body_model(exp)?;
+    let ctx = RetargetContext::new(robot.clone(), body);
+    let section = &exp.experiment.retarget;
+    let cache = section
+        .cache_dir
+        .as_ref()
+        .map(|d| exp.resolve("retarget.cache_dir", d));
+    clips
+        .into_par_iter()
+        .map(|clip| {
+            let name = clip.name.clone();
+            retarget_clip(
+                &ctx,
+                clip,
+                section.method,
+                &section.params,
+                cache.as_deref(),
+            )
+            .map_err(|e| invalid(exp, "data.clips", format!("clip `{name}`: {e}")))
+        })
+        .collect()
+}
+
+/// Loads and crops the clips `data` selects.
+pub fn load_clips(exp: &LoadedExperiment) -> Result<Vec<TwoPersonClip>, ExperimentError> {
+    let data = &exp.experiment.data;
+    let specs = clip_specs(exp)?;
+    if specs.is_empty() {
+        return Err(invalid(exp, "data.clips", "selects no clips"));
+    }
+    specs
+        .iter()
+        .map(|spec| {
+            let clip = interplay_human::loaders::load_any(spec)
+                .map_err(|e| invalid(exp, "data.clips", format!("`{spec}`: {e}")))?;
+            match data.max_frames {
+                Some(n) if n < clip.num_frames() => clip
+                    .crop(0, n)
+                    .map_err(|e| invalid(exp, "data.max_frames", e)),
+                _ => Ok(clip),
+            }
+        })
+        .collect()
+}
+
+/// The load specs (`load_any` arguments) of the selected clips, in selection order.
+fn clip_specs(exp: &LoadedExperiment) -> Result<Vec<String>, ExperimentError> {
+    let data = &exp.experiment.data;
+    let folder = match data.source {
+        DataSource::Library | DataSource::Scripted => None,
+        DataSource::Clips | DataSource::Interx => {
+            let Some(path) = &data.path else {
+                return Err(invalid(
+                    exp,
+                    "data.source",
+                    "`clips` and `interx` need data.path (a folder)",
+                ));
+            };
+            Some(folder_items(exp, &exp.resolve("data.path", path))?)
+        }
+    };
+    let mut specs = Vec::new();
+    for (i, item) in data.clips.iter().enumerate() {
+        let picked = match &folder {
+            None => library_items(item),
+            Some(items) => items
+                .iter()
+                .filter(|(name, category, _)| item == "all" || item == name || item == category)
+                .map(|(_, _, spec)| spec.clone())
+                .collect(),
+        };
+        if picked.is_empty() {
+            return Err(invalid(
+                exp,
+                &format!("data.clips.{i}"),
+                format!("`{item}` matches no clip (give `all`, a clip name or a category)"),
+            ));
+        }
+        for spec in picked {
+            if !specs.contains(&spec) {
+                specs.push(spec);
+            }
         }
     }
+    Ok(specs)
+}
+
+/// Built-in library names an item selects (`all`, a category, or one clip name).
+fn library_items(item: &str) -> Vec<String> {
+    use interplay_human::library::{CATEGORIES, DEFAULT_VARIANTS, clip_names, parse_name};
+    if item == "all" {
+        clip_names(DEFAULT_VARIANTS)
+    } else if CATEGORIES.contains(&item) {
+        (0..DEFAULT_VARIANTS)
+            .map(|v| format!("{item}_{v:02}"))
+            .collect()
+    } else if parse_name(item).is_some() {
+        vec![item.to_owned()]
+    } else {
+        Vec::new()
+    }
+}
+
+/// `(name, category, load spec)` of every clip in a folder: `*.npz` files (clips) or
+/// sub-folders (Inter-X sequences, named `GgggTtttAaaaRrrr`), sorted by name.
+fn folder_items(
+    exp: &LoadedExperiment,
+    dir: &Path,
+) -> Result<Vec<(String, String, String)>, ExperimentError> {
+    let interx = exp.experiment.data.source == DataSource::Interx;
+    let entries = std::fs::read_dir(dir)
+        .map_err(|e| invalid(exp, "data.path", format!("{}: {e}", dir.display())))?;
+    let mut items = Vec::new();
+    for entry in entries.flatten() {
+        let path = entry.path();
+        let stem = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let category = if interx && path.is_dir() {
+            interplay_human::loaders::interx::category_of(&stem).map(str::to_owned)
+        } else if !interx && path.extension().is_some_and(|e| e == "npz") {
+            Some(
+                stem.rsplit_once('_')
+                    .map_or(stem.as_str(), |(c, _)| c)
+                    .to_owned(),
+            )
+        } else {
+            None
+        };
+        if let Some(category) = category {
+            items.push((stem, category, path.display().to_string()));
+        }
+    }
+    items.sort();
+    Ok(items)
+}
+
+/// The body model `data.body` names.
+fn body_model(exp: &LoadedExperiment) -> Result<Arc<dyn BodyModel + Send + Sync>, ExperimentError> {
+    let body = &exp.experiment.data.body;
+    if body == BUILTIN_BODY {
+        return Ok(Arc::new(interplay_human::BuiltinBody::shared().clone()));
+    }
+    let path = exp.resolve("data.body", Path::new(body));
+    let model =
+        interplay_human::SmplModel::load(&path, None).map_err(|e| invalid(exp, "data.body", e))?;
+    Ok(Arc::new(model))
+}
+
+/// Retargets one clip (or reads it from the cache) and converts it into a reference pair.
+pub fn retarget_clip(
+    ctx: &RetargetContext,
+    clip: TwoPersonClip,
+    method: Method,
+    params: &RetargetParams,
+    cache: Option<&Path>,
+) -> Result<ReferencePair, String> {
+    let hash = input_hash(ctx, method, params, &clip);
+    let (name, category) = (clip.name.clone(), clip.category.clone());
+    let key = format!("{}-{}", method.name(), &hash[..16]);
+    let final_dir = cache.map(|c| c.join(&name));
+    if let Some(dir) = &final_dir {
+        let npz = dir.join(format!("{key}.npz"));
+        if npz.exists() {
+            return read_reference(&npz, &name, &category, &ctx.robot);
+        }
+    }
+    let scratch = scratch_dir(cache);
+    let result = compute(ctx, clip, method, params, &hash, &scratch).and_then(|npz| {
+        let pair = read_reference(&npz, &name, &category, &ctx.robot)?;
+        if let Some(dir) = &final_dir {
+            publish(&scratch, method, dir, &key)?;
+        }
+        Ok(pair)
+    });
+    let _ = std::fs::remove_dir_all(&scratch);
+    result
+}
+
+fn compute(
+    ctx: &RetargetContext,
+    clip: TwoPersonClip,
+    method: Method,
+    params: &RetargetParams,
+    hash: &str,
+    scratch: &Path,
+) -> Result<PathBuf, String> {
+    let prepared = PreparedClip::new(ctx, clip, params.contact_eps).map_err(|e| e.to_string())?;
+    let out = run_one(ctx, &prepared, method, params, scratch, hash).map_err(|e| e.to_string())?;
+    Ok(out.npz)
+}
+
+/// A folder no other thread or process uses: under the cache (same file system, so the
+/// final renames are atomic) or the system temporary folder.
+fn scratch_dir(cache: Option<&Path>) -> PathBuf {
+    static COUNTER: AtomicU64 = AtomicU64::new(0);
+    let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+    let name = format!(".tmp-{}-{n}", std::process::id());
+    match cache {
+        Some(c) => c.join(name),
+        None => std::env::temp_dir().join(format!("interplay-retarget{name}")),
+    }
+}
+
+/// Moves the report, then the npz (whose presence marks a complete entry), into the cache.
+fn publish(scratch: &Path, method: Method, dir: &Path, key: &str) -> Result<(), String> {
+    let io = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
+    std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
+    for ext in ["report.json", "npz"] {
+        let from = scratch.join(format!("{}.{ext}", method.name()));
+        let to = dir.join(format!("{key}.{ext}"));
+        std::fs::rename(&from, &to).map_err(|e| io(&to, e))?;
+    }
+    Ok(())
+}
+
+/// Reads a reference npz (`interplay_retarget::reference` schema) as the env's pair.
+pub fn read_reference(
+    path: &Path,
+    name: &str,
+    category: &str,
+    robot: &Robot,
+) -> Result<ReferencePair, String> {
+    let err = |e: interplay_human::HumanError| e.to_string();
+    let mut z = NpzIn::open(path).map_err(err)?;
+    let names: Vec<String> =
+        serde_json::from_str(&z.utf8("joint_names").map_err(err)?).map_err(|e| e.to_string())?;
+    let expected = robot.model.dof_names();
+    if names != expected {
+        return Err(format!(
+            "{}: joint_names {names:?} differ from the robot's {expected:?}",
+            path.display()
+        ));
+    }
+    let (dof, links) = (expected.len(), robot.model.links.len());
+    let fps = z.f64_shaped("fps", &[Some(1)]).map_err(err)?;
+    let q = z
+        .f64_shaped("joint_pos", &[Some(2), None, Some(dof)])
+        .map_err(err)?;
+    let t = q.shape()[1];
+    let pos = z
+        .f64_shaped("root_pos_w", &[Some(2), Some(t), Some(3)])
+        .map_err(err)?;
+    let rot = z
+        .f64_shaped("root_quat_w", &[Some(2), Some(t), Some(4)])
+        .map_err(err)?;
+    let mask = z
+        .f64_shaped("contact_mask", &[Some(2), Some(t), Some(links)])
+        .map_err(err)?;
+    let q: Vec<f64> = q.iter().copied().collect();
+    let pos: Vec<f64> = pos.iter().copied().collect();
+    let rot: Vec<f64> = rot.iter().copied().collect();
+    let mask: Vec<f64> = mask.iter().copied().collect();
+    let agent = |a: usize| ReferenceMotion {
+        root_pos: (0..t)
+            .map(|f| Vector3::from_column_slice(&pos[(a * t + f) * 3..][..3]))
+            .collect(),
+        root_rot: (0..t).map(|f| wxyz(&rot[(a * t + f) * 4..][..4])).collect(),
+        joint_pos: (0..t)
+            .map(|f| q[(a * t + f) * dof..][..dof].to_vec())
+            .collect(),
+        contact: (0..t)
+            .map(|f| {
+                mask[(a * t + f) * links..][..links]
+                    .iter()
+                    .map(|&m| m > 0.5)
+                    .collect()
+            })
+            .collect(),
+    };
+    Ok(ReferencePair {
+        name: name.into(),
+        category: category.into(),
+        fps: fps.iter().next().copied().unwrap_or(30.0),
+        agents: [agent(0), agent(1)],
+    })
+}
+
+fn wxyz(v: &[f64]) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(v[0], v[1], v[2], v[3]))
 }
 
 /// Builds the vectorized env of an experiment with `n_envs` scenes (`eval`: every episode
@@ -28,12 +329,23 @@ pub fn build_env(
 ) -> Result<InteractionEnv, ExperimentError> {
     let robot = exp.robot()?;
     let library = references(exp, &robot)?;
+    env_on(exp, &robot, &library, n_envs, eval)
+}
+
+/// The env of an experiment on already loaded references (see [`build_env`]).
+pub fn env_on(
+    exp: &LoadedExperiment,
+    robot: &Robot,
+    library: &[ReferencePair],
+    n_envs: usize,
+    eval: bool,
+) -> Result<InteractionEnv, ExperimentError> {
     let mut cfg = exp.experiment.env.clone();
     if eval {
         cfg.reset.sampling = PhaseSampling::Start;
         cfg.reset.clip_order = ClipOrder::RoundRobin;
     }
-    InteractionEnv::new(&cfg, &robot, &library, n_envs).map_err(|e| invalid(exp, "env", e))
+    InteractionEnv::new(&cfg, robot, library, n_envs).map_err(|e| invalid(exp, "env", e))
 }
 
 fn invalid(exp: &LoadedExperiment, key: &str, e: impl std::fmt::Display) -> ExperimentError {

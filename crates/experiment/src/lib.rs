@@ -4,8 +4,8 @@
 //! file with its `extends:` chain and `--set` overrides, types it and validates what
 //! types alone cannot (files exist, the robot loads, seeds are given).
 //!
-//! Sections arrive with the parts of the pipeline they configure: today `name`,
-//! `description`, `robot` and `run`.
+//! Sections: `name`, `description`, `robot`, `data` and `retarget` (where the reference
+//! motions come from; [`data`] loads and retargets them, with a cache), `env`, `algo`, `run`.
 //!
 //! [`grid`] expands grid files (experiments × axes × seeds) into cells; [`run`]
 //! prepares run directories and runs cells on local workers, each failure kept to
@@ -21,7 +21,7 @@ pub mod train;
 
 pub use grid::{Cell, Grid, GridSpec, load_grid};
 pub use run::{GridOptions, Runner, run_grid};
-pub use schema::{DataSection, DataSource, Experiment, RobotSection, RunSection};
+pub use schema::{DataSection, DataSource, Experiment, RetargetSection, RobotSection, RunSection};
 
 use std::path::{Path, PathBuf};
 

@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 
+use interplay_retarget::{Method, RetargetParams};
 use serde::{Deserialize, Serialize};
 
 /// One experiment: data → retargeting → env → algorithm → run.
@@ -19,6 +20,9 @@ pub struct Experiment {
     /// Where the reference motions come from.
     #[serde(default)]
     pub data: DataSection,
+    /// Retargeting of human clips (unused by `data.source: scripted`).
+    #[serde(default)]
+    pub retarget: RetargetSection,
     /// The multi-agent env: task, clips, observations, rewards, curriculum, terminations, sim.
     #[serde(default)]
     pub env: interplay_envs::EnvConfig,
@@ -110,22 +114,98 @@ fn default_eval_episodes() -> usize {
 }
 
 /// The source of reference motions.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DataSection {
-    /// `scripted`: robot-FK interaction scripts (standing pair reaching to meet hands, ...),
-    /// needing no human data. Retargeted human clips arrive with the retargeting wiring.
+    /// `library` (the embedded 56-clip two-person library), `clips` (a folder of clip npz
+    /// files), `interx` (a folder of Inter-X sequence folders), all retargeted with the
+    /// `retarget` section; or `scripted` (robot-FK scripts, no retargeting).
     #[serde(default)]
     pub source: DataSource,
+    /// The folder for `clips` / `interx`, relative to the file that sets it.
+    #[serde(default)]
+    pub path: Option<PathBuf>,
+    /// Which clips to load: `all`, clip names (`handshake_00`, an npz file stem, an Inter-X
+    /// id) or category names (`hug`); ignored by `scripted` (use `env.clips`).
+    #[serde(default = "default_clips")]
+    pub clips: Vec<String>,
+    /// Crop every clip to its first this many frames (30 fps for the library); `null`: whole
+    /// clips.
+    #[serde(default)]
+    pub max_frames: Option<usize>,
+    /// The human body model the clips are expressed in: `builtin` or an SMPL-format npz
+    /// (relative to the file that sets it).
+    #[serde(default = "default_body")]
+    pub body: String,
 }
+
+impl Default for DataSection {
+    fn default() -> Self {
+        Self {
+            source: DataSource::default(),
+            path: None,
+            clips: default_clips(),
+            max_frames: None,
+            body: default_body(),
+        }
+    }
+}
+
+fn default_clips() -> Vec<String> {
+    vec!["all".into()]
+}
+
+fn default_body() -> String {
+    BUILTIN_BODY.into()
+}
+
+/// The `data.body` value that selects the built-in parametric body.
+pub const BUILTIN_BODY: &str = "builtin";
 
 /// Reference-motion sources.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum DataSource {
-    /// The env crate's scripted robot references.
+    /// The embedded two-person library (`interplay motion list`), retargeted.
     #[default]
+    Library,
+    /// A folder of two-person clip npz files, retargeted.
+    Clips,
+    /// A folder of Inter-X sequences (`<id>/P1.npz`, `<id>/P2.npz`), retargeted.
+    Interx,
+    /// The env crate's scripted robot references.
     Scripted,
+}
+
+/// How human clips become robot references.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RetargetSection {
+    /// `direct_copy` (ExBody), `phc` (single PHC per person), `phc_ic` (PHC + interaction
+    /// constraint) or `harmanoid` (contact-aware).
+    #[serde(default = "default_method")]
+    pub method: Method,
+    /// Every retargeting setting (`interplay_retarget::RetargetParams`).
+    #[serde(default)]
+    pub params: RetargetParams,
+    /// Cache of retargeted references keyed by the hash of every input, relative to the file
+    /// that sets it; `null`: no cache (retarget on every run).
+    #[serde(default)]
+    pub cache_dir: Option<PathBuf>,
+}
+
+impl Default for RetargetSection {
+    fn default() -> Self {
+        Self {
+            method: default_method(),
+            params: RetargetParams::default(),
+            cache_dir: None,
+        }
+    }
+}
+
+fn default_method() -> Method {
+    Method::Harmanoid
 }
 
 impl Default for RunSection {

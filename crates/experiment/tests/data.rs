@@ -1,0 +1,133 @@
+//! Retargeted human clips as the data source: selection, errors, cache reuse.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests may panic
+
+use std::path::{Path, PathBuf};
+
+use interplay_experiment::data::{load_clips, references};
+use interplay_experiment::load;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// An experiment over base.yaml with quick retargeting of short clips into `cache`.
+fn quick(dir: &Path, extra: &str) -> PathBuf {
+    let base = root().join("experiments/base.yaml");
+    let quick = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/quick_retarget.yaml");
+    let text = format!(
+        "extends: [{}, {}]\nname: t\n{extra}",
+        base.display(),
+        quick.display()
+    );
+    let path = dir.join("e.yaml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn cache_files(dir: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    for e in std::fs::read_dir(dir).unwrap().flatten() {
+        if e.path().is_dir() {
+            out.extend(cache_files(&e.path()));
+        } else {
+            out.push(e.path());
+        }
+    }
+    out.sort();
+    out
+}
+
+#[test]
+fn library_clips_retarget_into_reference_pairs_and_the_cache_is_reused() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = quick(
+        dir.path(),
+        "data:\n  clips: [handshake_00, hug_01]\nretarget:\n  method: phc\n  cache_dir: cache\n",
+    );
+    let exp = load(&f, &[]).unwrap();
+    let robot = exp.robot().unwrap();
+    let t0 = std::time::Instant::now();
+    let pairs = references(&exp, &robot).unwrap();
+    let first = t0.elapsed();
+    assert_eq!(pairs.len(), 2);
+    assert_eq!(pairs[0].name, "handshake_00");
+    assert_eq!(pairs[1].category, "hug");
+    for p in &pairs {
+        assert_eq!(p.fps, 30.0);
+        for a in &p.agents {
+            assert_eq!(a.joint_pos.len(), 12);
+            assert_eq!(a.joint_pos[0].len(), robot.model.dof());
+            assert_eq!(a.contact[0].len(), robot.model.links.len());
+        }
+    }
+    let files = cache_files(&dir.path().join("cache"));
+    assert_eq!(files.len(), 4, "{files:?}");
+    assert!(
+        files
+            .iter()
+            .any(|f| f.to_string_lossy().contains("handshake_00/phc-"))
+    );
+    let t1 = std::time::Instant::now();
+    let again = references(&exp, &robot).unwrap();
+    assert_eq!(again, pairs, "the cached pairs are the computed ones");
+    assert!(t1.elapsed() < first, "cache hit is faster");
+    // Another method is another cache entry.
+    let other = load(&f, &["retarget.method=direct_copy".into()]).unwrap();
+    let copied = references(&other, &robot).unwrap();
+    assert_ne!(copied[0].agents[0].joint_pos, pairs[0].agents[0].joint_pos);
+    assert_eq!(cache_files(&dir.path().join("cache")).len(), 8);
+}
+
+#[test]
+fn categories_and_all_expand_and_unknown_clips_are_named_with_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = quick(dir.path(), "data:\n  clips: [high_five, high_five_02]\n");
+    let exp = load(&f, &[]).unwrap();
+    let names: Vec<String> = load_clips(&exp)
+        .unwrap()
+        .into_iter()
+        .map(|c| c.name)
+        .collect();
+    assert_eq!(names.len(), 7, "{names:?}");
+    assert_eq!(names[2], "high_five_02");
+    let f = quick(dir.path(), "data:\n  clips: [hug_00, wave]\n");
+    let exp = load(&f, &[]).unwrap();
+    let text = load_clips(&exp).unwrap_err().to_string();
+    assert!(text.contains("data.clips.1"), "{text}");
+    assert!(text.contains("`wave`"), "{text}");
+    assert!(text.contains("e.yaml:"), "{text}");
+}
+
+#[test]
+fn unknown_method_is_an_error_naming_file_key_and_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = quick(dir.path(), "retarget:\n  method: gmr\n");
+    let text = load(&f, &[]).unwrap_err().to_string();
+    assert!(text.contains("retarget.method"), "{text}");
+    assert!(text.contains("gmr"), "{text}");
+    assert!(text.contains("e.yaml:"), "{text}");
+}
+
+#[test]
+fn clip_folders_need_a_path_and_load_npz_clips() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = quick(dir.path(), "data:\n  source: clips\n");
+    let text = load_clips(&load(&f, &[]).unwrap()).unwrap_err().to_string();
+    assert!(
+        text.contains("data.source") && text.contains("data.path"),
+        "{text}"
+    );
+    let clips = dir.path().join("clips");
+    std::fs::create_dir_all(&clips).unwrap();
+    let clip = interplay_human::library::by_name("push_03").unwrap();
+    interplay_human::loaders::clip_npz::save_clip(&clip, &clips.join("push_03.npz")).unwrap();
+    let f = quick(
+        dir.path(),
+        "data:\n  source: clips\n  path: clips\n  clips: [push]\n",
+    );
+    let loaded = load_clips(&load(&f, &[]).unwrap()).unwrap();
+    assert_eq!(loaded.len(), 1);
+    assert_eq!(loaded[0].category, "push");
+    assert_eq!(loaded[0].num_frames(), 12, "cropped by data.max_frames");
+}
