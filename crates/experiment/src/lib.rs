@@ -57,7 +57,11 @@ pub struct LoadedExperiment {
 
 /// Loads, types and validates an experiment file with `--set` overrides.
 pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedExperiment, ExperimentError> {
-    let config = Config::load_with_overrides(path, overrides)?;
+    from_config(Config::load_with_overrides(path, overrides)?)
+}
+
+/// Types and validates an already layered config (e.g. an embedded benchmark task).
+pub fn from_config(config: Config) -> Result<LoadedExperiment, ExperimentError> {
     let experiment: Experiment = config.deserialize()?;
     let loaded = LoadedExperiment { config, experiment };
     loaded.validate()?;

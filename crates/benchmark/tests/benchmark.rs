@@ -1,0 +1,270 @@
+//! Task registry, splits, frozen definitions, the protocol and the leaderboard.
+
+use std::collections::BTreeSet;
+
+use interplay_benchmark::leaderboard::fmt_mean_ci;
+use interplay_benchmark::{
+    Entry, Leaderboard, Policy, RandomPolicy, SeedMetrics, TASKS, TestSplit, ZeroPolicy,
+    run_policy, task,
+};
+
+/// Scripted references keep the protocol tests fast (no retargeting); the protocol mechanics
+/// are the same for every data source.
+fn scripted(id: &str) -> interplay_benchmark::LoadedTask {
+    task(id)
+        .expect("registered")
+        .load(&["data.source=scripted".into(), "env.episode_s=0.3".into()])
+        .expect("loads")
+}
+
+#[test]
+fn ids_are_unique_versioned_and_unknown_ids_are_named() {
+    let ids: BTreeSet<&str> = TASKS.iter().map(|t| t.id).collect();
+    assert_eq!(ids.len(), TASKS.len());
+    for id in &ids {
+        assert!(id.ends_with("-v0"), "{id}");
+    }
+    for want in [
+        "InteractionTrack-H1-v0",
+        "Hug-H1-v0",
+        "Handshake-H1-v0",
+        "LinkArms-H1-v0",
+        "Dance-H1-v0",
+        "InteractionTrack-InterX-H1-v0",
+    ] {
+        assert!(ids.contains(want), "{want}");
+    }
+    let err = task("Hug-H1-v9").err().expect("unknown").to_string();
+    assert!(
+        err.contains("Hug-H1-v9") && err.contains("Hug-H1-v0"),
+        "{err}"
+    );
+}
+
+#[test]
+fn built_in_splits_are_disjoint_and_cover_each_category() {
+    for info in TASKS {
+        let TestSplit::Clips(test) = info.test else {
+            continue;
+        };
+        let t = info.load(&[]).expect("loads");
+        let train: BTreeSet<String> = t.train.experiment.data.clips.iter().cloned().collect();
+        let test: BTreeSet<String> = test.iter().map(|s| (*s).to_owned()).collect();
+        assert!(
+            train.is_disjoint(&test),
+            "{}: {:?}",
+            info.id,
+            train.intersection(&test)
+        );
+        // Every category has variants 00-04 in train and 05-06 in test.
+        let category = |c: &String| c.rsplit_once('_').map(|(k, _)| k.to_owned());
+        let train_cats: BTreeSet<_> = train.iter().filter_map(category).collect();
+        let test_cats: BTreeSet<_> = test.iter().filter_map(category).collect();
+        assert_eq!(train_cats, test_cats, "{}", info.id);
+        assert_eq!(train.len(), 5 * train_cats.len(), "{}", info.id);
+        assert_eq!(test.len(), 2 * test_cats.len(), "{}", info.id);
+    }
+}
+
+#[test]
+fn frozen_definitions_have_not_drifted() {
+    for info in TASKS {
+        let overrides: Vec<String> = match info.test {
+            TestSplit::Clips(_) => Vec::new(),
+            TestSplit::InterxOfficial => {
+                let dir = fake_interx();
+                vec![format!(
+                    "data.path={}",
+                    dir.path().join("motions").display()
+                )]
+            }
+        };
+        let t = info.load(&overrides).expect("loads");
+        assert_eq!(
+            t.definition_hash(),
+            info.frozen_hash,
+            "the definition of {} changed: a changed task needs a new version (-v1); \
+             the definition is now:\n{}",
+            info.id,
+            serde_json::to_string_pretty(t.definition()).unwrap_or_default()
+        );
+    }
+}
+
+/// An Inter-X-shaped folder: three sequences (hug, handshake, wave) and the split files.
+fn fake_interx() -> tempfile::TempDir {
+    let dir = tempfile::tempdir().expect("tmp");
+    let motions = dir.path().join("motions");
+    for id in [
+        "G001T000A000R000",
+        "G001T000A001R000",
+        "G001T000A002R000",
+        "G002T000A000R001",
+    ] {
+        std::fs::create_dir_all(motions.join(id)).expect("mkdir");
+    }
+    let splits = dir.path().join("splits");
+    std::fs::create_dir_all(&splits).expect("mkdir");
+    std::fs::write(
+        splits.join("train.txt"),
+        "G001T000A000R000\nG001T000A002R000\nG009T000A000R000\n",
+    )
+    .expect("write");
+    std::fs::write(
+        splits.join("test.txt"),
+        "# test\nG001T000A001R000\n\nG002T000A000R001\n",
+    )
+    .expect("write");
+    dir
+}
+
+#[test]
+fn interx_splits_follow_the_official_files_and_the_task_categories() {
+    let dir = fake_interx();
+    let info = task("InteractionTrack-InterX-H1-v0").expect("registered");
+    let path = format!("data.path={}", dir.path().join("motions").display());
+    let t = info.load(&[path]).expect("loads");
+    // Wave (A002) is not a task category; G009 is listed but absent from the folder.
+    assert_eq!(t.train.experiment.data.clips, vec!["G001T000A000R000"]);
+    assert_eq!(t.test_clips, vec!["G001T000A001R000", "G002T000A000R001"]);
+    // The definition does not depend on the user's folder.
+    let other = fake_interx();
+    let path = format!("data.path={}", other.path().join("motions").display());
+    assert_eq!(
+        info.load(&[path]).expect("loads").definition_hash(),
+        t.definition_hash()
+    );
+    let err = info.load(&[]).err().expect("no data.path").to_string();
+    assert!(err.contains("data.path"), "{err}");
+}
+
+#[test]
+fn overrides_that_change_the_task_change_its_hash() {
+    let info = task("Hug-H1-v0").expect("registered");
+    let base = info.load(&[]).expect("loads").definition_hash();
+    let training_only = info
+        .load(&["run.iterations=7".into(), "algo.learning_rate=0.01".into()])
+        .expect("loads")
+        .definition_hash();
+    assert_eq!(
+        base, training_only,
+        "the training recipe is not part of the task"
+    );
+    let changed = info
+        .load(&["env.episode_s=3.0".into()])
+        .expect("loads")
+        .definition_hash();
+    assert_ne!(base, changed);
+}
+
+#[test]
+fn protocol_runs_every_test_clip_the_fixed_number_of_times() {
+    let t = scripted("Hug-H1-v0");
+    let run = t.start_protocol().expect("starts");
+    let clips = 2; // the scripted library: reach_hands, stand
+    let result = run_policy(run, &mut ZeroPolicy).expect("runs");
+    assert_eq!(
+        result.report.all.episodes,
+        clips * t.info.protocol.episodes_per_clip
+    );
+    assert_eq!(result.task, "Hug-H1-v0");
+    assert_eq!(result.definition_hash, t.definition_hash());
+    assert!(result.report.all.g_mpjpe_mm.is_finite());
+}
+
+#[test]
+fn protocol_results_are_reproducible_for_a_policy_and_differ_between_policies() {
+    let t = scripted("Hug-H1-v0");
+    let eval = |p: &mut dyn Policy| {
+        serde_json::to_value(run_policy(t.start_protocol().expect("starts"), p).expect("runs"))
+            .expect("json")
+    };
+    let zero = eval(&mut ZeroPolicy);
+    assert_eq!(zero, eval(&mut ZeroPolicy));
+    let random = eval(&mut RandomPolicy::new(3));
+    assert_eq!(random, eval(&mut RandomPolicy::new(3)));
+    assert_ne!(zero["report"], random["report"]);
+}
+
+#[test]
+fn a_policy_returning_the_wrong_shape_is_an_error() {
+    struct Short;
+    impl Policy for Short {
+        fn name(&self) -> String {
+            "short".into()
+        }
+        fn act(
+            &mut self,
+            _spec: &interplay_core::env::EnvSpec,
+            _obs: &[f32],
+        ) -> interplay_benchmark::Result<Vec<f32>> {
+            Ok(vec![0.0; 3])
+        }
+    }
+    let t = scripted("Dance-H1-v0");
+    let err = run_policy(t.start_protocol().expect("starts"), &mut Short)
+        .err()
+        .expect("wrong shape")
+        .to_string();
+    assert!(err.contains("short") && err.contains("3 actions"), "{err}");
+}
+
+fn metrics(seed: u64, success: f64, g: f64) -> SeedMetrics {
+    SeedMetrics {
+        seed,
+        success_rate: success,
+        g_mpjpe_mm: g,
+        mpjpe_mm: g / 2.0,
+        contact_f1: None,
+    }
+}
+
+#[test]
+fn leaderboard_rows_show_mean_and_student_t_interval() {
+    // Three seeds 0.5, 0.6, 0.7: mean 0.6, s = 0.1, t(0.975, 2) = 4.302653,
+    // half-width 4.302653 · 0.1 / √3 = 0.248414.
+    assert_eq!(fmt_mean_ci(&[0.5, 0.6, 0.7], 3), "0.600 ± 0.248");
+    assert_eq!(fmt_mean_ci(&[0.5], 3), "0.500");
+    assert_eq!(fmt_mean_ci(&[], 3), "—");
+
+    let dir = tempfile::tempdir().expect("tmp");
+    let json = dir.path().join("leaderboard.json");
+    let md = dir.path().join("leaderboard.md");
+    let mut board = Leaderboard::load(&json).expect("missing file is empty");
+    let entry = |method: &str, s: f64| Entry {
+        task: "Hug-H1-v0".into(),
+        definition_hash: "abcdef0123456789".into(),
+        method: method.into(),
+        seeds: vec![
+            metrics(0, s, 100.0),
+            metrics(1, s + 0.1, 120.0),
+            metrics(2, s + 0.2, 140.0),
+        ],
+        budget_env_steps: 1000,
+        hardware: "2 CPU cores".into(),
+        date: "2026-12-14".into(),
+        notes: String::new(),
+    };
+    board.upsert(entry("zero", 0.5));
+    board.upsert(entry("ippo", 0.1));
+    board.upsert(entry("zero", 0.5)); // replaces, does not duplicate
+    assert_eq!(board.entries.len(), 2);
+    assert_eq!(
+        board.entries[0].method, "ippo",
+        "sorted by task then method"
+    );
+    board.save(&json, Some(&md)).expect("saves");
+    assert_eq!(Leaderboard::load(&json).expect("loads"), board);
+    let text = std::fs::read_to_string(&md).expect("md");
+    assert!(text.contains("## Hug-H1-v0"), "{text}");
+    assert!(text.contains("| zero | 3 | 0.600 ± 0.248 |"), "{text}");
+    assert!(text.contains("120.0 ± 49.7"), "{text}"); // s = 20: 4.302653·20/√3 = 49.68
+    assert!(text.contains("`abcdef012345`"), "{text}");
+
+    std::fs::write(&json, "{\n  \"entries\": [\n    {\"task\": 3}\n  ]\n}").expect("write");
+    let err = Leaderboard::load(&json).err().expect("bad").to_string();
+    assert!(
+        err.contains("leaderboard.json") && err.contains("line 3"),
+        "{err}"
+    );
+}

@@ -1,0 +1,16 @@
+# Benchmark task Handshake-H1-v0 (frozen). Do not edit: a changed definition needs a new version
+# (Handshake-H1-v1). `interplay benchmark show Handshake-H1-v0` prints the definition and its hash; the test
+# split and the evaluation protocol are in the benchmark registry (crates/benchmark).
+#
+# This file is an experiment on the TRAIN split: `interplay train experiments/tasks/Handshake-H1-v0.yaml`.
+# The env, observations, rewards and terminations are interplay's defaults, i.e. the paper's
+# Harmanoid setting (see experiments/base.yaml); retargeting is Harmanoid-Retarget.
+name: Handshake-H1-v0
+description: "Hand-to-hand contact: handshakes and high fives. Train split: variants 00-04 of each category; test: 05-06."
+robot:
+  name: h1
+data:
+  source: library
+  clips: [handshake_00, handshake_01, handshake_02, handshake_03, handshake_04, high_five_00, high_five_01, high_five_02, high_five_03, high_five_04]
+retarget:
+  method: harmanoid

@@ -1,0 +1,16 @@
+# Benchmark task Hug-H1-v0 (frozen). Do not edit: a changed definition needs a new version
+# (Hug-H1-v1). `interplay benchmark show Hug-H1-v0` prints the definition and its hash; the test
+# split and the evaluation protocol are in the benchmark registry (crates/benchmark).
+#
+# This file is an experiment on the TRAIN split: `interplay train experiments/tasks/Hug-H1-v0.yaml`.
+# The env, observations, rewards and terminations are interplay's defaults, i.e. the paper's
+# Harmanoid setting (see experiments/base.yaml); retargeting is Harmanoid-Retarget.
+name: Hug-H1-v0
+description: "Hugs. Train split: variants 00-04 of each category; test: 05-06."
+robot:
+  name: h1
+data:
+  source: library
+  clips: [hug_00, hug_01, hug_02, hug_03, hug_04]
+retarget:
+  method: harmanoid
