@@ -168,6 +168,22 @@ impl Ppo {
         spec: &EnvSpec,
         device: &Device,
     ) -> Result<(Self, Vec<f64>)> {
+        Self::load_inner(path, spec, device, true)
+    }
+
+    /// Loads a checkpoint to act with (evaluation, any number of envs): networks, normalizers
+    /// and counters; the training envs' rollout state is left out, so `spec.n_envs` may differ
+    /// from training (agents and dimensions may not).
+    pub fn load_for_eval(path: &Path, spec: &EnvSpec, device: &Device) -> Result<Self> {
+        Ok(Self::load_inner(path, spec, device, false)?.0)
+    }
+
+    fn load_inner(
+        path: &Path,
+        spec: &EnvSpec,
+        device: &Device,
+        rollout: bool,
+    ) -> Result<(Self, Vec<f64>)> {
         let bytes = std::fs::read(path).map_err(|e| io_err(path, e))?;
         let ck = Reader::new(path, &bytes)?;
         if ck.meta("format")? != FORMAT {
@@ -186,7 +202,7 @@ impl Ppo {
         ck.norm("obs_norm", &mut ppo.obs_norm)?;
         ck.norm("critic_norm", &mut ppo.critic_norm)?;
         ck.norm("value_norm", &mut ppo.value_norm.stats)?;
-        if ck.has("last.policy_obs") {
+        if rollout && ck.has("last.policy_obs") {
             let mut out = StepOutput::new(spec);
             out.policy_obs = ck.f32("last.policy_obs", out.policy_obs.len())?;
             out.critic_obs = ck.f32("last.critic_obs", out.critic_obs.len())?;

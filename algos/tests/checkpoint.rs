@@ -124,6 +124,12 @@ fn round_trip_restores_state_and_errors_name_the_file() {
         .err()
         .expect("error");
     assert!(e.to_string().contains("last.policy_obs"), "{e}");
+    // For acting, the rollout state is left out: the same actor acts in 3 envs.
+    let eval = Ppo::load_for_eval(&path, VecRendezvous::new(3).spec(), &Device::Cpu).expect("load");
+    let obs1 = vec![0.25f32; env.spec().n_agents() * env.spec().policy_dim()];
+    let one = back.act_deterministic(&obs1[..]).expect("act");
+    let three = eval.act_deterministic(&obs1.repeat(3)).expect("act");
+    assert_eq!(three, one.repeat(3));
 }
 
 /// Delegates to the rendezvous env and counts the learner's end-of-iteration calls.

@@ -66,10 +66,11 @@ pub struct PpoPolicy {
 impl PpoPolicy {
     /// Loads a checkpoint written by `interplay train` for envs shaped like `spec`.
     pub fn load(path: &Path, spec: &EnvSpec, name: impl Into<String>) -> Result<Self> {
-        let ppo = Ppo::load(path, spec, &Device::Cpu).map_err(|e| BenchmarkError::Policy {
-            policy: path.display().to_string(),
-            message: e.to_string(),
-        })?;
+        let ppo =
+            Ppo::load_for_eval(path, spec, &Device::Cpu).map_err(|e| BenchmarkError::Policy {
+                policy: path.display().to_string(),
+                message: e.to_string(),
+            })?;
         Ok(Self {
             ppo,
             name: name.into(),
