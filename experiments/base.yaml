@@ -294,6 +294,9 @@ env:
       restitution: 0.0
     robot_friction: 1.0           # robot collider friction (robot–robot contacts)
     self_collision: false         # collisions between links of one robot
+    # collisions between the two robots; false trains single-robot baselines on a pair's
+    # motions (each robot as if alone). Evaluation always simulates robot–robot contact.
+    robot_collision: true
     joint_limits: true            # joint limits as unilateral constraints
     # Bounds beyond which a scene is unhealthy (the episode ends, the step's reward is 0).
     health:

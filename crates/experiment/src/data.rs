@@ -321,7 +321,8 @@ fn wxyz(v: &[f64]) -> UnitQuaternion<f64> {
 }
 
 /// Builds the vectorized env of an experiment with `n_envs` scenes (`eval`: every episode
-/// starts at frame 0 and clips go round robin, the evaluation protocol).
+/// starts at frame 0, clips go round robin and the robots always collide with each other,
+/// the evaluation protocol of pairs).
 pub fn build_env(
     exp: &LoadedExperiment,
     n_envs: usize,
@@ -344,6 +345,7 @@ pub fn env_on(
     if eval {
         cfg.reset.sampling = PhaseSampling::Start;
         cfg.reset.clip_order = ClipOrder::RoundRobin;
+        cfg.sim.robot_collision = true;
     }
     InteractionEnv::new(&cfg, robot, library, n_envs).map_err(|e| invalid(exp, "env", e))
 }

@@ -5,7 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
-use interplay_experiment::{DataSection, RetargetSection, RunSection, load};
+use interplay_experiment::{DataSection, RetargetSection, RunSection, load, load_grid};
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -35,4 +35,148 @@ fn base_yaml_is_exactly_the_rust_defaults() {
         ..Default::default()
     };
     assert_eq!(exp.run, expected);
+}
+
+/// Every experiment file under experiments/ except the embedded benchmark tasks.
+fn experiment_files() -> Vec<PathBuf> {
+    let mut out = vec![experiments().join("quickstart.yaml")];
+    for dir in ["presets", "ablations", "baselines", "retarget"] {
+        for e in std::fs::read_dir(experiments().join(dir))
+            .unwrap()
+            .flatten()
+        {
+            out.push(e.path());
+        }
+    }
+    out.sort();
+    out
+}
+
+#[test]
+fn every_preset_loads_and_builds_its_env() {
+    let files = experiment_files();
+    assert!(files.len() >= 11, "{files:?}");
+    for f in files {
+        let exp = load(&f, &[]).unwrap_or_else(|e| panic!("{}: {e}", f.display()));
+        exp.experiment.env.validate().unwrap();
+        let robot = exp.robot().unwrap();
+        // The env checks observation terms, reward terms and body sets against the robot;
+        // scripted references keep this cheap (the data section is checked by its own tests).
+        let refs = interplay_envs::scripted::library(&robot).unwrap();
+        let mut env_exp = exp.clone();
+        env_exp.experiment.env.clips = interplay_envs::ClipSelection::All;
+        interplay_experiment::data::env_on(&env_exp, &robot, &refs, 1, false)
+            .unwrap_or_else(|e| panic!("{}: {e}", f.display()));
+    }
+}
+
+fn rewards(file: &str) -> Vec<String> {
+    let exp = load(&experiments().join(file), &[]).unwrap().experiment;
+    exp.env
+        .rewards
+        .into_iter()
+        .filter(|(_, v)| v.is_some())
+        .map(|(k, _)| k)
+        .collect()
+}
+
+#[test]
+fn ablations_differ_from_harmanoid_only_in_their_rows_terms() {
+    let full = rewards("presets/harmanoid.yaml");
+    let without = |drop: &[&str]| -> Vec<String> {
+        full.iter()
+            .filter(|k| !drop.contains(&k.as_str()))
+            .cloned()
+            .collect()
+    };
+    assert!(full.contains(&"interaction".to_string()) && full.contains(&"contact".to_string()));
+    assert_eq!(
+        rewards("ablations/vanilla.yaml"),
+        without(&["interaction", "contact", "contact_penalty"])
+    );
+    assert_eq!(
+        rewards("ablations/interaction_reward.yaml"),
+        without(&["contact", "contact_penalty"])
+    );
+    assert_eq!(
+        rewards("ablations/contact_reward.yaml"),
+        without(&["interaction"])
+    );
+    let curriculum = |f: &str| {
+        load(&experiments().join(f), &[])
+            .unwrap()
+            .experiment
+            .env
+            .curriculum
+            .enabled
+    };
+    assert!(curriculum("presets/harmanoid.yaml"));
+    for f in ["vanilla", "interaction_reward", "contact_reward"] {
+        assert!(!curriculum(&format!("ablations/{f}.yaml")), "{f}");
+    }
+}
+
+#[test]
+fn baselines_see_no_partner_and_train_without_robot_collisions() {
+    use interplay_retarget::Method;
+    for (file, method) in [
+        ("baselines/exbody.yaml", Method::DirectCopy),
+        ("baselines/hover.yaml", Method::Phc),
+        ("retarget/phc.yaml", Method::Phc),
+        ("retarget/phc_ic.yaml", Method::PhcIc),
+        ("retarget/harmanoid.yaml", Method::Harmanoid),
+    ] {
+        let exp = load(&experiments().join(file), &[]).unwrap().experiment;
+        assert_eq!(exp.retarget.method, method, "{file}");
+        assert!(!exp.env.sim.robot_collision, "{file}");
+        let text = format!("{:?}", exp.env.observations);
+        for partner in [
+            "partner_summary",
+            "ref_contact_partner",
+            "contact_state",
+            "contact_force_mag",
+        ] {
+            assert!(!text.contains(partner), "{file} observes {partner}");
+        }
+        let r = rewards(file);
+        assert!(
+            !r.iter()
+                .any(|k| k.starts_with("interaction") || k.starts_with("contact")),
+            "{file}: {r:?}"
+        );
+    }
+}
+
+#[test]
+fn table3_dry_run_lists_rows_times_seeds() {
+    let grid = load_grid(&experiments().join("grids/table3.yaml"), &[]).unwrap();
+    let ids: Vec<&str> = grid.cells.iter().map(|c| c.id.as_str()).collect();
+    let mut expected = Vec::new();
+    for name in [
+        "vanilla",
+        "interaction_reward",
+        "contact_reward",
+        "harmanoid",
+    ] {
+        for seed in 0..3 {
+            expected.push(format!("{name}/seed{seed}"));
+        }
+    }
+    assert_eq!(ids, expected);
+    for g in ["table1", "table2", "critic_sweep"] {
+        let grid = load_grid(&experiments().join(format!("grids/{g}.yaml")), &[]).unwrap();
+        assert_eq!(
+            grid.cells.len(),
+            if g == "table1" || g == "table2" { 9 } else { 6 },
+            "{g}"
+        );
+        for cell in &grid.cells {
+            grid.load_cell(cell).unwrap();
+        }
+    }
+    let sweep = load_grid(&experiments().join("grids/critic_sweep.yaml"), &[]).unwrap();
+    assert_eq!(
+        sweep.cells[3].id,
+        "harmanoid/critic_input=centralized__seed0"
+    );
 }

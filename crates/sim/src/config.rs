@@ -26,6 +26,9 @@ pub struct SimConfig {
     pub robot_friction: f64,
     /// Collisions between links of the same robot (pairs joined by a joint never collide).
     pub self_collision: bool,
+    /// Collisions between different robots (off: each robot moves as if alone, e.g. to train
+    /// single-robot baselines on a pair's motions).
+    pub robot_collision: bool,
     /// Enforce joint position limits as unilateral constraints.
     pub joint_limits: bool,
     /// Bounds beyond which a scene is reported unhealthy.
@@ -95,6 +98,7 @@ impl Default for SimConfig {
             ground: GroundConfig::default(),
             robot_friction: 1.0,
             self_collision: false,
+            robot_collision: true,
             joint_limits: true,
             health: HealthLimits::default(),
         }

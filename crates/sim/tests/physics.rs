@@ -292,3 +292,26 @@ fn self_collision_is_off_by_default_and_reported_when_on() {
         );
     }
 }
+
+#[test]
+fn robots_pass_through_each_other_without_robot_collision() {
+    let touching = |robot_collision: bool| {
+        let config = SimConfig {
+            robot_collision,
+            ..SimConfig::default()
+        };
+        let spec = scenes::h1_scene(H1Scene::TwoTouching, config).unwrap();
+        let mut scene = RapierScene::new(&spec).unwrap();
+        (0..20).for_each(|_| scene.step().unwrap());
+        let c = scene.contacts();
+        (c.touches_of(0).len(), c.total_ground_force(0).z)
+    };
+    let (with, _) = touching(true);
+    let (without, ground) = touching(false);
+    assert!(with > 0, "the default scene touches");
+    assert_eq!(without, 0);
+    assert!(
+        ground > 100.0,
+        "the ground still carries the robot: {ground} N"
+    );
+}

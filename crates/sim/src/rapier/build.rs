@@ -67,10 +67,14 @@ pub(crate) fn add_ground(world: &mut PhysicsWorld, cfg: &SimConfig) {
 }
 
 /// Collision groups of robot `r`: its own bit; collides with the ground, the other robots and,
-/// with self-collision on, itself.
+/// with self-collision on, itself (other robots only with `robot_collision`).
 fn robot_groups(r: usize, cfg: &SimConfig) -> InteractionGroups {
     let own = Group::from_bits_retain(1 << r);
-    let mut filter = Group::ALL;
+    let mut filter = if cfg.robot_collision {
+        Group::ALL
+    } else {
+        own | Group::GROUP_32
+    };
     if !cfg.self_collision {
         filter.remove(own);
     }
