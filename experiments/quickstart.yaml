@@ -3,6 +3,8 @@
 extends: base.yaml
 name: quickstart
 description: PPO with a shared actor on the scripted handshake-reach pair; a small budget.
+data:
+  source: scripted
 env:
   clips: {clip: reach_hands}
   episode_s: 4.0
