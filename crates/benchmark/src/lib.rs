@@ -14,10 +14,12 @@ mod interx;
 pub mod leaderboard;
 pub mod policy;
 pub mod protocol;
+pub mod runner;
 pub mod task;
 
 pub use error::{BenchmarkError, Result};
 pub use leaderboard::{Entry, Leaderboard, SeedMetrics};
 pub use policy::{Policy, PpoPolicy, RandomPolicy, ZeroPolicy};
 pub use protocol::{Protocol, ProtocolResult, ProtocolRun, run_policy};
+pub use runner::BenchmarkRunner;
 pub use task::{LoadedTask, TASKS, TaskInfo, TestSplit, task};

@@ -41,6 +41,10 @@ pub struct TaskInfo {
     pub frozen_hash: &'static str,
 }
 
+/// Where task runs cache retargeted references unless the config says otherwise (relative to
+/// the working directory; the same folder `experiments/base.yaml` names from the repository).
+const DEFAULT_CACHE: &str = "retarget.cache_dir=runs/retarget-cache";
+
 const PROTOCOL: Protocol = Protocol {
     episodes_per_clip: 2,
     seed: 0,
@@ -165,6 +169,23 @@ impl TaskInfo {
         for text in overrides {
             config.apply(&Override::parse(text).map_err(|e| exp_err(e.into()))?);
         }
+        self.from_config(config)
+    }
+
+    /// The task from an already resolved experiment config (a grid cell of a task file,
+    /// say): the test split and, for Inter-X, the train split are applied to it.
+    pub fn from_config(&'static self, mut config: Config) -> Result<LoadedTask> {
+        let exp_err = |source| BenchmarkError::Experiment {
+            task: self.id.to_owned(),
+            source,
+        };
+        if config
+            .value()
+            .pointer("/retarget/cache_dir")
+            .is_none_or(Value::is_null)
+        {
+            config.apply(&Override::parse(DEFAULT_CACHE).map_err(|e| exp_err(e.into()))?);
+        }
         // The definition is taken before the Inter-X split fills in sequence ids, so it does
         // not depend on which sequences a user's copy holds.
         let definition =
@@ -190,9 +211,14 @@ impl TaskInfo {
     /// where the user keeps data.
     fn definition(&self, exp: &LoadedExperiment) -> Value {
         let e = &exp.experiment;
+        // Locations are not part of a task: where the data and the cache live.
         let mut data = serde_json::to_value(&e.data).unwrap_or(Value::Null);
         if let Some(obj) = data.as_object_mut() {
             obj.remove("path");
+        }
+        let mut retarget = serde_json::to_value(&e.retarget).unwrap_or(Value::Null);
+        if let Some(obj) = retarget.as_object_mut() {
+            obj.remove("cache_dir");
         }
         let test = match self.test {
             TestSplit::Clips(c) => json!(c),
@@ -202,7 +228,7 @@ impl TaskInfo {
             "id": self.id,
             "robot": e.robot,
             "data": data,
-            "retarget": e.retarget,
+            "retarget": retarget,
             "env": e.env,
             "test": test,
             "protocol": self.protocol,

@@ -268,3 +268,35 @@ fn leaderboard_rows_show_mean_and_student_t_interval() {
         "{err}"
     );
 }
+
+#[test]
+fn a_grid_cell_of_a_task_trains_then_runs_the_protocol() {
+    use interplay_experiment::run::Runner;
+    let t = task("Dance-H1-v0")
+        .expect("registered")
+        .load(&[
+            "data.source=scripted".into(),
+            "env.episode_s=0.3".into(),
+            "run.iterations=1".into(),
+            "run.n_envs=1".into(),
+            "run.eval_episodes=1".into(),
+            "run.eval_video=false".into(),
+            "algo.n_steps=8".into(),
+            "algo.n_minibatches=1".into(),
+            "algo.n_epochs=1".into(),
+        ])
+        .expect("loads");
+    let dir = tempfile::tempdir().expect("tmp");
+    let summary = interplay_benchmark::BenchmarkRunner
+        .run(&t.train, dir.path(), 1)
+        .expect("runs");
+    let bench = &summary["benchmark"];
+    assert_eq!(bench["episodes"], 4, "{summary}");
+    let written: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("benchmark.json")).expect("benchmark.json"),
+    )
+    .expect("json");
+    assert_eq!(written["task"], "Dance-H1-v0");
+    assert_eq!(written["definition_hash"], t.definition_hash().as_str());
+    assert_eq!(&written["report"]["all"], bench);
+}
