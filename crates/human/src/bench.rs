@@ -65,7 +65,8 @@ pub fn scenes(count: usize) -> Result<Vec<SceneFrames>> {
         .collect()
 }
 
-/// Times the contact query on each scene (single thread; the BVHs are built on a warm-up frame).
+/// Times the contact query on each scene (on rayon's pool: `RAYON_NUM_THREADS=1` for one
+/// thread; the BVHs are built on a warm-up frame).
 pub fn time_scenes(scenes: &[SceneFrames], penetration: bool) -> Vec<SceneTiming> {
     let topo = MeshTopology::of_body(BuiltinBody::shared());
     scenes
@@ -120,10 +121,11 @@ pub fn dump_scenes(scenes: &[SceneFrames], path: &Path) -> Result<()> {
 pub fn report(timings: &[SceneTiming]) -> String {
     let body = BuiltinBody::shared();
     let mut s = format!(
-        "contacts: two built-in bodies, {} vertices / {} faces each, eps {} mm, 1 thread\n",
+        "contacts: two built-in bodies, {} vertices / {} faces each, eps {} mm, {} thread(s)\n",
         body.lbs().num_vertices(),
         body.faces().len(),
-        DEFAULT_EPS * 1e3
+        DEFAULT_EPS * 1e3,
+        rayon::current_num_threads()
     );
     for t in timings {
         s += &format!(

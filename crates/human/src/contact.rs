@@ -4,23 +4,29 @@
 //! exact triangle–triangle distance is ≤ ε, the per-body-part contacts derived from it
 //! (face → dominant skinning joint), and the inter-body penetration depth.
 //!
-//! Pipeline: one parry [`Bvh`] per mesh over triangle AABBs loosened by ε/2, refitted every
-//! frame (built once); `Bvh::leaf_pairs` for candidates; a plane-separation rejection and the
-//! exact f64 triangle distance of [`crate::tri_dist`] on each candidate. Penetration: from
-//! the vertices of intersecting faces, a flood fill over the vertices of each mesh that lie
-//! inside the other (ray-crossing parity), the depth being the largest distance of such a
-//! vertex to the other surface.
+//! Pipeline: one f64 BVH per mesh (`face_bvh`) over triangle boxes loosened by ε/2, built
+//! on the first frame and refitted in one linear pass every frame; simultaneous descent for
+//! candidate face pairs; per candidate, both plane-side tests from one set of signed
+//! distances (a triangle strictly on one side of the other's plane cannot intersect it, so
+//! the edge–triangle intersection tests run only on straddling pairs), then the exact f64
+//! triangle distance of [`crate::tri_dist`]. Penetration: from the vertices of intersecting
+//! faces, a flood fill over the vertices of each mesh that lie inside the other (ray-crossing
+//! parity), the depth being the largest distance of such a vertex to the other surface.
+//! Nothing is allocated per frame beyond the output and the flood-fill queue. The two
+//! refits, the exact tests (in chunks) and the two penetration fills run on rayon's pool;
+//! results do not depend on the thread count.
 
 use crate::error::{HumanError, Result};
+use crate::face_bvh::FaceBvh;
 use crate::tri_dist::{
-    closest_point_triangle, segment_hits_triangle, separated_by_plane, triangles_intersect,
-    within_distance,
+    closest_point_triangle, segment_hits_triangle, triangles_intersect, within_distance,
 };
 use nalgebra::Vector3;
-use rapier3d::parry::bounding_volume::Aabb;
-use rapier3d::parry::math::Vector as PVec;
-use rapier3d::parry::partitioning::{Bvh, BvhBuildStrategy, BvhNode};
+use rayon::prelude::*;
 use std::collections::VecDeque;
+
+#[cfg(test)]
+mod reference;
 
 type V3 = Vector3<f64>;
 
@@ -147,7 +153,9 @@ pub struct ContactDetector {
     a: MeshTopology,
     b: MeshTopology,
     eps: f64,
-    bvh: Option<(Bvh, Bvh)>,
+    bvh: Option<(FaceBvh, FaceBvh)>,
+    state: [Vec<u8>; 2],
+    cand: Vec<(u32, u32)>,
     /// Whether to compute the penetration depth.
     pub penetration: bool,
 }
@@ -160,7 +168,8 @@ impl ContactDetector {
             b,
             eps,
             bvh: None,
-
+            state: [Vec::new(), Vec::new()],
+            cand: Vec::new(),
             penetration: true,
         }
     }
@@ -200,28 +209,41 @@ impl ContactDetector {
         let Some((bvh_a, bvh_b)) = &self.bvh else {
             return FrameContacts::default();
         };
-        let mut out = FrameContacts::default();
+        let (a, b, eps) = (&self.a, &self.b, self.eps);
+        let cand = &mut self.cand;
+        cand.clear();
+        bvh_a.overlapping_pairs(bvh_b, |fa, fb| cand.push((fa, fb)));
+        // Exact tests in parallel chunks; `collect` keeps the candidate order, so the output
+        // does not depend on the thread count.
+        let kinds: Vec<Pair> = cand
+            .par_iter()
+            .with_min_len(1024)
+            .map(|&(fa, fb)| classify(&a.tri(va, fa), &b.tri(vb, fb), eps))
+            .collect();
+        let mut out = FrameContacts {
+            candidates: cand.len(),
+            ..FrameContacts::default()
+        };
         let mut hits = Vec::new();
-        for (fa, fb) in bvh_a.leaf_pairs(bvh_b, |n1: &BvhNode, n2: &BvhNode| n1.intersects(n2)) {
-            out.candidates += 1;
-            let (ta, tb) = (self.a.tri(va, fa), self.b.tri(vb, fb));
-            if separated_by_plane(&ta, &tb, self.eps) {
-                continue;
-            }
-            if triangles_intersect(&ta, &tb) {
-                out.pairs.push((fa, fb));
-                hits.push((fa, fb));
-            } else if within_distance(&ta, &tb, self.eps) {
-                out.pairs.push((fa, fb));
+        for (&pair, kind) in cand.iter().zip(&kinds) {
+            match kind {
+                Pair::Apart => {}
+                Pair::Near => out.pairs.push(pair),
+                Pair::Intersecting => {
+                    out.pairs.push(pair);
+                    hits.push(pair);
+                }
             }
         }
         out.pairs.sort_unstable();
         out.intersecting = hits.len();
-        out.parts = summarize(&out.pairs, &self.a, &self.b);
+        out.parts = summarize(&out.pairs, a, b);
         if self.penetration && !hits.is_empty() {
-            let (bvh_a, bvh_b) = (bvh_a, bvh_b);
-            let da = depth_inside(&self.a, va, hits.iter().map(|h| h.0), &self.b, vb, bvh_b);
-            let db = depth_inside(&self.b, vb, hits.iter().map(|h| h.1), &self.a, va, bvh_a);
+            let [st_a, st_b] = &mut self.state;
+            let (da, db) = rayon::join(
+                || depth_inside(a, va, hits.iter().map(|h| h.0), b, vb, bvh_b, st_a),
+                || depth_inside(b, vb, hits.iter().map(|h| h.1), a, va, bvh_a, st_b),
+            );
             out.penetration = da.max(db);
         }
         out
@@ -236,36 +258,104 @@ impl ContactDetector {
             return 0;
         }
         self.refit(va, vb);
-        self.bvh.as_ref().map_or(0, |(a, b)| {
-            a.leaf_pairs(b, |n1: &BvhNode, n2: &BvhNode| n1.intersects(n2))
-                .count()
-        })
+        let mut n = 0;
+        if let Some((a, b)) = &self.bvh {
+            a.overlapping_pairs(b, |_, _| n += 1);
+        }
+        n
     }
 
     fn refit(&mut self, va: &[V3], vb: &[V3]) {
+        let (a, b) = (&self.a, &self.b);
+        let (ba, bb) = self
+            .bvh
+            .get_or_insert_with(|| (FaceBvh::build(&a.faces, va), FaceBvh::build(&b.faces, vb)));
         let half = self.eps * 0.5;
-        let aabbs_a: Vec<Aabb> = (0..self.a.faces.len())
-            .map(|f| tri_aabb(&self.a.tri(va, f as u32), half))
-            .collect();
-        let aabbs_b: Vec<Aabb> = (0..self.b.faces.len())
-            .map(|f| tri_aabb(&self.b.tri(vb, f as u32), half))
-            .collect();
-        match &mut self.bvh {
-            None => {
-                self.bvh = Some((
-                    Bvh::from_leaves(BvhBuildStrategy::Binned, &aabbs_a),
-                    Bvh::from_leaves(BvhBuildStrategy::Binned, &aabbs_b),
-                ));
-            }
-            Some((ba, bb)) => {
-                for (bvh, aabbs) in [(ba, &aabbs_a), (bb, &aabbs_b)] {
-                    for (i, aabb) in aabbs.iter().enumerate() {
-                        bvh.insert_or_update_partially(*aabb, i as u32, 0.0);
-                    }
-                    bvh.refit_without_opt();
-                }
-            }
-        }
+        rayon::join(
+            || ba.refit(&a.faces, va, half),
+            || bb.refit(&b.faces, vb, half),
+        );
+    }
+}
+
+/// What the exact tests say about a candidate face pair.
+#[derive(Clone, Copy)]
+enum Pair {
+    Apart,
+    Near,
+    Intersecting,
+}
+
+/// Signed distances below this (m) count as touching the plane: the straddle shortcut is
+/// taken only when a triangle is clearly off the other's plane, far above rounding.
+const PLANE_TOL: f64 = 1e-9;
+
+/// Same answers as `separated_by_plane`, then `triangles_intersect`, then `within_distance`,
+/// with the signed plane distances computed once and the intersection tests skipped when one
+/// triangle lies strictly on one side of the other's plane.
+fn classify(ta: &[V3; 3], tb: &[V3; 3], eps: f64) -> Pair {
+    if separated_along_centroids(ta, tb, eps) {
+        return Pair::Apart;
+    }
+    let (sa, sb) = (plane_side(ta, tb, eps), plane_side(tb, ta, eps));
+    if sa == Side::Beyond || sb == Side::Beyond {
+        return Pair::Apart;
+    }
+    let may_intersect = sa == Side::Straddles && sb == Side::Straddles;
+    if may_intersect && triangles_intersect(ta, tb) {
+        Pair::Intersecting
+    } else if within_distance(ta, tb, eps) {
+        Pair::Near
+    } else {
+        Pair::Apart
+    }
+}
+
+/// Exact rejection: the gap between the triangles' projections on the line through their
+/// centroids is a lower bound of their distance (as on any unit axis); it catches pairs
+/// offset diagonally, which the boxes and planes let through.
+fn separated_along_centroids(ta: &[V3; 3], tb: &[V3; 3], eps: f64) -> bool {
+    let axis = (tb[0] + tb[1] + tb[2]) - (ta[0] + ta[1] + ta[2]);
+    let len = axis.norm();
+    if len < 1e-12 {
+        return false;
+    }
+    let max_a = ta
+        .iter()
+        .map(|v| v.dot(&axis))
+        .fold(f64::NEG_INFINITY, f64::max);
+    let min_b = tb
+        .iter()
+        .map(|v| v.dot(&axis))
+        .fold(f64::INFINITY, f64::min);
+    // Margin far above rounding: a pair this close goes to the exact test.
+    (min_b - max_a) / len > eps + 1e-12
+}
+
+#[derive(PartialEq)]
+enum Side {
+    /// Entirely farther than ε on one side.
+    Beyond,
+    /// Entirely on one side, clear of the plane.
+    Clear,
+    /// Touches or crosses the plane (or the plane is degenerate).
+    Straddles,
+}
+
+/// Where triangle `o` lies relative to the plane of `t`.
+fn plane_side(t: &[V3; 3], o: &[V3; 3], eps: f64) -> Side {
+    let n = (t[1] - t[0]).cross(&(t[2] - t[0]));
+    let len = n.norm();
+    if len < 1e-18 {
+        return Side::Straddles;
+    }
+    let d: [f64; 3] = std::array::from_fn(|i| n.dot(&(o[i] - t[0])) / len);
+    if d.iter().all(|&x| x > eps) || d.iter().all(|&x| x < -eps) {
+        Side::Beyond
+    } else if d.iter().all(|&x| x > PLANE_TOL) || d.iter().all(|&x| x < -PLANE_TOL) {
+        Side::Clear
+    } else {
+        Side::Straddles
     }
 }
 
@@ -292,18 +382,6 @@ fn check_vertices(which: &str, topo: &MeshTopology, verts: &[V3]) -> Result<()> 
     }
 }
 
-fn tri_aabb(t: &[V3; 3], margin: f64) -> Aabb {
-    let lo = t[0].inf(&t[1]).inf(&t[2]).add_scalar(-margin);
-    let hi = t[0].sup(&t[1]).sup(&t[2]).add_scalar(margin);
-    // Round outwards so the f32 box still encloses the f64 triangle.
-    let down = |x: f64| (x as f32).next_down();
-    let up = |x: f64| (x as f32).next_up();
-    Aabb::new(
-        PVec::new(down(lo.x), down(lo.y), down(lo.z)),
-        PVec::new(up(hi.x), up(hi.y), up(hi.z)),
-    )
-}
-
 fn summarize(pairs: &[(u32, u32)], a: &MeshTopology, b: &MeshTopology) -> Vec<PartContact> {
     let mut counts = std::collections::BTreeMap::new();
     for &(fa, fb) in pairs {
@@ -321,33 +399,62 @@ fn summarize(pairs: &[(u32, u32)], a: &MeshTopology, b: &MeshTopology) -> Vec<Pa
         .collect()
 }
 
+/// Flood-fill state of a vertex.
+const UNSEEN: u8 = 0;
+const QUEUED: u8 = 1;
+const OUTSIDE: u8 = 2;
+const INSIDE: u8 = 3;
+
 /// Largest distance to `other`'s surface of a vertex of `mesh` that lies inside `other`,
-/// flood-filling from the vertices of `seed_faces`.
+/// flood-filling from the vertices of `seed_faces` (`state` is scratch space).
+///
+/// Inside-ness is the parity of surface crossings of a ray to infinity. For a vertex with an
+/// already classified neighbour it is that neighbour's, flipped once per crossing of the
+/// edge between them: for a closed surface (folded or not) the crossing parity of any path
+/// between two points is the difference of their ray parities, and a centimetre edge is far
+/// cheaper to test than a ray through a whole body. Only vertices without such a neighbour
+/// shoot the ray.
 fn depth_inside(
     mesh: &MeshTopology,
     verts: &[V3],
     seed_faces: impl Iterator<Item = u32>,
     other: &MeshTopology,
     other_verts: &[V3],
-    other_bvh: &Bvh,
+    other_bvh: &FaceBvh,
+    state: &mut Vec<u8>,
 ) -> f64 {
-    let mut seen = vec![false; mesh.num_vertices];
+    state.clear();
+    state.resize(mesh.num_vertices, UNSEEN);
     let mut queue = VecDeque::new();
     for f in seed_faces {
         for &v in &mesh.faces[f as usize] {
-            if !std::mem::replace(&mut seen[v as usize], true) {
+            if std::mem::replace(&mut state[v as usize], QUEUED) == UNSEEN {
                 queue.push_back(v);
             }
         }
     }
     let mut depth: f64 = 0.0;
+    let mut hint = None;
     while let Some(v) = queue.pop_front() {
-        let Some(d) = inside_depth(&verts[v as usize], other, other_verts, other_bvh) else {
-            continue;
+        let p = &verts[v as usize];
+        let nbrs = &mesh.vertex_nbrs[v as usize];
+        let inside = match nbrs.iter().find(|&&u| state[u as usize] >= OUTSIDE) {
+            Some(&u) => match edge_parity(&verts[u as usize], p, other, other_verts, other_bvh) {
+                Some(odd) => (state[u as usize] == INSIDE) != odd,
+                None => inside_by_parity(p, other, other_verts, other_bvh),
+            },
+            None => inside_by_parity(p, other, other_verts, other_bvh),
         };
+        state[v as usize] = if inside { INSIDE } else { OUTSIDE };
+        if !inside {
+            continue;
+        }
+        let (d, face) = closest_face(p, other, other_verts, other_bvh, hint, depth);
+        hint = Some(face);
         depth = depth.max(d);
-        for &n in &mesh.vertex_nbrs[v as usize] {
-            if !std::mem::replace(&mut seen[n as usize], true) {
+        for &n in nbrs {
+            if state[n as usize] == UNSEEN {
+                state[n as usize] = QUEUED;
                 queue.push_back(n);
             }
         }
@@ -355,60 +462,134 @@ fn depth_inside(
     depth
 }
 
-/// `Some(distance to the surface)` if `p` is inside the closed mesh `m`: inside-ness by the
-/// parity of crossings of an oblique ray (robust to the local folds that skinning can make),
-/// distance by a best-first BVH search with exact point–triangle distances.
-fn inside_depth(p: &V3, m: &MeshTopology, verts: &[V3], bvh: &Bvh) -> Option<f64> {
-    if !inside_by_parity(p, m, verts, bvh) {
-        return None;
+/// Distance from `p` to the surface of `m` and the closest face, by a branch-and-bound BVH
+/// search with exact point–triangle distances, seeded with `hint` (the previous inside
+/// vertex's closest face: flood-fill neighbours are centimetres apart, so that bound prunes
+/// most of the tree at once). Only the deepest vertex matters, so the search stops as soon
+/// as the distance is known to be ≤ `depth`, the deepest so far (then it returns a bound
+/// that is ≤ `depth`, which leaves the maximum unchanged).
+fn closest_face(
+    p: &V3,
+    m: &MeshTopology,
+    verts: &[V3],
+    bvh: &FaceBvh,
+    hint: Option<u32>,
+    depth: f64,
+) -> (f64, u32) {
+    let (d2, face) = bvh.min_distance2(p, hint, depth * depth, |f| {
+        (closest_point_triangle(p, &m.tri(verts, f)).0 - p).norm_squared()
+    });
+    (d2.sqrt(), face)
+}
+
+/// Number of faces of `m` that the segment `pq` crosses.
+fn crossings(p: &V3, q: &V3, m: &MeshTopology, verts: &[V3], bvh: &FaceBvh) -> usize {
+    let d = q - p;
+    let inv_d = [0, 1, 2].map(|k| 1.0 / d[k]);
+    let mut n = 0usize;
+    bvh.segment_faces(p, &inv_d, |f| {
+        n += usize::from(segment_hits_triangle(p, q, &m.tri(verts, f)));
+    });
+    n
+}
+
+/// Parity of the crossings of the edge `pq` with `m`, or `None` when a crossing is within
+/// rounding of a triangle's edge or of an end of the segment (a hit there may be counted on
+/// both neighbouring faces, or on neither): then the caller shoots a ray instead.
+fn edge_parity(p: &V3, q: &V3, m: &MeshTopology, verts: &[V3], bvh: &FaceBvh) -> Option<bool> {
+    let d = q - p;
+    let inv_d = [0, 1, 2].map(|k| 1.0 / d[k]);
+    let (mut odd, mut clean) = (false, true);
+    bvh.segment_faces(p, &inv_d, |f| {
+        match segment_crossing(p, q, &m.tri(verts, f)) {
+            Crossing::Miss => {}
+            Crossing::Clean => odd = !odd,
+            Crossing::Degenerate => clean = false,
+        }
+    });
+    clean.then_some(odd)
+}
+
+enum Crossing {
+    Miss,
+    Clean,
+    Degenerate,
+}
+
+/// Barycentric / segment-parameter margin below which a hit counts as degenerate.
+const GRAZE: f64 = 1e-7;
+
+/// Möller–Trumbore as in [`segment_hits_triangle`], telling clean hits from grazing ones.
+fn segment_crossing(p: &V3, q: &V3, t: &[V3; 3]) -> Crossing {
+    let dir = q - p;
+    let (e1, e2) = (t[1] - t[0], t[2] - t[0]);
+    let h = dir.cross(&e2);
+    let det = e1.dot(&h);
+    if det.abs() < 1e-18 {
+        // Parallel: a miss unless the segment lies in the plane, which is degenerate.
+        let n = e1.cross(&e2);
+        let off = n.dot(&(p - t[0])).abs();
+        return if off <= GRAZE * n.norm() * dir.norm().max(e1.norm()) {
+            Crossing::Degenerate
+        } else {
+            Crossing::Miss
+        };
     }
-    let pf = PVec::new(p.x as f32, p.y as f32, p.z as f32);
-    let (_, (_, d)) = bvh.find_best(
-        f32::MAX,
-        |node: &BvhNode, _| aabb_distance(&node.aabb(), pf),
-        |f, _| {
-            let d = (closest_point_triangle(p, &m.tri(verts, f)).0 - p).norm();
-            Some((d as f32, d))
-        },
-    )?;
-    Some(d)
+    let inv = 1.0 / det;
+    let s = p - t[0];
+    let u = inv * s.dot(&h);
+    let qv = s.cross(&e1);
+    let v = inv * dir.dot(&qv);
+    let w = inv * e2.dot(&qv);
+    let coords = [u, v, 1.0 - u - v, w, 1.0 - w];
+    if coords.iter().any(|&c| c < -GRAZE) {
+        Crossing::Miss
+    } else if coords.iter().any(|&c| c <= GRAZE) {
+        Crossing::Degenerate
+    } else {
+        Crossing::Clean
+    }
 }
 
 /// Ray direction for the parity test: oblique, so it rarely grazes an edge or vertex.
 const RAY: V3 = V3::new(0.573_462, 0.579_391, 0.578_934);
+/// Ray length (m): past any body.
+const RAY_LEN: f64 = 10.0;
 
-fn inside_by_parity(p: &V3, m: &MeshTopology, verts: &[V3], bvh: &Bvh) -> bool {
-    let q = p + RAY * 10.0;
-    let (o, d) = (
-        PVec::new(p.x as f32, p.y as f32, p.z as f32),
-        PVec::new(RAY.x as f32, RAY.y as f32, RAY.z as f32) * 10.0,
-    );
-    let crossings = bvh
-        .leaves(|node: &BvhNode| segment_meets_aabb(o, d, &node.aabb()))
-        .filter(|&f| segment_hits_triangle(p, &q, &m.tri(verts, f)))
-        .count();
-    crossings % 2 == 1
+/// Inside-ness of `p` by the parity of crossings of an oblique ray (robust to the local
+/// folds that skinning can make).
+fn inside_by_parity(p: &V3, m: &MeshTopology, verts: &[V3], bvh: &FaceBvh) -> bool {
+    crossings(p, &(p + RAY * RAY_LEN), m, verts, bvh) % 2 == 1
 }
 
-/// Slab test of the segment `o + t d`, `t ∈ [0, 1]`, against a box.
-fn segment_meets_aabb(o: PVec, d: PVec, b: &Aabb) -> bool {
-    let (mut t0, mut t1) = (0.0f32, 1.0f32);
-    for k in 0..3 {
-        let inv = 1.0 / d[k];
-        let (mut a, mut c) = ((b.mins[k] - o[k]) * inv, (b.maxs[k] - o[k]) * inv);
-        if a > c {
-            std::mem::swap(&mut a, &mut c);
-        }
-        t0 = t0.max(a);
-        t1 = t1.min(c);
-        if t0 > t1 {
-            return false;
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::BuiltinBody;
+
+    /// The fast detector reports exactly the old detector's face pairs, intersection count
+    /// and (to rounding) penetration, on deep-hug and handshake frames.
+    #[test]
+    fn same_results_as_the_previous_detector() {
+        let topo = MeshTopology::of_body(BuiltinBody::shared());
+        let scenes = crate::bench::scenes(3).unwrap();
+        for s in &scenes {
+            let mut det = ContactDetector::new(topo.clone(), topo.clone(), DEFAULT_EPS);
+            for (k, f) in s.frames.iter().enumerate() {
+                let new = det.try_detect(&f[0], &f[1]).unwrap();
+                let old = reference::detect(&topo, &topo, DEFAULT_EPS, &f[0], &f[1], true);
+                assert!(!old.pairs.is_empty(), "{} frame {k}: no contact", s.label);
+                assert_eq!(new.pairs, old.pairs, "{} frame {k}", s.label);
+                assert_eq!(new.intersecting, old.intersecting, "{} frame {k}", s.label);
+                assert_eq!(new.parts, old.parts, "{} frame {k}", s.label);
+                assert!(
+                    (new.penetration - old.penetration).abs() < 1e-6,
+                    "{} frame {k}: {} vs {}",
+                    s.label,
+                    new.penetration,
+                    old.penetration
+                );
+            }
         }
     }
-    true
-}
-
-fn aabb_distance(b: &Aabb, p: PVec) -> f32 {
-    let d = (b.mins - p).max(p - b.maxs).max(PVec::ZERO);
-    d.length()
 }

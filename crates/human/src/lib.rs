@@ -18,6 +18,7 @@ pub mod builtin_body;
 pub mod clip;
 pub mod contact;
 pub mod error;
+mod face_bvh;
 pub mod lbs;
 pub mod library;
 pub mod loaders;

@@ -1,0 +1,358 @@
+//! A refit-only bounding-volume hierarchy over the faces of a mesh of fixed topology, in f64.
+//!
+//! Built once (median splits on the rest pose), then refitted every frame in one linear pass:
+//! skinning moves faces but keeps neighbours together, so the tree stays good and the refit
+//! costs a few µs per thousand faces instead of a rebuild. Boxes are inflated by a margin
+//! (ε/2 for contact queries), compared inclusively, so the face-box overlaps it reports are a
+//! superset of the face pairs within ε; the exact tests decide.
+
+use nalgebra::Vector3;
+
+type V3 = Vector3<f64>;
+
+/// Faces per leaf: small enough that leaf–leaf work stays cheap, large enough to halve the
+/// node count.
+const LEAF: usize = 4;
+
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Box3 {
+    pub lo: [f64; 3],
+    pub hi: [f64; 3],
+}
+
+impl Box3 {
+    const EMPTY: Box3 = Box3 {
+        lo: [f64::INFINITY; 3],
+        hi: [f64::NEG_INFINITY; 3],
+    };
+
+    fn of_tri(t: &[V3; 3], margin: f64) -> Box3 {
+        Box3 {
+            lo: std::array::from_fn(|k| t[0][k].min(t[1][k]).min(t[2][k]) - margin),
+            hi: std::array::from_fn(|k| t[0][k].max(t[1][k]).max(t[2][k]) + margin),
+        }
+    }
+
+    fn union(&self, o: &Box3) -> Box3 {
+        let mut b = *self;
+        for k in 0..3 {
+            b.lo[k] = b.lo[k].min(o.lo[k]);
+            b.hi[k] = b.hi[k].max(o.hi[k]);
+        }
+        b
+    }
+
+    #[inline]
+    pub fn overlaps(&self, o: &Box3) -> bool {
+        (0..3).all(|k| self.lo[k] <= o.hi[k] && o.lo[k] <= self.hi[k])
+    }
+
+    fn half_area(&self) -> f64 {
+        let d: [f64; 3] = std::array::from_fn(|k| self.hi[k] - self.lo[k]);
+        d[0] * d[1] + d[1] * d[2] + d[2] * d[0]
+    }
+
+    /// Squared distance from `p` to the box (0 inside).
+    #[inline]
+    pub fn distance2(&self, p: &V3) -> f64 {
+        let mut s = 0.0;
+        for k in 0..3 {
+            let d = (self.lo[k] - p[k]).max(p[k] - self.hi[k]).max(0.0);
+            s += d * d;
+        }
+        s
+    }
+
+    /// Slab test of the segment `o + t d`, `t ∈ [0, 1]` (every component of `inv_d` finite).
+    #[inline]
+    pub fn meets_segment(&self, o: &V3, inv_d: &[f64; 3]) -> bool {
+        let (mut t0, mut t1) = (0.0f64, 1.0f64);
+        for k in 0..3 {
+            let (mut a, mut c) = (
+                (self.lo[k] - o[k]) * inv_d[k],
+                (self.hi[k] - o[k]) * inv_d[k],
+            );
+            if a > c {
+                std::mem::swap(&mut a, &mut c);
+            }
+            t0 = t0.max(a);
+            t1 = t1.min(c);
+            if t0 > t1 {
+                return false;
+            }
+        }
+        true
+    }
+}
+
+/// Preorder node: a leaf holds `order[first..first + count]`; an inner node (`count == 0`)
+/// has its left child right after it and its right child at `first`.
+#[derive(Debug, Clone, Copy)]
+struct Node {
+    bx: Box3,
+    first: u32,
+    count: u32,
+}
+
+/// The hierarchy plus the current per-face boxes.
+#[derive(Debug, Clone)]
+pub(crate) struct FaceBvh {
+    nodes: Vec<Node>,
+    order: Vec<u32>,
+    face_box: Vec<Box3>,
+}
+
+impl FaceBvh {
+    /// Builds the tree over `faces` at positions `verts`.
+    pub fn build(faces: &[[u32; 3]], verts: &[V3]) -> Self {
+        let centroid = |f: &[u32; 3]| f.iter().map(|&i| verts[i as usize]).sum::<V3>() / 3.0;
+        let cents: Vec<V3> = faces.iter().map(centroid).collect();
+        let mut order: Vec<u32> = (0..faces.len() as u32).collect();
+        let mut nodes = Vec::with_capacity(2 * faces.len() / LEAF + 1);
+        split(&mut nodes, &mut order, &cents, 0);
+        Self {
+            nodes,
+            order,
+            face_box: vec![Box3::EMPTY; faces.len()],
+        }
+    }
+
+    /// Recomputes every face box (inflated by `margin`) and every node box.
+    pub fn refit(&mut self, faces: &[[u32; 3]], verts: &[V3], margin: f64) {
+        for (b, f) in self.face_box.iter_mut().zip(faces) {
+            *b = Box3::of_tri(&f.map(|i| verts[i as usize]), margin);
+        }
+        for i in (0..self.nodes.len()).rev() {
+            let n = self.nodes[i];
+            self.nodes[i].bx = if n.count > 0 {
+                let range = n.first as usize..(n.first + n.count) as usize;
+                self.order[range]
+                    .iter()
+                    .fold(Box3::EMPTY, |b, &f| b.union(&self.face_box[f as usize]))
+            } else {
+                self.nodes[i + 1].bx.union(&self.nodes[n.first as usize].bx)
+            };
+        }
+    }
+
+    fn leaf(&self, n: &Node) -> &[u32] {
+        &self.order[n.first as usize..(n.first + n.count) as usize]
+    }
+
+    /// Calls `f(face of self, face of other)` for every pair of overlapping face boxes.
+    pub fn overlapping_pairs(&self, other: &FaceBvh, mut f: impl FnMut(u32, u32)) {
+        if self.nodes.is_empty() || other.nodes.is_empty() {
+            return;
+        }
+        let mut stack = vec![(0u32, 0u32)];
+        while let Some((i, j)) = stack.pop() {
+            let (a, b) = (&self.nodes[i as usize], &other.nodes[j as usize]);
+            if !a.bx.overlaps(&b.bx) {
+                continue;
+            }
+            match (a.count > 0, b.count > 0) {
+                (true, true) => {
+                    for &fa in self.leaf(a) {
+                        let ba = &self.face_box[fa as usize];
+                        for &fb in other.leaf(b) {
+                            if ba.overlaps(&other.face_box[fb as usize]) {
+                                f(fa, fb);
+                            }
+                        }
+                    }
+                }
+                (false, true) => stack.extend([(i + 1, j), (a.first, j)]),
+                (true, false) => stack.extend([(i, j + 1), (i, b.first)]),
+                (false, false) if a.bx.half_area() >= b.bx.half_area() => {
+                    stack.extend([(i + 1, j), (a.first, j)])
+                }
+                (false, false) => stack.extend([(i, j + 1), (i, b.first)]),
+            }
+        }
+    }
+
+    /// Faces whose box the segment `o + t d`, `t ∈ [0, 1]`, meets (`inv_d = 1 / d`).
+    pub fn segment_faces(&self, o: &V3, inv_d: &[f64; 3], mut f: impl FnMut(u32)) {
+        if self.nodes.is_empty() {
+            return;
+        }
+        let mut stack = vec![0u32];
+        while let Some(i) = stack.pop() {
+            let n = &self.nodes[i as usize];
+            if !n.bx.meets_segment(o, inv_d) {
+                continue;
+            }
+            if n.count > 0 {
+                for &face in self.leaf(n) {
+                    if self.face_box[face as usize].meets_segment(o, inv_d) {
+                        f(face);
+                    }
+                }
+            } else {
+                stack.extend([n.first, i + 1]);
+            }
+        }
+    }
+
+    /// Smallest `dist2(face)` (a squared distance) over all faces, pruning subtrees whose
+    /// box is farther from `p` than the best so far (`dist2` must be ≥ the squared distance
+    /// from `p` to the face's box). `hint`, a face likely to be close, seeds the bound. The
+    /// search stops early once the best is ≤ `enough` (then it is only an upper bound).
+    pub fn min_distance2(
+        &self,
+        p: &V3,
+        hint: Option<u32>,
+        enough: f64,
+        mut dist2: impl FnMut(u32) -> f64,
+    ) -> (f64, u32) {
+        let mut best = (f64::INFINITY, u32::MAX);
+        if self.nodes.is_empty() {
+            return best;
+        }
+        if let Some(h) = hint {
+            best = (dist2(h), h);
+        }
+        let mut stack = vec![(0u32, self.nodes[0].bx.distance2(p))];
+        while let Some((i, d)) = stack.pop() {
+            if best.0 <= enough {
+                break;
+            }
+            if d > best.0 {
+                continue;
+            }
+            let n = &self.nodes[i as usize];
+            if n.count > 0 {
+                for &face in self.leaf(n) {
+                    if self.face_box[face as usize].distance2(p) <= best.0 {
+                        let d = dist2(face);
+                        if d < best.0 {
+                            best = (d, face);
+                        }
+                    }
+                }
+            } else {
+                let (l, r) = (i + 1, n.first);
+                let (dl, dr) = (
+                    self.nodes[l as usize].bx.distance2(p),
+                    self.nodes[r as usize].bx.distance2(p),
+                );
+                // Push the farther child first so the nearer one is searched first.
+                if dl <= dr {
+                    stack.extend([(r, dr), (l, dl)]);
+                } else {
+                    stack.extend([(l, dl), (r, dr)]);
+                }
+            }
+        }
+        best
+    }
+}
+
+/// Appends the subtree over `order` (faces, by centroid) to `nodes`; `offset` is the
+/// position of `order[0]` in the full order.
+fn split(nodes: &mut Vec<Node>, order: &mut [u32], cents: &[V3], offset: u32) {
+    let me = nodes.len();
+    nodes.push(Node {
+        bx: Box3::EMPTY,
+        first: offset,
+        count: order.len() as u32,
+    });
+    if order.len() <= LEAF {
+        return;
+    }
+    let mut lo = V3::repeat(f64::INFINITY);
+    let mut hi = V3::repeat(f64::NEG_INFINITY);
+    for &f in order.iter() {
+        lo = lo.inf(&cents[f as usize]);
+        hi = hi.sup(&cents[f as usize]);
+    }
+    let axis = (hi - lo).imax();
+    let mid = order.len() / 2;
+    order.select_nth_unstable_by(mid, |&x, &y| {
+        cents[x as usize][axis].total_cmp(&cents[y as usize][axis])
+    });
+    let (left, right) = order.split_at_mut(mid);
+    split(nodes, left, cents, offset);
+    let right_index = nodes.len() as u32;
+    split(nodes, right, cents, offset + mid as u32);
+    nodes[me].first = right_index;
+    nodes[me].count = 0;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    fn soup(rng: &mut rand_chacha::ChaCha8Rng, n: usize, off: f64) -> (Vec<[u32; 3]>, Vec<V3>) {
+        let mut verts = Vec::new();
+        let mut faces = Vec::new();
+        for i in 0..n {
+            let c = V3::new(
+                rng.random_range(0.0..1.0) + off,
+                rng.random_range(0.0..1.0),
+                0.0,
+            );
+            for _ in 0..3 {
+                verts.push(c + V3::from_fn(|_, _| rng.random_range(-0.05..0.05)));
+            }
+            faces.push([3 * i as u32, 3 * i as u32 + 1, 3 * i as u32 + 2]);
+        }
+        (faces, verts)
+    }
+
+    /// Pair, segment and nearest-face queries agree with brute force after a refit.
+    #[test]
+    fn queries_match_brute_force() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let (fa, va) = soup(&mut rng, 300, 0.0);
+        let (fb, mut vb) = soup(&mut rng, 200, 0.5);
+        let (mut ta, mut tb) = (FaceBvh::build(&fa, &va), FaceBvh::build(&fb, &vb));
+        // Deform B after the build: the refit alone must keep the queries exact.
+        for v in &mut vb {
+            v.x -= 0.3 * v.y;
+        }
+        ta.refit(&fa, &va, 0.01);
+        tb.refit(&fb, &vb, 0.01);
+        let mut got = Vec::new();
+        ta.overlapping_pairs(&tb, |a, b| got.push((a, b)));
+        got.sort_unstable();
+        let boxes = |f: &[[u32; 3]], v: &[V3]| -> Vec<Box3> {
+            f.iter()
+                .map(|t| Box3::of_tri(&t.map(|i| v[i as usize]), 0.01))
+                .collect()
+        };
+        let (ba, bb) = (boxes(&fa, &va), boxes(&fb, &vb));
+        let mut want = Vec::new();
+        for (i, x) in ba.iter().enumerate() {
+            for (j, y) in bb.iter().enumerate() {
+                if x.overlaps(y) {
+                    want.push((i as u32, j as u32));
+                }
+            }
+        }
+        assert!(want.len() > 50, "{}", want.len());
+        assert_eq!(got, want);
+        let p = V3::new(0.3, 0.6, 0.02);
+        let d = V3::new(0.7, -0.2, 0.0);
+        let inv = [1.0 / d.x, 1.0 / d.y, 1.0 / d.z];
+        let mut seg = Vec::new();
+        ta.segment_faces(&p, &inv, |f| seg.push(f));
+        seg.sort_unstable();
+        let want_seg: Vec<u32> = (0..ba.len() as u32)
+            .filter(|&f| ba[f as usize].meets_segment(&p, &inv))
+            .collect();
+        assert!(!want_seg.is_empty());
+        assert_eq!(seg, want_seg);
+        let dist2 = |f: u32| {
+            let c: V3 = fa[f as usize].iter().map(|&i| va[i as usize]).sum::<V3>() / 3.0;
+            (c - p).norm_squared() + 0.01 // ≥ the box distance: centroid is inside the box
+        };
+        let brute = (0..fa.len() as u32)
+            .map(|f| (dist2(f), f))
+            .min_by(|x, y| x.0.total_cmp(&y.0))
+            .unwrap();
+        assert_eq!(ta.min_distance2(&p, None, 0.0, dist2), brute);
+        assert_eq!(ta.min_distance2(&p, Some(7), 0.0, dist2), brute);
+    }
+}
