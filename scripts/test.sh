@@ -20,8 +20,11 @@ echo "checked $found experiment files"
 echo "== Python package =="
 python3 -m venv .venv
 .venv/bin/python -m pip install --quiet --upgrade pip
-.venv/bin/python -m pip install --quiet "maturin>=1.16,<2" "pytest>=8" "numpy>=1.24"
-VIRTUAL_ENV="$PWD/.venv" PATH="$PWD/.venv/bin:$PATH" maturin develop --quiet --locked
+.venv/bin/python -m pip install --quiet "maturin>=1.16,<2"
+# The extension in the dev profile (dependencies at opt-level 2, shared with the CLI build
+# above); `--extras test` installs pyproject's [test] extra: pytest, pettingzoo, gymnasium.
+# Ray (the [ray] extra) stays out: its grid test skips without it.
+VIRTUAL_ENV="$PWD/.venv" PATH="$PWD/.venv/bin:$PATH" maturin develop --quiet --locked --extras test
 
 echo "== Python tests =="
 set +e

@@ -1,8 +1,87 @@
 """interplay: multi-agent reinforcement learning for interacting humanoid robots.
 
-The heavy lifting happens in the Rust native module ``interplay._core``.
+The heavy lifting happens in the Rust native module ``interplay._core``; this package adds
+the PettingZoo env, the numpy ``VecEnv``, and the training / grid entry points.
+
+- :class:`VecEnv`: ``n_envs`` scenes stepped in Rust, numpy arrays in and out;
+- :func:`parallel_env` / :func:`env` / :func:`make`: the PettingZoo env (registered as
+  ``interplay/InteractionTrack-H1-v0`` for ``pettingzoo.make``);
+- :func:`train`, :func:`eval`, :func:`grid`: runs, evaluation, grids (local or Ray Tune);
+- errors: :class:`InterplayError` and its subclasses :class:`ConfigError`,
+  :class:`EnvError`, :class:`TrainError`, :class:`RenderError`.
 """
 
-from interplay._core import __version__, version
+from interplay._core import (
+    ConfigError,
+    EnvError,
+    InterplayError,
+    RenderError,
+    TrainError,
+    __version__,
+    cli_main,
+    version,
+)
+from interplay._paths import DEFAULT_PRESET, override_strings, resolve_experiment
+from interplay.benchmark import evaluate
+from interplay.training import eval, grid, grid_cells, train
+from interplay.vec_env import VecEnv
 
-__all__ = ["__version__", "version"]
+#: The PettingZoo id of the interaction-tracking env.
+ENV_ID = "interplay/InteractionTrack-H1-v0"
+
+
+def parallel_env(preset_or_yaml=None, render_mode=None, **overrides):
+    """The PettingZoo ``ParallelEnv`` (needs ``pettingzoo``; ``pip install interplay[test]``).
+    See :func:`interplay.pettingzoo_env.parallel_env`."""
+    from interplay import pettingzoo_env
+
+    return pettingzoo_env.parallel_env(preset_or_yaml, render_mode=render_mode, **overrides)
+
+
+def env(**kwargs):
+    """The AEC form of :func:`parallel_env`."""
+    from interplay import pettingzoo_env
+
+    return pettingzoo_env.env(**kwargs)
+
+
+def make(env_id: str = ENV_ID, parallel: bool = True, **kwargs):
+    """Builds a registered env by id without PettingZoo's registry (same arguments)."""
+    if env_id != ENV_ID:
+        raise ValueError(f"unknown env id {env_id!r}; known: {ENV_ID!r}")
+    return parallel_env(**kwargs) if parallel else env(**kwargs)
+
+
+def _register_with_pettingzoo() -> bool:
+    try:
+        from interplay import pettingzoo_env
+    except ImportError:  # pettingzoo / gymnasium not installed
+        return False
+    return pettingzoo_env.register()
+
+
+_register_with_pettingzoo()
+
+__all__ = [
+    "ConfigError",
+    "DEFAULT_PRESET",
+    "ENV_ID",
+    "EnvError",
+    "InterplayError",
+    "RenderError",
+    "TrainError",
+    "VecEnv",
+    "__version__",
+    "cli_main",
+    "env",
+    "eval",
+    "evaluate",
+    "grid",
+    "grid_cells",
+    "make",
+    "override_strings",
+    "parallel_env",
+    "resolve_experiment",
+    "train",
+    "version",
+]

@@ -1,4 +1,16 @@
 //! The native module `interplay._core`. It is the only crate that depends on pyo3.
+//!
+//! - [`vecenv::VecEnv`]: the vectorized two-agent env, numpy in and out, GIL released while
+//!   stepping;
+//! - [`train`]: whole runs, evaluation, grids, and a per-iteration `Trainer`;
+//! - `cli_main(argv)`: the `interplay` command line (the console script);
+//! - [`errors`]: `InterplayError` and its subclasses, carrying the Rust messages.
+
+mod benchmark;
+mod errors;
+mod render;
+mod train;
+mod vecenv;
 
 use pyo3::prelude::*;
 
@@ -8,10 +20,27 @@ fn version() -> &'static str {
     env!("CARGO_PKG_VERSION")
 }
 
+/// Runs the `interplay` command line with `argv` (program name first); returns the exit code.
+/// The GIL is released while the command runs.
+#[pyfunction]
+fn cli_main(py: Python<'_>, argv: Vec<String>) -> i32 {
+    i32::from(py.detach(|| interplay_cli::run_from(argv)))
+}
+
 /// The native module `interplay._core`.
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(version, m)?)?;
+    m.add_function(wrap_pyfunction!(cli_main, m)?)?;
+    m.add_function(wrap_pyfunction!(train::train, m)?)?;
+    m.add_function(wrap_pyfunction!(train::evaluate_run, m)?)?;
+    m.add_function(wrap_pyfunction!(train::grid_local, m)?)?;
+    m.add_function(wrap_pyfunction!(train::grid_cells, m)?)?;
+    m.add_class::<vecenv::VecEnv>()?;
+    m.add_class::<benchmark::ProtocolRun>()?;
+    m.add_function(wrap_pyfunction!(benchmark::benchmark_tasks, m)?)?;
+    m.add_class::<train::Trainer>()?;
+    errors::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -1,0 +1,311 @@
+//! Training, evaluation and grids from Python: whole runs (`train`, `evaluate_run`,
+//! `grid_local`), grid expansion for external schedulers (`grid_cells`), and a `Trainer`
+//! stepped one iteration at a time (what a Ray Tune trial drives).
+
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+use candle_core::Device;
+use interplay_algos::ppo::Ppo;
+use interplay_algos::trainer::Algorithm;
+use interplay_core::env::VecMultiAgentEnv;
+use interplay_envs::InteractionEnv;
+use interplay_experiment::run::{prepare_run_dir, run_dir};
+use interplay_experiment::train::{TrainRunner, build_env, evaluate, train_experiment};
+use interplay_experiment::{GridOptions, LoadedExperiment, load_grid, run_grid};
+use pyo3::prelude::*;
+use serde_json::{Value, json};
+
+use crate::errors;
+use crate::vecenv::load_experiment;
+
+/// A rayon pool of `threads` workers (0: every core).
+fn pool(threads: usize) -> PyResult<rayon::ThreadPool> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(errors::train)
+}
+
+fn to_json(v: &Value) -> PyResult<String> {
+    serde_json::to_string(v).map_err(errors::train)
+}
+
+/// Trains the experiment at `path` into `<run.output_dir>/<name>/<run_id>` (default
+/// `seed<first seed>`); returns a JSON object with `run_dir` and the run's summary.
+#[pyfunction]
+#[pyo3(signature = (path, overrides = Vec::new(), run_id = None))]
+pub fn train(
+    py: Python<'_>,
+    path: PathBuf,
+    overrides: Vec<String>,
+    run_id: Option<String>,
+) -> PyResult<String> {
+    let exp = load_experiment(&path, &overrides)?;
+    let seed = exp.experiment.run.seeds.first().copied().unwrap_or(0);
+    let id = run_id.unwrap_or_else(|| format!("seed{seed}"));
+    let dir = run_dir(&exp, &id);
+    prepare_run_dir(&exp, &dir)
+        .map_err(|e| errors::train(format!("cannot write run directory {}: {e}", dir.display())))?;
+    let pool = pool(exp.experiment.run.threads)?;
+    let summary = py
+        .detach(|| pool.install(|| train_experiment(&exp, &dir, false)))
+        .map_err(errors::train)?;
+    to_json(&json!({"run_dir": dir, "summary": summary}))
+}
+
+/// The newest valid `checkpoints/iter_*.safetensors` of a run directory (corrupt or partial
+/// newer files are skipped, as a resumed run does).
+fn latest_checkpoint(run: &Path) -> PyResult<PathBuf> {
+    let dir = run.join("checkpoints");
+    let (found, rejected) = interplay_algos::checkpoint::latest_valid(&dir);
+    found.map(|(p, _)| p).ok_or_else(|| {
+        let why: Vec<String> = rejected.iter().map(ToString::to_string).collect();
+        errors::train(format!(
+            "{}: no valid iter_*.safetensors checkpoint{}",
+            dir.display(),
+            if why.is_empty() {
+                String::new()
+            } else {
+                format!(" ({})", why.join("; "))
+            }
+        ))
+    })
+}
+
+/// Evaluates a trained run: loads `<run>/config.resolved.yaml` and a checkpoint (default: the
+/// newest), rolls out the deterministic policy for `episodes` episodes (default
+/// `run.eval_episodes`) on the evaluation protocol; returns the report as JSON.
+#[pyfunction]
+#[pyo3(signature = (run, episodes = None, checkpoint = None, overrides = Vec::new()))]
+pub fn evaluate_run(
+    py: Python<'_>,
+    run: PathBuf,
+    episodes: Option<usize>,
+    checkpoint: Option<PathBuf>,
+    overrides: Vec<String>,
+) -> PyResult<String> {
+    let config = run.join("config.resolved.yaml");
+    let exp = load_experiment(&config, &overrides)?;
+    let ckpt = match checkpoint {
+        Some(c) => c,
+        None => latest_checkpoint(&run)?,
+    };
+    let seed = exp.experiment.run.seeds.first().copied().unwrap_or(0);
+    let episodes = episodes.unwrap_or(exp.experiment.run.eval_episodes).max(1);
+    let pool = pool(exp.experiment.run.threads)?;
+    let report = py
+        .detach(|| {
+            pool.install(|| -> Result<Value, String> {
+                let mut env = build_env(&exp, 1, true).map_err(|e| e.to_string())?;
+                let ppo = Ppo::load_for_eval(&ckpt, env.spec(), &Device::Cpu)
+                    .map_err(|e| e.to_string())?;
+                let r = evaluate(&ppo, &mut env, seed, episodes).map_err(|e| e.to_string())?;
+                Ok(json!({
+                    "checkpoint": ckpt,
+                    "iteration": ppo.iteration(),
+                    "episodes": episodes,
+                    "all": r.all,
+                    "per_category": r.per_category,
+                }))
+            })
+        })
+        .map_err(errors::train)?;
+    to_json(&report)
+}
+
+/// Runs a grid file on local workers (the Rust scheduler: resume, failure isolation);
+/// returns the cell outcomes as a JSON list.
+#[pyfunction]
+#[pyo3(signature = (path, overrides = Vec::new(), workers = 1, threads = 0, force = false))]
+pub fn grid_local(
+    py: Python<'_>,
+    path: PathBuf,
+    overrides: Vec<String>,
+    workers: usize,
+    threads: usize,
+    force: bool,
+) -> PyResult<String> {
+    let grid = load_grid(&path, &overrides).map_err(errors::config)?;
+    let options = GridOptions {
+        workers,
+        threads,
+        force,
+    };
+    let outcomes = py.detach(|| run_grid(&grid, &TrainRunner, &options));
+    to_json(&serde_json::to_value(&outcomes).map_err(errors::train)?)
+}
+
+/// Expands a grid file into its cells (JSON list of `{id, experiment, overrides, seed,
+/// axis_values}`), for schedulers outside Rust such as Ray Tune.
+#[pyfunction]
+#[pyo3(signature = (path, overrides = Vec::new()))]
+pub fn grid_cells(path: PathBuf, overrides: Vec<String>) -> PyResult<String> {
+    let grid = load_grid(&path, &overrides).map_err(errors::config)?;
+    let cells: Vec<Value> = grid
+        .cells
+        .iter()
+        .map(|c| {
+            json!({
+                "id": c.id,
+                "experiment": c.experiment,
+                "overrides": c.overrides,
+                "seed": c.seed,
+                "axis_values": c.axis_values.iter().map(|(k, v)| json!([k, v])).collect::<Vec<_>>(),
+            })
+        })
+        .collect();
+    to_json(&json!({"name": grid.spec.name, "cells": cells}))
+}
+
+struct TrainerState {
+    ppo: Ppo,
+    env: InteractionEnv,
+    eval_env: InteractionEnv,
+}
+
+/// PPO/MAPPO on one experiment, one iteration per call (GIL released), with checkpoints that
+/// resume exactly: like the Rust trainer, `save` restarts the training episodes from a seed of
+/// the iteration and stores the env's schedule state, and loading restarts them the same way.
+#[pyclass(module = "interplay._core", name = "Trainer")]
+pub struct Trainer {
+    state: Mutex<TrainerState>,
+    exp: LoadedExperiment,
+    pool: rayon::ThreadPool,
+    seed: u64,
+}
+
+impl Trainer {
+    fn state(&mut self) -> &mut TrainerState {
+        self.state.get_mut().unwrap_or_else(|p| p.into_inner())
+    }
+}
+
+#[pymethods]
+impl Trainer {
+    /// Builds the learner and envs of the experiment at `path`; `threads` (default
+    /// `run.threads`, 0 = every core) sizes this trainer's own rayon pool; `checkpoint`
+    /// resumes from a file written by `save`.
+    #[new]
+    #[pyo3(signature = (path, overrides = Vec::new(), threads = None, checkpoint = None))]
+    fn new(
+        py: Python<'_>,
+        path: PathBuf,
+        overrides: Vec<String>,
+        threads: Option<usize>,
+        checkpoint: Option<PathBuf>,
+    ) -> PyResult<Self> {
+        let exp = load_experiment(&path, &overrides)?;
+        let pool = pool(threads.unwrap_or(exp.experiment.run.threads))?;
+        let seed = exp.experiment.run.seeds.first().copied().unwrap_or(0);
+        let state = py.detach(|| {
+            pool.install(|| -> Result<TrainerState, String> {
+                let s = |e: &dyn std::fmt::Display| e.to_string();
+                let mut env =
+                    build_env(&exp, exp.experiment.run.n_envs, false).map_err(|e| s(&e))?;
+                let eval_env = build_env(&exp, 1, true).map_err(|e| s(&e))?;
+                let ppo = match &checkpoint {
+                    Some(c) => resume(c, &mut env)?,
+                    None => {
+                        let mut cfg = exp.experiment.algo.clone();
+                        cfg.seed = seed;
+                        Ppo::new(cfg, env.spec(), &Device::Cpu).map_err(|e| s(&e))?
+                    }
+                };
+                Ok(TrainerState { ppo, env, eval_env })
+            })
+        });
+        let state = state.map_err(errors::train)?;
+        Ok(Trainer {
+            state: Mutex::new(state),
+            exp,
+            pool,
+            seed,
+        })
+    }
+
+    /// Completed iterations.
+    #[getter]
+    fn iteration(&mut self) -> u64 {
+        self.state().ppo.iteration()
+    }
+
+    /// Env steps collected so far.
+    #[getter]
+    fn env_steps(&mut self) -> u64 {
+        self.state().ppo.env_steps()
+    }
+
+    /// `run.iterations` of the experiment.
+    #[getter]
+    fn iterations(&self) -> u64 {
+        self.exp.experiment.run.iterations
+    }
+
+    /// One PPO iteration (rollout + update), then the env's schedule step; returns the
+    /// metrics (CleanRL names) as a dict of floats.
+    fn train_iteration(
+        &mut self,
+        py: Python<'_>,
+    ) -> PyResult<std::collections::BTreeMap<String, f64>> {
+        let pool = &self.pool;
+        let st = self.state.get_mut().unwrap_or_else(|p| p.into_inner());
+        py.detach(|| {
+            pool.install(|| {
+                let mut m = st.ppo.train_iteration(&mut st.env)?;
+                m.extend(st.env.end_iteration());
+                Ok::<_, interplay_algos::error::AlgoError>(m)
+            })
+        })
+        .map_err(errors::train)
+    }
+
+    /// Restarts the training episodes (as the Rust trainer does at a checkpoint) and writes a
+    /// checkpoint with the env's schedule state to `path` (atomically).
+    fn save(&mut self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+        let pool = &self.pool;
+        let st = self.state.get_mut().unwrap_or_else(|p| p.into_inner());
+        py.detach(|| {
+            pool.install(|| -> Result<(), String> {
+                if let Some(dir) = path.parent() {
+                    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+                }
+                st.ppo
+                    .restart_episodes(&mut st.env)
+                    .map_err(|e| e.to_string())?;
+                let schedule = st.env.schedule_state();
+                st.ppo
+                    .save_with_schedule(&path, &schedule)
+                    .map_err(|e| e.to_string())
+            })
+        })
+        .map_err(errors::train)
+    }
+
+    /// Deterministic-policy evaluation over `episodes` episodes (default
+    /// `run.eval_episodes`); returns the report as JSON.
+    #[pyo3(signature = (episodes = None))]
+    fn evaluate(&mut self, py: Python<'_>, episodes: Option<usize>) -> PyResult<String> {
+        let episodes = episodes
+            .unwrap_or(self.exp.experiment.run.eval_episodes)
+            .max(1);
+        let (pool, seed) = (&self.pool, self.seed);
+        let st = self.state.get_mut().unwrap_or_else(|p| p.into_inner());
+        let report = py
+            .detach(|| pool.install(|| evaluate(&st.ppo, &mut st.eval_env, seed, episodes)))
+            .map_err(errors::train)?;
+        to_json(&json!({"all": report.all, "per_category": report.per_category}))
+    }
+}
+
+/// Loads a `save`d checkpoint: the learner, the env's schedule state, and the episode restart.
+fn resume(ckpt: &Path, env: &mut InteractionEnv) -> Result<Ppo, String> {
+    let (mut ppo, schedule) =
+        Ppo::load_with_schedule(ckpt, env.spec(), &Device::Cpu).map_err(|e| e.to_string())?;
+    if !schedule.is_empty() {
+        env.set_schedule_state(&schedule)
+            .map_err(|e| format!("{}: {e}", ckpt.display()))?;
+    }
+    ppo.restart_episodes(env).map_err(|e| e.to_string())?;
+    Ok(ppo)
+}

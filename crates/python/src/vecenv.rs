@@ -1,0 +1,315 @@
+//! `interplay._core.VecEnv`: `n_envs` two-robot scenes of one experiment, stepped together in
+//! Rust with the GIL released; numpy arrays in and out (layouts of
+//! `interplay_core::env`).
+
+use std::path::PathBuf;
+use std::sync::Mutex;
+
+use interplay_core::env::{StepOutput, VecMultiAgentEnv};
+use interplay_core::spaces::BoxSpace;
+use interplay_envs::InteractionEnv;
+use interplay_experiment::LoadedExperiment;
+use interplay_robot::RobotModel;
+use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+use crate::errors;
+
+/// The Rust state behind one Python `VecEnv` (behind a mutex so the class is `Sync`).
+struct Inner {
+    env: InteractionEnv,
+    out: StepOutput,
+}
+
+/// A vectorized two-agent env built from an experiment file.
+#[pyclass(module = "interplay._core", name = "VecEnv")]
+pub struct VecEnv {
+    inner: Mutex<Inner>,
+    exp: LoadedExperiment,
+    model: RobotModel,
+    /// `[policy, critic, state]` term layouts.
+    layout: [Vec<(&'static str, usize)>; 3],
+    control_dt: f64,
+    max_episode_steps: usize,
+}
+
+impl VecEnv {
+    fn inner(&mut self) -> &mut Inner {
+        self.inner.get_mut().unwrap_or_else(|p| p.into_inner())
+    }
+}
+
+/// Loads an experiment file with `--set` overrides, mapping errors to `ConfigError`.
+pub fn load_experiment(path: &PathBuf, overrides: &[String]) -> PyResult<LoadedExperiment> {
+    interplay_experiment::load(path, overrides).map_err(errors::config)
+}
+
+#[pymethods]
+impl VecEnv {
+    /// Builds `n_envs` scenes of the experiment at `path` (`overrides`: `KEY.PATH=VALUE`
+    /// strings, as `--set`); `eval` uses the evaluation protocol (episodes start at frame 0,
+    /// clips round robin).
+    #[new]
+    #[pyo3(signature = (path, n_envs = 1, overrides = Vec::new(), eval = false))]
+    fn new(
+        py: Python<'_>,
+        path: PathBuf,
+        n_envs: usize,
+        overrides: Vec<String>,
+        eval: bool,
+    ) -> PyResult<Self> {
+        let exp = load_experiment(&path, &overrides)?;
+        let (env, model) = py
+            .detach(|| -> Result<_, String> {
+                let robot = exp.robot().map_err(|e| e.to_string())?;
+                let env = interplay_experiment::data::build_env(&exp, n_envs, eval)
+                    .map_err(|e| e.to_string())?;
+                Ok((env, robot.model))
+            })
+            .map_err(errors::config)?;
+        let out = StepOutput::new(env.spec());
+        let layout = env.observation_layout();
+        let control_dt = exp.experiment.env.sim.control_dt();
+        let max_episode_steps =
+            ((exp.experiment.env.episode_s / control_dt).round() as usize).max(1);
+        Ok(VecEnv {
+            inner: Mutex::new(Inner { env, out }),
+            exp,
+            model,
+            layout,
+            control_dt,
+            max_episode_steps,
+        })
+    }
+
+    /// Number of scenes.
+    #[getter]
+    fn n_envs(&mut self) -> usize {
+        self.inner().env.spec().n_envs
+    }
+
+    /// Number of agents per scene (2).
+    #[getter]
+    fn n_agents(&mut self) -> usize {
+        self.inner().env.spec().n_agents()
+    }
+
+    /// `["humanoid_0", "humanoid_1"]`.
+    #[getter]
+    fn agent_names(&mut self) -> Vec<String> {
+        self.inner().env.spec().agent_names.clone()
+    }
+
+    /// Action dimension per agent (one PD target offset per joint).
+    #[getter]
+    fn act_dim(&mut self) -> usize {
+        self.inner().env.spec().act_dim()
+    }
+
+    /// Policy observation dimension per agent.
+    #[getter]
+    fn policy_dim(&mut self) -> usize {
+        self.inner().env.spec().policy_dim()
+    }
+
+    /// Critic observation dimension per agent.
+    #[getter]
+    fn critic_dim(&mut self) -> usize {
+        self.inner().env.spec().critic_dim()
+    }
+
+    /// Global state dimension per scene.
+    #[getter]
+    fn state_dim(&mut self) -> usize {
+        self.inner().env.spec().state_dim()
+    }
+
+    /// Reward term names (`episode_reward/<term>` keys of the episode statistics).
+    #[getter]
+    fn reward_terms(&mut self) -> Vec<String> {
+        self.inner().env.spec().reward_terms.clone()
+    }
+
+    /// Seconds per control step.
+    #[getter]
+    fn control_dt(&self) -> f64 {
+        self.control_dt
+    }
+
+    /// Control steps after which an episode is truncated (`env.episode_s / control_dt`).
+    #[getter]
+    fn max_episode_steps(&self) -> usize {
+        self.max_episode_steps
+    }
+
+    /// The experiment name.
+    #[getter]
+    fn name(&self) -> String {
+        self.exp.experiment.name.clone()
+    }
+
+    /// The resolved experiment config as YAML.
+    fn config_yaml(&self) -> String {
+        self.exp.config.to_yaml()
+    }
+
+    /// SHA-256 of the resolved config.
+    fn config_hash(&self) -> String {
+        self.exp.config.hash()
+    }
+
+    /// `(low, high)` float32 bounds of a space: `action`, `policy`, `critic` or `state`.
+    fn bounds<'py>(
+        &mut self,
+        py: Python<'py>,
+        space: &str,
+    ) -> PyResult<(Bound<'py, PyArray1<f32>>, Bound<'py, PyArray1<f32>>)> {
+        let spec = self.inner().env.spec();
+        let b: &BoxSpace = match space {
+            "action" => &spec.action_space,
+            "policy" => &spec.policy_obs_space,
+            "critic" => &spec.critic_obs_space,
+            "state" => &spec.state_space,
+            other => {
+                return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                    "unknown space `{other}`: expected action, policy, critic or state"
+                )));
+            }
+        };
+        Ok((
+            PyArray1::from_slice(py, b.low()),
+            PyArray1::from_slice(py, b.high()),
+        ))
+    }
+
+    /// `{"policy": [(term, dim), ...], "critic": [...], "state": [...]}`; the global state is
+    /// the `state` terms of agent 0 followed by those of agent 1.
+    fn observation_layout<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for (key, group) in ["policy", "critic", "state"].into_iter().zip(&self.layout) {
+            d.set_item(key, PyList::new(py, group.iter().map(|(n, k)| (*n, *k)))?)?;
+        }
+        Ok(d)
+    }
+
+    /// Resets every scene from `seed` (scene `e` from `(seed, e)`); returns the output dict.
+    fn reset<'py>(&mut self, py: Python<'py>, seed: u64) -> PyResult<Bound<'py, PyDict>> {
+        let inner = self.inner();
+        py.detach(|| inner.env.reset(seed, &mut inner.out))
+            .map_err(errors::env)?;
+        outputs(py, inner)
+    }
+
+    /// Steps every scene with float32 `actions` of shape `[n_envs, n_agents, act_dim]`
+    /// (C-contiguous); returns the output dict (auto-reset scenes already hold their next
+    /// first observation; `final_*` hold the pre-reset ones).
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: PyReadonlyArrayDyn<'py, f32>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let inner = self.inner();
+        let spec = inner.env.spec();
+        let want = [spec.n_envs, spec.n_agents(), spec.act_dim()];
+        if actions.shape() != want {
+            return Err(errors::env(format!(
+                "actions: shape {:?}, expected {want:?} (n_envs, n_agents, act_dim)",
+                actions.shape()
+            )));
+        }
+        let slice = actions
+            .as_slice()
+            .map_err(|_| errors::env("actions: the array must be C-contiguous"))?;
+        py.detach(|| inner.env.step(slice, &mut inner.out))
+            .map_err(errors::env)?;
+        outputs(py, inner)
+    }
+
+    /// An RGB frame (`uint8`, `height × width × 3`) of scene `env`.
+    #[pyo3(signature = (env = 0, width = 320, height = 240))]
+    fn render<'py>(
+        &mut self,
+        py: Python<'py>,
+        env: usize,
+        width: u32,
+        height: u32,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let model = &self.model;
+        let inner = self.inner.get_mut().unwrap_or_else(|p| p.into_inner());
+        let frame = py
+            .detach(|| crate::render::render_scene(&inner.env, model, env, width, height))
+            .map_err(errors::render)?;
+        let shape = [frame.height as usize, frame.width as usize, 3];
+        Ok(PyArray1::from_vec(py, frame.rgb).reshape(shape)?.into_any())
+    }
+
+    /// Benchmark baseline: `steps` control steps with zero actions in a Rust loop (no Python
+    /// between steps, outputs not copied out); returns the wall seconds.
+    fn bench_raw(&mut self, py: Python<'_>, steps: usize) -> PyResult<f64> {
+        let inner = self.inner();
+        let spec = inner.env.spec();
+        let actions = vec![0.0f32; spec.n_envs * spec.n_agents() * spec.act_dim()];
+        py.detach(|| {
+            let start = std::time::Instant::now();
+            for _ in 0..steps {
+                inner.env.step(&actions, &mut inner.out)?;
+            }
+            Ok(start.elapsed().as_secs_f64())
+        })
+        .map_err(|e: interplay_core::env::EnvError| errors::env(e))
+    }
+
+    /// Advances the env's schedules (curriculum) as a learner does after an iteration;
+    /// returns the logged `(name, value)` pairs.
+    fn end_iteration(&mut self) -> Vec<(String, f64)> {
+        self.inner().env.end_iteration()
+    }
+
+    fn __repr__(&mut self) -> String {
+        let name = self.exp.experiment.name.clone();
+        let spec = self.inner().env.spec();
+        format!(
+            "VecEnv(name={name:?}, n_envs={}, agents={:?}, act_dim={}, policy_dim={}, state_dim={})",
+            spec.n_envs,
+            spec.agent_names,
+            spec.act_dim(),
+            spec.policy_dim(),
+            spec.state_dim()
+        )
+    }
+}
+
+/// Copies the step buffers into fresh numpy arrays (the caller may keep them).
+fn outputs<'py>(py: Python<'py>, inner: &Inner) -> PyResult<Bound<'py, PyDict>> {
+    let spec = inner.env.spec();
+    let (e, a) = (spec.n_envs, spec.n_agents());
+    let out = &inner.out;
+    let d = PyDict::new(py);
+    let f3 = |v: &[f32], k: usize| PyArray1::from_slice(py, v).reshape([e, a, k]);
+    let f2 = |v: &[f32], k: usize| PyArray1::from_slice(py, v).reshape([e, k]);
+    let b2 = |v: &[bool]| PyArray1::from_slice(py, v).reshape([e, a]);
+    d.set_item("policy_obs", f3(&out.policy_obs, spec.policy_dim())?)?;
+    d.set_item("critic_obs", f3(&out.critic_obs, spec.critic_dim())?)?;
+    d.set_item("state", f2(&out.state, spec.state_dim())?)?;
+    d.set_item("rewards", f2(&out.rewards, a)?)?;
+    d.set_item("terminated", b2(&out.terminated)?)?;
+    d.set_item("truncated", b2(&out.truncated)?)?;
+    d.set_item("active", b2(&out.active)?)?;
+    d.set_item("episode_done", PyArray1::from_slice(py, &out.episode_done))?;
+    d.set_item(
+        "final_policy_obs",
+        f3(&out.final_policy_obs, spec.policy_dim())?,
+    )?;
+    d.set_item(
+        "final_critic_obs",
+        f3(&out.final_critic_obs, spec.critic_dim())?,
+    )?;
+    d.set_item("final_state", f2(&out.final_state, spec.state_dim())?)?;
+    let info = PyDict::new(py);
+    for (key, values) in out.episode_info.iter() {
+        info.set_item(key, PyArray1::from_slice(py, values))?;
+    }
+    d.set_item("episode_info", info)?;
+    Ok(d)
+}

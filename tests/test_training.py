@@ -1,0 +1,100 @@
+"""interplay.train / eval / grid and the console script, on tiny budgets."""
+
+import json
+import os
+import textwrap
+
+import pytest
+
+import interplay
+from interplay import cli
+
+from conftest import TINY_TRAIN
+
+
+def test_train_then_eval(tmp_path):
+    sets = TINY_TRAIN + [f"run.output_dir={tmp_path}"]
+    out = interplay.train("quickstart", sets, run_id="t")
+    run = out["run_dir"]
+    assert run == tmp_path / "quickstart" / "t"
+    assert out["summary"]["iterations"] == 2
+    assert (run / "eval.json").is_file() and (run / "metrics.jsonl").is_file()
+    assert len((run / "metrics.jsonl").read_text().splitlines()) == 2
+    report = interplay.eval(run, episodes=1)
+    assert report["iteration"] == 2 and report["episodes"] == 1
+    assert report["checkpoint"].endswith("iter_000002.safetensors")
+    assert 0.0 <= report["all"]["success_rate"] <= 1.0
+    with pytest.raises(interplay.TrainError, match="no iter_"):
+        interplay.eval(tmp_path)
+
+
+def _grid(tmp_path):
+    grid = tmp_path / "tiny.grid.yaml"
+    exp = os.path.abspath("experiments/quickstart.yaml")
+    sets = TINY_TRAIN + [f"run.output_dir={tmp_path / 'runs'}", "run.iterations=1"]
+    grid.write_text(
+        textwrap.dedent(
+            f"""\
+            name: tiny
+            experiments: [{exp}]
+            seeds: [0, 1]
+            set: {json.dumps(sets)}
+            """
+        )
+    )
+    return grid
+
+
+def test_grid_local_and_resume(tmp_path):
+    grid = _grid(tmp_path)
+    cells = interplay.grid_cells(grid)["cells"]
+    assert [c["seed"] for c in cells] == [0, 1]
+    first = interplay.grid(grid, workers=1, threads=1)
+    assert [o["status"] for o in first] == ["completed", "completed"]
+    again = interplay.grid(grid, workers=1, threads=1)
+    assert [o["status"] for o in again] == ["skipped", "skipped"]
+    with pytest.raises(ValueError, match="unknown grid backend"):
+        interplay.grid(grid, backend="slurm")
+
+
+def test_trainer_checkpoint_resumes_exactly(tmp_path):
+    # Like the Rust trainer, save() restarts the episodes from a seed of the iteration, so a
+    # run resumed from the checkpoint continues exactly as the run that saved it.
+    sets = TINY_TRAIN + ["run.iterations=3"]
+    path = "experiments/quickstart.yaml"
+    first = interplay._core.Trainer(path, sets, 1, None)
+    assert first.iterations == 3
+    first.train_iteration()
+    first.train_iteration()
+    ckpt = tmp_path / "t.safetensors"
+    first.save(str(ckpt))
+    want = first.train_iteration()
+    resumed = interplay._core.Trainer(path, sets, 1, str(ckpt))
+    assert resumed.iteration == 2
+    got = resumed.train_iteration()
+    assert resumed.iteration == 3
+    assert set(got) == set(want)
+    for key in set(want) - {"charts/SPS"}:
+        assert got[key] == want[key], key
+    # The check can fail: one more iteration is not the same iteration.
+    assert resumed.train_iteration()["charts/global_step"] != want["charts/global_step"]
+
+
+def test_console_script(tmp_path, capfd):
+    assert cli.main(["config", "check", "experiments/quickstart.yaml"]) == 0
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("extends: nowhere.yaml\n")
+    assert cli.main(["config", "check", str(bad)]) == 2
+    assert "nowhere.yaml" in capfd.readouterr().err
+
+
+def test_ray_grid(tmp_path):
+    pytest.importorskip("ray")
+    grid = _grid(tmp_path)
+    results = interplay.grid(grid, backend="ray", storage_path=tmp_path / "ray", ray_init={"num_cpus": 2})
+    assert sorted(r["status"] for r in results) == ["completed", "completed"]
+    for r in results:
+        assert r["metrics"]["iteration"] == 1
+        assert "eval/success_rate" in r["metrics"]
+    again = interplay.grid(grid, backend="ray", storage_path=tmp_path / "ray", resume=True)
+    assert sorted(r["status"] for r in again) == ["completed", "completed"]
