@@ -13,7 +13,10 @@ cargo build --locked -p interplay-cli
 found=0
 while IFS= read -r -d '' f; do
   found=$((found + 1))
-  ./target/debug/interplay config check "$f"
+  case "$f" in
+    experiments/grids/*) ./target/debug/interplay grid "$f" --dry-run > /dev/null ;;
+    *) ./target/debug/interplay config check "$f" ;;
+  esac
 done < <(find experiments -name '*.yaml' -print0 | sort -z)
 echo "checked $found experiment files"
 
