@@ -10,6 +10,7 @@
 
 pub mod commands;
 pub mod error;
+pub mod example;
 mod interx;
 pub mod leaderboard;
 pub mod policy;

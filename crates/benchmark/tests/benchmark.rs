@@ -34,7 +34,7 @@ fn ids_are_unique_versioned_and_unknown_ids_are_named() {
     ] {
         assert!(ids.contains(want), "{want}");
     }
-    let err = task("Hug-H1-v9").err().expect("unknown").to_string();
+    let err = task("Hug-H1-v9").expect_err("unknown").to_string();
     assert!(
         err.contains("Hug-H1-v9") && err.contains("Hug-H1-v0"),
         "{err}"
@@ -203,8 +203,7 @@ fn a_policy_returning_the_wrong_shape_is_an_error() {
     }
     let t = scripted("Dance-H1-v0");
     let err = run_policy(t.start_protocol().expect("starts"), &mut Short)
-        .err()
-        .expect("wrong shape")
+        .expect_err("wrong shape")
         .to_string();
     assert!(err.contains("short") && err.contains("3 actions"), "{err}");
 }
@@ -262,7 +261,7 @@ fn leaderboard_rows_show_mean_and_student_t_interval() {
     assert!(text.contains("`abcdef012345`"), "{text}");
 
     std::fs::write(&json, "{\n  \"entries\": [\n    {\"task\": 3}\n  ]\n}").expect("write");
-    let err = Leaderboard::load(&json).err().expect("bad").to_string();
+    let err = Leaderboard::load(&json).expect_err("bad").to_string();
     assert!(
         err.contains("leaderboard.json") && err.contains("line 3"),
         "{err}"
@@ -299,4 +298,36 @@ fn a_grid_cell_of_a_task_trains_then_runs_the_protocol() {
     assert_eq!(written["task"], "Dance-H1-v0");
     assert_eq!(written["definition_hash"], t.definition_hash().as_str());
     assert_eq!(&written["report"]["all"], bench);
+}
+
+#[test]
+fn a_new_rust_learner_trains_with_the_driver_and_is_evaluated_by_the_protocol() {
+    use interplay_algos::trainer::{Algorithm, TrainOptions, train};
+    use interplay_benchmark::example::ConstantSearch;
+    use interplay_core::env::VecMultiAgentEnv;
+
+    let t = scripted("Handshake-H1-v0");
+    let mut env = interplay_experiment::data::build_env(&t.train, 2, false).expect("env");
+    let mut learner = ConstantSearch::new(env.spec(), 5, 0.2, 10);
+    let dir = tempfile::tempdir().expect("tmp");
+    let opts = TrainOptions {
+        iterations: 6,
+        run_dir: Some(dir.path().to_owned()),
+        checkpoint_every: 3,
+        progress: false,
+    };
+    let last = train(&mut learner, &mut env, &opts).expect("trains");
+    assert_eq!(learner.iteration(), 6);
+    // The (1+1) rule keeps the best candidate: its score bounds every candidate's.
+    assert!(last["search/best_score"] >= last["search/candidate_score"]);
+    let saved: ConstantSearch = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("checkpoints/iter_000006.safetensors"))
+            .expect("checkpoint"),
+    )
+    .expect("json");
+    assert_eq!(saved, learner);
+
+    let result = run_policy(t.start_protocol().expect("starts"), &mut learner).expect("runs");
+    assert_eq!(result.policy, "constant-search");
+    assert_eq!(result.report.all.episodes, 4);
 }
