@@ -119,7 +119,8 @@ impl Leaderboard {
         }
         let mut out = String::from(
             "# interplay leaderboard\n\nGenerated from `leaderboard.json` by \
-             `interplay benchmark leaderboard`; do not edit by hand. Success and errors are \
+             `interplay benchmark baselines` and `interplay benchmark add` (see \
+             docs/benchmark.md); do not edit by hand. Success and errors are \
              mean ± 95 % CI (Student t) over seeds; IQM success with its 95 % percentile \
              bootstrap interval.\n",
         );
