@@ -24,8 +24,12 @@ def test_train_then_eval(tmp_path):
     assert report["iteration"] == 2 and report["episodes"] == 1
     assert report["checkpoint"].endswith("iter_000002.safetensors")
     assert 0.0 <= report["all"]["success_rate"] <= 1.0
-    with pytest.raises(interplay.TrainError, match="no iter_"):
-        interplay.eval(tmp_path)
+    with pytest.raises(interplay.ConfigError, match="config.resolved.yaml"):
+        interplay.eval(tmp_path)  # not a run directory
+    for f in (run / "checkpoints").iterdir():
+        f.write_bytes(b"truncated")
+    with pytest.raises(interplay.TrainError, match="no valid iter_"):
+        interplay.eval(run)
 
 
 def _grid(tmp_path):
