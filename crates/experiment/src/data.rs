@@ -12,8 +12,9 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 
+use interplay_envs::obs::ObsTermSpec;
 use interplay_envs::sampling::{ClipOrder, PhaseSampling};
-use interplay_envs::{InteractionEnv, ReferenceMotion, ReferencePair};
+use interplay_envs::{EnvConfig, InteractionEnv, ReferenceMotion, ReferencePair};
 use interplay_human::BodyModel;
 use interplay_human::clip::TwoPersonClip;
 use interplay_human::npz::NpzIn;
@@ -320,9 +321,8 @@ fn wxyz(v: &[f64]) -> UnitQuaternion<f64> {
     UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(v[0], v[1], v[2], v[3]))
 }
 
-/// Builds the vectorized env of an experiment with `n_envs` scenes (`eval`: every episode
-/// starts at frame 0, clips go round robin and the robots always collide with each other,
-/// the evaluation protocol of pairs).
+/// Builds the vectorized env of an experiment with `n_envs` scenes (`eval`: the evaluation
+/// protocol of pairs, see [`eval_config`]).
 pub fn build_env(
     exp: &LoadedExperiment,
     n_envs: usize,
@@ -343,11 +343,24 @@ pub fn env_on(
 ) -> Result<InteractionEnv, ExperimentError> {
     let mut cfg = exp.experiment.env.clone();
     if eval {
-        cfg.reset.sampling = PhaseSampling::Start;
-        cfg.reset.clip_order = ClipOrder::RoundRobin;
-        cfg.sim.robot_collision = true;
+        cfg = eval_config(cfg);
     }
     InteractionEnv::new(&cfg, robot, library, n_envs).map_err(|e| invalid(exp, "env", e))
+}
+
+/// The evaluation variant of an env config: every episode starts at frame 0, clips go round
+/// robin, the robots always collide with each other, and the policy observes without noise
+/// (the noise is a training-time robustness device; the evaluated policy acts on its means).
+pub fn eval_config(mut cfg: EnvConfig) -> EnvConfig {
+    cfg.reset.sampling = PhaseSampling::Start;
+    cfg.reset.clip_order = ClipOrder::RoundRobin;
+    cfg.sim.robot_collision = true;
+    for spec in &mut cfg.observations.policy {
+        if let ObsTermSpec::WithNoise { term, .. } = spec {
+            *spec = ObsTermSpec::Name(std::mem::take(term));
+        }
+    }
+    cfg
 }
 
 fn invalid(exp: &LoadedExperiment, key: &str, e: impl std::fmt::Display) -> ExperimentError {

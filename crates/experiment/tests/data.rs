@@ -131,3 +131,34 @@ fn clip_folders_need_a_path_and_load_npz_clips() {
     assert_eq!(loaded[0].category, "push");
     assert_eq!(loaded[0].num_frames(), 12, "cropped by data.max_frames");
 }
+
+#[test]
+fn evaluation_starts_at_frame_zero_collides_and_observes_without_noise() {
+    use interplay_envs::obs::ObsTermSpec;
+    use interplay_envs::sampling::{ClipOrder, PhaseSampling};
+    let exp = load(&root().join("experiments/baselines/hover.yaml"), &[]).unwrap();
+    let train = exp.experiment.env.clone();
+    assert!(!train.sim.robot_collision);
+    let noisy = |c: &interplay_envs::EnvConfig| {
+        c.observations
+            .policy
+            .iter()
+            .filter(|s| matches!(s, ObsTermSpec::WithNoise { .. }))
+            .count()
+    };
+    assert_eq!(noisy(&train), 6);
+    let eval = interplay_experiment::data::eval_config(train.clone());
+    assert_eq!(noisy(&eval), 0);
+    assert_eq!(
+        eval.observations.policy.len(),
+        train.observations.policy.len()
+    );
+    assert_eq!(
+        eval.observations.policy[0],
+        ObsTermSpec::Name("base_ang_vel".into())
+    );
+    assert_eq!(eval.reset.sampling, PhaseSampling::Start);
+    assert_eq!(eval.reset.clip_order, ClipOrder::RoundRobin);
+    assert!(eval.sim.robot_collision);
+    assert_eq!(eval.rewards, train.rewards);
+}
