@@ -314,6 +314,16 @@ impl InteractionEnv {
         self.slots.get(e).and_then(|s| s.sim.get(a))
     }
 
+    /// The control-rate reference of clip `clip` (an index of [`InteractionEnv::clip_names`]).
+    pub fn track(&self, clip: usize) -> Option<&ReferenceTrack> {
+        self.shared.tracks.get(clip)
+    }
+
+    /// The robot both agents use.
+    pub fn robot(&self) -> &Robot {
+        &self.shared.robot
+    }
+
     /// Current `(clip, frame)` of env `e`.
     pub fn phase(&self, e: usize) -> Option<(usize, usize)> {
         self.slots.get(e).map(|s| (s.clip, s.frame))
@@ -471,24 +481,38 @@ impl VecMultiAgentEnv for InteractionEnv {
             .collect()
     }
 
+    /// The two curriculum scales, then every clip's failure bins (smoothed, then current):
+    /// adaptive sampling draws start frames from them, so an exact resume needs them too.
     fn schedule_state(&self) -> Vec<f64> {
-        vec![
+        let mut v = vec![
             self.curriculum.tracking_scale,
             self.curriculum.interaction_scale,
-        ]
+        ];
+        for b in &self.bins {
+            v.extend(b.failed.iter().chain(&b.current));
+        }
+        v
     }
 
     fn set_schedule_state(&mut self, state: &[f64]) -> std::result::Result<(), EnvError> {
-        match *state {
-            [tracking, interaction] => {
-                self.set_curriculum_scales(tracking, interaction);
-                Ok(())
-            }
-            _ => Err(EnvError::Schedule(format!(
-                "expected the 2 curriculum scales (tracking, interaction), got {} values",
+        let bins: usize = self.bins.iter().map(|b| 2 * b.failed.len()).sum();
+        if state.len() != 2 && state.len() != 2 + bins {
+            return Err(EnvError::Schedule(format!(
+                "expected the 2 curriculum scales (tracking, interaction) and optionally \
+                 {bins} failure-bin values, got {} values",
                 state.len()
-            ))),
+            )));
         }
+        self.set_curriculum_scales(state[0], state[1]);
+        let mut rest = state[2..].iter();
+        for b in &mut self.bins {
+            for x in b.failed.iter_mut().chain(b.current.iter_mut()) {
+                if let Some(v) = rest.next() {
+                    *x = *v;
+                }
+            }
+        }
+        Ok(())
     }
 
     fn reset(&mut self, seed: u64, out: &mut StepOutput) -> std::result::Result<(), EnvError> {

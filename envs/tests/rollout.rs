@@ -216,8 +216,8 @@ fn end_iteration_advances_the_curriculum_and_its_state_round_trips() {
         (metrics["curriculum/interaction_scale"] - (1.0 / alpha).clamp(1.0, 4.0)).abs() < 1e-12
     );
     assert_eq!(
-        e.schedule_state(),
-        vec![tracking, (1.0 / alpha).clamp(1.0, 4.0)]
+        e.schedule_state()[..2],
+        [tracking, (1.0 / alpha).clamp(1.0, 4.0)]
     );
 
     // No steps since the last update: s is undefined and left out of the metrics.
@@ -226,7 +226,12 @@ fn end_iteration_advances_the_curriculum_and_its_state_round_trips() {
 
     let mut fresh = env(1, &short_cfg());
     fresh.set_schedule_state(&[0.5, 2.0]).expect("two scales");
-    assert_eq!(fresh.schedule_state(), vec![0.5, 2.0]);
+    assert_eq!(fresh.schedule_state()[..2], [0.5, 2.0]);
+    // The failure bins ride along and round-trip.
+    let mut full = fresh.schedule_state();
+    full[2] = 0.25;
+    fresh.set_schedule_state(&full).expect("scales and bins");
+    assert_eq!(fresh.schedule_state(), full);
     let err = fresh.set_schedule_state(&[1.0]).expect_err("one value");
     assert!(err.to_string().contains("2 curriculum scales"), "{err}");
 }

@@ -6,6 +6,7 @@
 mod bench_env;
 mod bench_sim;
 mod config_cmd;
+mod eval_cmd;
 mod motion_cmd;
 mod render_cmd;
 mod retarget_cmd;
@@ -46,13 +47,21 @@ enum Command {
     },
     /// Retarget two-person clips onto two robots (direct_copy | phc | phc_ic | harmanoid).
     Retarget(RetargetArgs),
-    /// Render robots to a PNG (one still) or GIF (a turntable).
+    /// Render a robot (PNG still or GIF turntable), a run's policy on a clip (GIF), or a
+    /// clip's reference motion (GIF).
     Render {
-        /// A built-in robot (`h1`), a URDF file or a robot config `.yaml`.
+        /// A built-in robot (`h1`), a URDF file or a robot config `.yaml`; a run directory or
+        /// checkpoint; or a clip name (`interplay motion list`, or a scripted clip).
         target: String,
-        /// Output file: `.png` or `.gif`.
+        /// Output file: `.png` or `.gif` (runs and clips: `.gif`).
         #[arg(long)]
         out: PathBuf,
+        /// For a run: the clip to roll out (default: the run's first clip).
+        #[arg(long)]
+        clip: Option<String>,
+        /// For a clip: the experiment whose data and retargeting settings to use.
+        #[arg(long)]
+        config: Option<PathBuf>,
         /// Image width in pixels.
         #[arg(long, default_value_t = 640)]
         width: u32,
@@ -62,14 +71,39 @@ enum Command {
     },
     /// Train one experiment: env from the YAML → PPO/MAPPO → evaluation, into runs/<name>/<run-id>/.
     Train {
-        /// The experiment YAML.
-        file: PathBuf,
+        /// The experiment YAML (optional with `--resume <run-dir>`).
+        file: Option<PathBuf>,
+        /// Continue a killed run from its newest valid checkpoint: `--resume <run-dir>`, or
+        /// a bare `--resume` for the run directory of FILE and `--run-id`.
+        #[arg(long, num_args = 0..=1, default_missing_value = "", value_name = "RUN_DIR")]
+        resume: Option<PathBuf>,
         /// Override a key: `--set run.iterations=10` (value parsed as YAML).
         #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
         set: Vec<String>,
         /// Run id (directory name); default `seed<k>`.
         #[arg(long)]
         run_id: Option<String>,
+    },
+    /// Evaluate a run's policy (newest valid checkpoint, or the one given): metrics per
+    /// category into `eval.json`, and one GIF per clip.
+    Eval {
+        /// A run directory or a checkpoint file.
+        target: PathBuf,
+        /// Comma-separated clip names (default: the run's clips).
+        #[arg(long)]
+        clips: Option<String>,
+        /// Episodes to evaluate (default: the run's `run.eval_episodes`).
+        #[arg(long)]
+        episodes: Option<usize>,
+        /// Output folder (default `<run>/eval/`).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Skip the videos.
+        #[arg(long)]
+        no_video: bool,
+        /// Override a key of the run's config (e.g. `env.episode_s=2`).
+        #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
+        set: Vec<String>,
     },
     /// Run a grid of experiments × axes × seeds (resume skips completed cells).
     Grid {
@@ -88,16 +122,19 @@ enum Command {
         #[arg(long)]
         force: bool,
     },
-    /// Results table (mean ± 95 % CI over seeds) of a grid run, as Markdown and CSV.
+    /// Results of a grid run: table (mean ± 95 % CI over seeds) as Markdown and CSV,
+    /// learning curves and per-category success as PNG.
     Report {
-        /// The grid YAML (for the table layout).
+        /// The grid's output folder or its summary `<grid name>.grid.json` (or, with SUMMARY,
+        /// the grid YAML).
         grid: PathBuf,
-        /// The grid summary `<output_dir>/<grid name>.grid.json`.
-        summary: PathBuf,
+        /// The grid summary, when the first argument is the grid YAML.
+        summary: Option<PathBuf>,
     },
     /// Benchmarks (print side-by-side numbers; see benchmarks/README.md for the comparisons).
     #[command(subcommand)]
     Bench(BenchCommand),
+    #[command(subcommand)]
 }
 
 #[derive(Debug, Subcommand)]
@@ -303,20 +340,50 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Command::Render {
             target,
             out,
+            clip,
+            config,
             width,
             height,
         } => {
-            println!(
-                "{}",
-                render_cmd::render_robot_pose(&target, &out, width, height)
-                    .map_err(Failure::input)?
-            );
+            let text = eval_cmd::render(
+                &target,
+                &out,
+                clip.as_deref(),
+                config.as_deref(),
+                (width, height),
+            )
+            .map_err(Failure::input)?;
+            println!("{text}");
         }
-        Command::Train { file, set, run_id } => {
-            print!(
-                "{}",
-                train_cmd::train(&file, &set, run_id.as_deref()).map_err(Failure::input)?
-            );
+        Command::Train {
+            file,
+            resume,
+            set,
+            run_id,
+        } => {
+            let text =
+                train_cmd::train(file.as_deref(), &set, run_id.as_deref(), resume.as_deref())
+                    .map_err(Failure::input)?;
+            print!("{text}");
+        }
+        Command::Eval {
+            target,
+            clips,
+            episodes,
+            out,
+            no_video,
+            set,
+        } => {
+            let text = eval_cmd::eval(
+                &target,
+                clips.as_deref(),
+                episodes,
+                out.as_deref(),
+                !no_video,
+                &set,
+            )
+            .map_err(Failure::input)?;
+            print!("{text}");
         }
         Command::Grid {
             file,
@@ -330,7 +397,10 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 train_cmd::grid(&file, &set, dry_run, workers, force).map_err(Failure::input)?
             );
         }
-        Command::Report { grid, summary } => print!("{}", train_cmd::report(&grid, &summary)?),
+        Command::Report { grid, summary } => print!(
+            "{}",
+            train_cmd::report(&grid, summary.as_deref()).map_err(Failure::input)?
+        ),
         Command::Bench(BenchCommand::Sim(opts)) => print!("{}", bench_sim::bench_sim(&opts)?),
         Command::Bench(BenchCommand::Env {
             n_envs,

@@ -3,32 +3,78 @@
 use std::path::Path;
 
 use anyhow::Context;
-use interplay_experiment::report::write_report;
+use interplay_experiment::report::{ReportSpec, write_plots, write_report};
 use interplay_experiment::run::{prepare_run_dir, run_dir};
-use interplay_experiment::train::{TrainRunner, train_experiment};
+use interplay_experiment::train::{TrainRunner, TrainSettings, train_experiment_with};
 use interplay_experiment::{GridOptions, load_grid, run_grid};
 
-/// Trains one experiment; returns where the run went and its final evaluation.
-pub fn train(file: &Path, overrides: &[String], run_id: Option<&str>) -> anyhow::Result<String> {
-    let exp = interplay_experiment::load(file, overrides)?;
-    let seed = exp.experiment.run.seeds[0];
-    let id = run_id.map_or_else(|| format!("seed{seed}"), str::to_owned);
-    let dir = run_dir(&exp, &id);
+/// Trains one experiment (or, with `resume`, continues a killed run); returns where the run
+/// went and its final evaluation. `resume`: `Some("")` resumes the run directory of `file` and
+/// `run_id`; `Some(dir)` resumes `dir` from its own `config.resolved.yaml` (`file` optional).
+pub fn train(
+    file: Option<&Path>,
+    overrides: &[String],
+    run_id: Option<&str>,
+    resume: Option<&Path>,
+) -> anyhow::Result<String> {
+    let (exp, dir) = match (file, resume) {
+        (_, Some(d)) if !d.as_os_str().is_empty() => {
+            let cfg = d.join("config.resolved.yaml");
+            if !cfg.is_file() {
+                anyhow::bail!(
+                    "{}: not a run directory (no config.resolved.yaml)",
+                    d.display()
+                );
+            }
+            let exp = match file {
+                Some(f) => interplay_experiment::load(f, overrides)?,
+                None => interplay_experiment::load(&cfg, overrides)?,
+            };
+            (exp, d.to_owned())
+        }
+        (Some(f), _) => {
+            let exp = interplay_experiment::load(f, overrides)?;
+            let seed = exp.experiment.run.seeds[0];
+            let id = run_id.map_or_else(|| format!("seed{seed}"), str::to_owned);
+            let dir = run_dir(&exp, &id);
+            (exp, dir)
+        }
+        (None, _) => anyhow::bail!("give an experiment YAML, or --resume <run-dir>"),
+    };
+    warn_if_config_changed(&exp, &dir, resume.is_some());
     prepare_run_dir(&exp, &dir)
         .with_context(|| format!("cannot write run directory {}", dir.display()))?;
-    let progress = std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let settings = TrainSettings {
+        progress: std::io::IsTerminal::is_terminal(&std::io::stderr()),
+        resume: resume.is_some(),
+    };
     let threads = exp.experiment.run.threads;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()?;
     let summary = pool
-        .install(|| train_experiment(&exp, &dir, progress))
+        .install(|| train_experiment_with(&exp, &dir, &settings))
         .map_err(|e| anyhow::anyhow!("{e}"))?;
     Ok(format!(
         "run directory: {}\n{}\n",
         dir.display(),
         serde_json::to_string_pretty(&summary)?
     ))
+}
+
+/// A resumed run whose config hash changed (e.g. more iterations) still resumes; say so.
+fn warn_if_config_changed(exp: &interplay_experiment::LoadedExperiment, dir: &Path, resume: bool) {
+    let Ok(old) = std::fs::read_to_string(dir.join("config.hash")) else {
+        return;
+    };
+    let new = exp.config.hash();
+    if resume && old.trim() != new {
+        tracing::warn!(
+            "{}: the config changed since the run started (hash {} -> {new}); resuming anyway",
+            dir.display(),
+            old.trim()
+        );
+    }
 }
 
 /// Lists (dry run) or runs a grid; returns one line per cell.
@@ -78,10 +124,63 @@ pub fn grid(
     Ok(out)
 }
 
-/// Writes `<grid>.report.md` / `.csv` beside a grid summary and returns the Markdown.
-pub fn report(grid_file: &Path, summary: &Path) -> anyhow::Result<String> {
-    let grid = load_grid(grid_file, &[])?;
-    let table = write_report(summary, &grid.spec.report)
-        .with_context(|| format!("reading {}", summary.display()))?;
-    Ok(table.to_markdown())
+/// Writes `<grid>.report.md` / `.csv` and the `.curves.png` / `.success.png` plots beside a
+/// grid summary and returns the Markdown. `first` is the grid's output folder (holding one
+/// `<grid>.grid.json`) or the summary itself; with `summary`, `first` is the grid YAML.
+pub fn report(first: &Path, summary: Option<&Path>) -> anyhow::Result<String> {
+    let (spec, summary) = match summary {
+        Some(s) => (load_grid(first, &[])?.spec.report, s.to_owned()),
+        None => {
+            let s = find_summary(first)?;
+            (spec_of_summary(&s), s)
+        }
+    };
+    let table =
+        write_report(&summary, &spec).with_context(|| format!("reading {}", summary.display()))?;
+    let plots =
+        write_plots(&summary, &spec).with_context(|| format!("plotting {}", summary.display()))?;
+    Ok(format!(
+        "{}\nplots: {}, {}\n",
+        table.to_markdown(),
+        plots.curves.display(),
+        plots.success.display()
+    ))
+}
+
+fn find_summary(path: &Path) -> anyhow::Result<std::path::PathBuf> {
+    if !path.is_dir() {
+        return Ok(path.to_owned());
+    }
+    let found: Vec<_> = std::fs::read_dir(path)
+        .with_context(|| format!("cannot read {}", path.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.to_str().is_some_and(|s| s.ends_with(".grid.json")))
+        .collect();
+    match found.as_slice() {
+        [one] => Ok(one.clone()),
+        [] => anyhow::bail!(
+            "{}: no <grid>.grid.json here (run `interplay grid` first)",
+            path.display()
+        ),
+        _ => anyhow::bail!(
+            "{}: several grid summaries; name one: {}",
+            path.display(),
+            found
+                .iter()
+                .map(|p| p.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    }
+}
+
+/// The `report:` section of the grid file a summary names (default if it cannot be read).
+fn spec_of_summary(summary: &Path) -> ReportSpec {
+    let file = std::fs::read_to_string(summary)
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        .and_then(|v| v.get("file")?.as_str().map(std::path::PathBuf::from));
+    file.and_then(|f| load_grid(&f, &[]).ok())
+        .map(|g| g.spec.report)
+        .unwrap_or_default()
 }

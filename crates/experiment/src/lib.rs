@@ -12,7 +12,9 @@
 //! its own cell.
 
 pub mod data;
+pub mod eval;
 pub mod grid;
+pub mod plot;
 pub mod report;
 pub mod run;
 mod schema;

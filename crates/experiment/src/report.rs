@@ -289,6 +289,197 @@ pub fn write_report(summary_path: &Path, spec: &ReportSpec) -> std::io::Result<T
     Ok(table)
 }
 
+/// The PNG plots of a grid run, written beside its summary.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plots {
+    /// `<stem>.curves.png`: episodic return vs env steps, mean ± 95 % CI over seeds per row.
+    pub curves: std::path::PathBuf,
+    /// `<stem>.success.png`: success rate per category (final evaluation), mean ± 95 % CI.
+    pub success: std::path::PathBuf,
+}
+
+/// Reads the runs of `<grid>.grid.json` (their `metrics.jsonl` and `eval.json`) and writes
+/// the learning-curve and per-category success plots beside the summary.
+pub fn write_plots(summary_path: &Path, spec: &ReportSpec) -> std::io::Result<Plots> {
+    let text = std::fs::read_to_string(summary_path)?;
+    let summary: Value = serde_json::from_str(&text).map_err(|e| {
+        std::io::Error::other(format!(
+            "{}: not a grid summary: {e}",
+            summary_path.display()
+        ))
+    })?;
+    let root = summary_path.parent().unwrap_or(Path::new("."));
+    let groups = run_groups(&summary, root);
+    let label = |id: &str| {
+        spec.rows
+            .get(id)
+            .and_then(Value::as_str)
+            .unwrap_or(id)
+            .to_owned()
+    };
+    let curves: Vec<crate::plot::Curve> = groups
+        .iter()
+        .map(|(id, dirs)| crate::plot::Curve {
+            label: label(id),
+            points: mean_curve(&dirs.iter().map(|d| read_curve(d)).collect::<Vec<_>>()),
+        })
+        .collect();
+    let stem = summary_path
+        .file_name()
+        .and_then(|n| n.to_str())
+        .and_then(|n| n.strip_suffix(".grid.json"))
+        .unwrap_or("grid");
+    let title = if spec.title.is_empty() {
+        stem
+    } else {
+        &spec.title
+    };
+    let chart = crate::plot::line_chart(title, "env steps", "episodic return", &curves, (720, 420));
+    let plots = Plots {
+        curves: root.join(format!("{stem}.curves.png")),
+        success: root.join(format!("{stem}.success.png")),
+    };
+    chart
+        .save_png(&plots.curves)
+        .map_err(std::io::Error::other)?;
+    let bars = success_bars(&groups, &label);
+    let chart = crate::plot::bar_chart(title, "success rate", &bars, 1.0, (720, 420));
+    chart
+        .save_png(&plots.success)
+        .map_err(std::io::Error::other)?;
+    Ok(plots)
+}
+
+/// Completed runs grouped by row id, in grid order: `(row id, run directories)`.
+fn run_groups(summary: &Value, root: &Path) -> Vec<(String, Vec<std::path::PathBuf>)> {
+    let mut groups: Vec<(String, Vec<std::path::PathBuf>)> = Vec::new();
+    let cells = summary.get("cells").and_then(Value::as_array);
+    for cell in cells.into_iter().flatten() {
+        let ok = matches!(
+            cell.get("status").and_then(Value::as_str),
+            Some("completed" | "skipped")
+        );
+        let (Some(id), Some(dir)) = (
+            cell.get("id").and_then(Value::as_str),
+            cell.get("run_dir").and_then(Value::as_str),
+        ) else {
+            continue;
+        };
+        if !ok {
+            continue;
+        }
+        let row = row_id(id);
+        let dir = locate_run(Path::new(dir), root);
+        match groups.iter_mut().find(|(r, _)| *r == row) {
+            Some((_, v)) => v.push(dir),
+            None => groups.push((row, vec![dir])),
+        }
+    }
+    groups
+}
+
+/// A run directory as recorded, or (when the grid folder was moved or the path is relative
+/// to another working directory) `<root>/<experiment>/<run>`.
+fn locate_run(dir: &Path, root: &Path) -> std::path::PathBuf {
+    if dir.is_dir() {
+        return dir.to_owned();
+    }
+    let mut tail: Vec<_> = dir.components().rev().take(2).collect();
+    tail.reverse();
+    tail.iter().fold(root.to_owned(), |p, c| p.join(c))
+}
+
+/// `(env steps, episodic return)` per logged iteration that has a return.
+pub fn read_curve(run_dir: &Path) -> Vec<(u64, f64, f64)> {
+    let Ok(text) = std::fs::read_to_string(run_dir.join("metrics.jsonl")) else {
+        return Vec::new();
+    };
+    text.lines()
+        .filter_map(|l| serde_json::from_str::<Value>(l).ok())
+        .filter_map(|v| {
+            let it = v.get("iteration")?.as_f64()? as u64;
+            let steps = v.get("charts/global_step")?.as_f64()?;
+            let ret = v.get("charts/episodic_return")?.as_f64()?;
+            Some((it, steps, ret))
+        })
+        .collect()
+}
+
+/// Mean over seeds at every iteration all seeds logged, x = mean env steps there, with the
+/// 95 % CI band where there are at least two seeds.
+pub fn mean_curve(seeds: &[Vec<(u64, f64, f64)>]) -> Vec<crate::plot::CurvePoint> {
+    let mut iters: BTreeMap<u64, (Vec<f64>, Vec<f64>)> = BTreeMap::new();
+    for run in seeds {
+        for (it, steps, ret) in run {
+            let e = iters.entry(*it).or_default();
+            e.0.push(*steps);
+            e.1.push(*ret);
+        }
+    }
+    iters
+        .values()
+        .filter(|(_, r)| r.len() == seeds.len())
+        .filter_map(|(steps, rets)| {
+            let ci = mean_ci95(rets)?;
+            let x = steps.iter().sum::<f64>() / steps.len() as f64;
+            let band = ci.half_width.map(|h| (ci.mean - h, ci.mean + h));
+            Some((x, ci.mean, band))
+        })
+        .collect()
+}
+
+fn success_bars(
+    groups: &[(String, Vec<std::path::PathBuf>)],
+    label: &dyn Fn(&str) -> String,
+) -> crate::plot::Bars {
+    let per_run: Vec<Vec<BTreeMap<String, f64>>> = groups
+        .iter()
+        .map(|(_, dirs)| dirs.iter().map(|d| category_success(d)).collect())
+        .collect();
+    let categories: std::collections::BTreeSet<String> = per_run
+        .iter()
+        .flatten()
+        .flat_map(|m| m.keys().cloned())
+        .collect();
+    let groups_out: Vec<String> = categories.into_iter().collect();
+    let series = groups
+        .iter()
+        .zip(&per_run)
+        .map(|((id, _), runs)| {
+            let values = groups_out
+                .iter()
+                .map(|cat| {
+                    let xs: Vec<f64> = runs.iter().filter_map(|m| m.get(cat).copied()).collect();
+                    mean_ci95(&xs).map(|c| (c.mean, c.half_width))
+                })
+                .collect();
+            (label(id), values)
+        })
+        .collect();
+    crate::plot::Bars {
+        groups: groups_out,
+        series,
+    }
+}
+
+/// `per_category.<cat>.success_rate` of a run's `eval.json`.
+fn category_success(run_dir: &Path) -> BTreeMap<String, f64> {
+    let Some(v) = std::fs::read_to_string(run_dir.join("eval.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str::<Value>(&t).ok())
+    else {
+        return BTreeMap::new();
+    };
+    v.get("per_category")
+        .and_then(Value::as_object)
+        .map(|m| {
+            m.iter()
+                .filter_map(|(k, s)| Some((k.clone(), s.get("success_rate")?.as_f64()?)))
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -343,5 +534,20 @@ mod tests {
         let table = build_table(&ReportSpec::default(), &[cell("a/seed0", "completed", 0.5)]);
         let keys: Vec<&str> = table.columns.iter().map(|(k, _)| k.as_str()).collect();
         assert_eq!(keys, vec!["eval.mpjpe", "eval.success_rate"]);
+    }
+
+    #[test]
+    fn mean_curve_averages_seeds_at_shared_iterations() {
+        let a = vec![(1, 100.0, 1.0), (2, 200.0, 3.0), (3, 300.0, 9.0)];
+        let b = vec![(1, 100.0, 3.0), (2, 200.0, 5.0)];
+        let c = mean_curve(&[a, b]);
+        assert_eq!(c.len(), 2, "iteration 3 has one seed only");
+        // Two seeds 1 and 3: mean 2, sd √2, t(0.975, 1) = 12.706 → half width 12.706.
+        assert_eq!((c[0].0, c[0].1), (100.0, 2.0));
+        let (lo, hi) = c[0].2.expect("band");
+        assert!(
+            (hi - 2.0 - 12.706_204_736).abs() < 1e-6 && (2.0 - lo - 12.706_204_736).abs() < 1e-6
+        );
+        assert_eq!((c[1].0, c[1].1), (200.0, 4.0));
     }
 }

@@ -1,20 +1,37 @@
-//! `interplay train`: references → env → PPO/MAPPO → final evaluation, into a run directory.
+//! `interplay train`: references → env → PPO/MAPPO → evaluation, into a run directory.
 //!
 //! Run directory contents: `config.resolved.yaml`, `config.hash`, `metrics.jsonl`,
-//! `metrics.csv`, `checkpoints/*.safetensors`, `eval.json`, `status.json`.
+//! `metrics.csv`, `checkpoints/*.safetensors`, `eval_initial.json`, `eval.json`,
+//! `videos/<clip>.gif` (final evaluation) and `videos/iter_NNNNNN/` (periodic ones),
+//! `status.json`.
+//!
+//! Resume ([`TrainSettings::resume`]): training continues from the newest valid checkpoint
+//! (a corrupt or partial newer one is skipped), with the env's curriculum and sampling state,
+//! and metrics rows after that checkpoint are dropped; see `interplay_algos::trainer` for why
+//! the continuation is bit-exact.
 
 use std::path::Path;
 
 use candle_core::Device;
 use interplay_algos::ppo::Ppo;
-use interplay_algos::trainer::{TrainOptions, train};
-use interplay_core::env::{StepOutput, VecMultiAgentEnv};
+use interplay_algos::trainer::{TrainOptions, resume_ppo, train_with};
+use interplay_core::env::VecMultiAgentEnv;
 use interplay_envs::{EvalReport, InteractionEnv};
 use serde_json::{Value, json};
 
 use crate::LoadedExperiment;
 pub use crate::data::{build_env, references};
+use crate::eval::{Evaluation, VideoOptions, VideoRecorder, eval_json, summary_metrics};
 use crate::run::{Runner, RunnerError};
+
+/// How [`train_experiment_with`] runs.
+#[derive(Debug, Clone, Default)]
+pub struct TrainSettings {
+    /// Show a progress bar.
+    pub progress: bool,
+    /// Continue from the run directory's newest valid checkpoint (a fresh start if none).
+    pub resume: bool,
+}
 
 /// Trains one experiment into `run_dir` and evaluates the final policy; returns the summary.
 pub fn train_experiment(
@@ -22,59 +39,185 @@ pub fn train_experiment(
     run_dir: &Path,
     progress: bool,
 ) -> Result<Value, RunnerError> {
+    let settings = TrainSettings {
+        progress,
+        resume: false,
+    };
+    train_experiment_with(exp, run_dir, &settings)
+}
+
+/// [`train_experiment`] with resume.
+pub fn train_experiment_with(
+    exp: &LoadedExperiment,
+    run_dir: &Path,
+    settings: &TrainSettings,
+) -> Result<Value, RunnerError> {
     let run = &exp.experiment.run;
     let mut env = build_env(exp, run.n_envs, false)?;
     let mut eval_env = build_env(exp, 1, true)?;
     let seed = run.seeds.first().copied().unwrap_or(0);
-    let mut algo_cfg = exp.experiment.algo.clone();
-    algo_cfg.seed = seed;
-    let mut ppo = Ppo::new(algo_cfg, env.spec(), &Device::Cpu)?;
+    let mut ppo = start_learner(exp, run_dir, &mut env, seed, settings.resume)?;
     let opts = TrainOptions {
         iterations: run.iterations,
         run_dir: Some(run_dir.to_owned()),
         checkpoint_every: run.checkpoint_every,
-        progress,
+        progress: settings.progress,
     };
-    let before = evaluate(&ppo, &mut eval_env, seed, run.eval_episodes)?;
-    let last = train(&mut ppo, &mut env, &opts)?;
-    let after = evaluate(&ppo, &mut eval_env, seed, run.eval_episodes)?;
-    let eval =
-        json!({"initial": before.all, "final": after.all, "per_category": after.per_category});
-    let text = serde_json::to_string_pretty(&eval)?;
-    interplay_core::io::write_atomic(run_dir.join("eval.json"), text)?;
+    let before = initial_eval(&ppo, &mut eval_env, run_dir, seed, run.eval_episodes)?;
+    let videos = |sub: Option<String>| {
+        run.eval_video.then(|| VideoRecorder {
+            dir: sub.map_or_else(
+                || run_dir.join("videos"),
+                |s| run_dir.join("videos").join(s),
+            ),
+            options: VideoOptions::default(),
+        })
+    };
+    let every = run.eval_every;
+    let mut hook = |p: &Ppo, it: u64, m: &mut interplay_algos::ppo::Metrics| {
+        if every == 0 || !it.is_multiple_of(every) || it >= run.iterations {
+            return Ok::<(), RunnerError>(());
+        }
+        let rec = videos(Some(format!("iter_{it:06}")));
+        let ev = crate::eval::evaluate(p, &mut eval_env, seed, run.eval_episodes, rec.as_ref())?;
+        m.extend(summary_metrics("eval/", &ev.report.all));
+        Ok(())
+    };
+    let last = train_with(&mut ppo, &mut env, &opts, &mut hook)?;
+    let rec = videos(None);
+    let after = crate::eval::evaluate(&ppo, &mut eval_env, seed, run.eval_episodes, rec.as_ref())?;
+    write_json(
+        &run_dir.join("eval.json"),
+        &eval_json(Some(&before), &after, run_dir),
+    )?;
     Ok(json!({
         "iterations": ppo.iteration(),
         "env_steps": ppo.env_steps(),
         "final_episodic_return": last.get("charts/episodic_return"),
-        "eval": after.all,
+        "eval": after.report.all,
         "eval_initial": before.all,
+        "videos": after.videos.len(),
     }))
 }
 
-/// Rolls out the deterministic policy until `episodes` episodes have finished in total.
+/// A fresh learner, or (resume) the one of the newest valid checkpoint.
+fn start_learner(
+    exp: &LoadedExperiment,
+    run_dir: &Path,
+    env: &mut InteractionEnv,
+    seed: u64,
+    resume: bool,
+) -> Result<Ppo, RunnerError> {
+    if resume && let Some(r) = resume_ppo(run_dir, env, &Device::Cpu)? {
+        tracing::info!(
+            checkpoint = %r.checkpoint.display(),
+            iteration = r.ppo.iteration(),
+            "resuming"
+        );
+        return Ok(r.ppo);
+    }
+    let mut algo_cfg = exp.experiment.algo.clone();
+    algo_cfg.seed = seed;
+    Ok(Ppo::new(algo_cfg, env.spec(), &Device::Cpu)?)
+}
+
+/// The evaluation before training; a resumed run reuses the one its first start wrote.
+fn initial_eval(
+    ppo: &Ppo,
+    env: &mut InteractionEnv,
+    run_dir: &Path,
+    seed: u64,
+    episodes: usize,
+) -> Result<EvalReport, RunnerError> {
+    let path = run_dir.join("eval_initial.json");
+    if ppo.iteration() > 0
+        && let Ok(text) = std::fs::read_to_string(&path)
+        && let Ok(report) = serde_json::from_str::<StoredReport>(&text)
+    {
+        return Ok(report.into_report());
+    }
+    let report = evaluate(ppo, env, seed, episodes)?;
+    write_json(
+        &path,
+        &json!({"all": report.all, "per_category": report.per_category}),
+    )?;
+    Ok(report)
+}
+
+/// `eval_initial.json` read back.
+#[derive(serde::Deserialize)]
+struct StoredReport {
+    all: StoredSummary,
+    per_category: std::collections::BTreeMap<String, StoredSummary>,
+}
+
+#[derive(serde::Deserialize)]
+struct StoredSummary {
+    episodes: usize,
+    success_rate: f64,
+    robot_success_rate: f64,
+    g_mpjpe_mm: f64,
+    mpjpe_mm: f64,
+    acc_mm_per_frame2: f64,
+    vel_mm_per_frame: f64,
+    contact_f1: Option<f64>,
+}
+
+impl StoredSummary {
+    fn into_summary(self) -> interplay_envs::EvalSummary {
+        interplay_envs::EvalSummary {
+            episodes: self.episodes,
+            success_rate: self.success_rate,
+            robot_success_rate: self.robot_success_rate,
+            g_mpjpe_mm: self.g_mpjpe_mm,
+            mpjpe_mm: self.mpjpe_mm,
+            acc_mm_per_frame2: self.acc_mm_per_frame2,
+            vel_mm_per_frame: self.vel_mm_per_frame,
+            contact_f1: self.contact_f1,
+        }
+    }
+}
+
+impl StoredReport {
+    fn into_report(self) -> EvalReport {
+        EvalReport {
+            all: self.all.into_summary(),
+            per_category: self
+                .per_category
+                .into_iter()
+                .map(|(k, v)| (k, v.into_summary()))
+                .collect(),
+        }
+    }
+}
+
+/// Writes pretty JSON atomically; the error names the file (e.g. a full disk).
+pub fn write_json(path: &Path, value: &Value) -> Result<(), RunnerError> {
+    let text = serde_json::to_string_pretty(value)?;
+    interplay_core::io::write_atomic(path, text)
+        .map_err(|e| format!("cannot write {}: {e}", path.display()).into())
+}
+
+/// Rolls out the deterministic policy until `episodes` episodes have finished in total (no
+/// videos); see [`crate::eval::evaluate`].
 pub fn evaluate(
     ppo: &Ppo,
     env: &mut InteractionEnv,
     seed: u64,
     episodes: usize,
 ) -> Result<EvalReport, RunnerError> {
-    let mut out = StepOutput::new(env.spec());
-    env.set_recording(true);
-    let _ = env.take_records();
-    env.reset(seed.wrapping_add(1_000_003), &mut out)?;
-    let mut records = Vec::new();
-    let max_steps = 100_000;
-    for _ in 0..max_steps {
-        if records.len() >= episodes {
-            break;
-        }
-        let actions = ppo.act_deterministic(&out.policy_obs)?;
-        env.step(&actions, &mut out)?;
-        records.extend(env.take_records());
-    }
-    env.set_recording(false);
-    records.truncate(episodes);
-    Ok(EvalReport::from_records(&records))
+    Ok(crate::eval::evaluate(ppo, env, seed, episodes, None)?.report)
+}
+
+/// An evaluation with videos, for callers that want both.
+pub fn evaluate_with_videos(
+    ppo: &Ppo,
+    env: &mut InteractionEnv,
+    seed: u64,
+    episodes: usize,
+    videos: &VideoRecorder,
+) -> Result<Evaluation, RunnerError> {
+    crate::eval::evaluate(ppo, env, seed, episodes, Some(videos))
 }
 
 /// The grid runner that trains each cell.

@@ -14,6 +14,99 @@ use crate::frame::Frame;
 /// recommended compromise.
 pub const GIF_QUANT_SPEED: i32 = 10;
 
+/// How GIF frames get their 256 colours.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum GifPalette {
+    /// One global palette built for our shaded scenes (default): 48-level ramps of the two
+    /// robot colours and the contact colour, 32 greys for ground, sky and ghosts, and a
+    /// 5×6×5 colour cube for everything else. Pixels map through a 32×32×32 lookup table
+    /// (built once per process), so a frame costs a table lookup per pixel.
+    #[default]
+    Scene,
+    /// A NeuQuant palette per frame (slower, adapts to arbitrary content).
+    Adaptive,
+}
+
+/// The scene palette (768 bytes) and its 15-bit lookup table.
+struct ScenePalette {
+    rgb: Vec<u8>,
+    lut: Vec<u8>,
+}
+
+fn scene_palette() -> &'static ScenePalette {
+    static PALETTE: std::sync::OnceLock<ScenePalette> = std::sync::OnceLock::new();
+    PALETTE.get_or_init(build_scene_palette)
+}
+
+fn build_scene_palette() -> ScenePalette {
+    let mut colors: Vec<[u8; 3]> = Vec::with_capacity(256);
+    for base in [
+        crate::scene::palette::ROBOT_0,
+        crate::scene::palette::ROBOT_1,
+        crate::scene::palette::CONTACT,
+    ] {
+        // Lambert + ambient shading scales the base colour; ramps run from dark to 1.15×.
+        for k in 0..48 {
+            let f = 0.12 + 1.03 * f64::from(k) / 47.0;
+            colors.push(base.map(|c| (f64::from(c) * f).round().clamp(0.0, 255.0) as u8));
+        }
+    }
+    for k in 0..32 {
+        let v = (f64::from(k) * 255.0 / 31.0).round() as u8;
+        colors.push([v, v, v]);
+    }
+    for r in 0..5 {
+        for g in 0..6 {
+            for b in 0..5 {
+                let c = |i: u32, n: u32| (f64::from(i) * 255.0 / f64::from(n - 1)).round() as u8;
+                colors.push([c(r, 5), c(g, 6), c(b, 5)]);
+            }
+        }
+    }
+    colors.truncate(256);
+    let lut = (0..32_768u32)
+        .map(|i| {
+            let cell = [(i >> 10) & 31, (i >> 5) & 31, i & 31].map(|v| (v << 3 | 4) as i32);
+            nearest(&colors, cell)
+        })
+        .collect();
+    ScenePalette {
+        rgb: colors.iter().flatten().copied().collect(),
+        lut,
+    }
+}
+
+/// Index of the palette colour nearest to `c` (luma-weighted squared distance).
+fn nearest(colors: &[[u8; 3]], c: [i32; 3]) -> u8 {
+    let d = |p: &[u8; 3]| {
+        let e = [0, 1, 2].map(|k| i32::from(p[k]) - c[k]);
+        3 * e[0] * e[0] + 6 * e[1] * e[1] + e[2] * e[2]
+    };
+    colors
+        .iter()
+        .enumerate()
+        .min_by_key(|(_, p)| d(p))
+        .map_or(0, |(i, _)| i as u8)
+}
+
+/// Maps RGB bytes to scene-palette indices.
+pub fn scene_palette_indices(rgb: &[u8]) -> Vec<u8> {
+    let lut = &scene_palette().lut;
+    rgb.chunks_exact(3)
+        .map(|p| {
+            let i = (usize::from(p[0] >> 3) << 10)
+                | (usize::from(p[1] >> 3) << 5)
+                | usize::from(p[2] >> 3);
+            lut[i]
+        })
+        .collect()
+}
+
+/// The scene palette's colours as RGB bytes (256 × 3).
+pub fn scene_palette_rgb() -> &'static [u8] {
+    &scene_palette().rgb
+}
+
 /// Writes `frame` as an 8-bit RGB PNG at `path`, atomically.
 pub fn write_png(path: impl AsRef<Path>, frame: &Frame) -> Result<()> {
     let path = path.as_ref();
@@ -52,8 +145,8 @@ pub fn write_gif(path: impl AsRef<Path>, frames: &[Frame], fps: f64) -> Result<(
     gif.finish()
 }
 
-/// A streaming animated-GIF writer: push frames one at a time (each gets its own 256-colour
-/// palette), then [`GifWriter::finish`] renames the file into place. Dropping it without
+/// A streaming animated-GIF writer: push frames one at a time (mapped to the global scene
+/// palette, or each with its own NeuQuant palette, see [`GifPalette`]), then [`GifWriter::finish`] renames the file into place. Dropping it without
 /// finishing removes the temporary file and leaves `path` untouched.
 pub struct GifWriter {
     path: PathBuf,
@@ -61,6 +154,7 @@ pub struct GifWriter {
     height: u32,
     delay_cs: u16,
     frames: usize,
+    palette: GifPalette,
     encoder: gif::Encoder<BufWriter<File>>,
     tmp: NamedTempFile,
 }
@@ -80,6 +174,17 @@ impl GifWriter {
     /// Starts a GIF of `width × height` frames at `fps` (GIF stores delays in 1/100 s, so the
     /// delay is `round(100 / fps)` centiseconds; fps must be in (0, 100]).
     pub fn create(path: impl AsRef<Path>, width: u32, height: u32, fps: f64) -> Result<Self> {
+        Self::create_with(path, width, height, fps, GifPalette::default())
+    }
+
+    /// [`GifWriter::create`] with a choice of palette.
+    pub fn create_with(
+        path: impl AsRef<Path>,
+        width: u32,
+        height: u32,
+        fps: f64,
+        palette: GifPalette,
+    ) -> Result<Self> {
         let path = path.as_ref().to_path_buf();
         let invalid = |message: String| RenderError::InvalidGif {
             path: path.clone(),
@@ -97,7 +202,11 @@ impl GifWriter {
             path: tmp.path().to_path_buf(),
             source,
         })?;
-        let mut encoder = gif::Encoder::new(BufWriter::new(file), w, h, &[])
+        let global: &[u8] = match palette {
+            GifPalette::Scene => scene_palette_rgb(),
+            GifPalette::Adaptive => &[],
+        };
+        let mut encoder = gif::Encoder::new(BufWriter::new(file), w, h, global)
             .map_err(|e| encode_error(&path, e))?;
         encoder
             .set_repeat(gif::Repeat::Infinite)
@@ -108,6 +217,7 @@ impl GifWriter {
             width,
             height,
             frames: 0,
+            palette,
             encoder,
             tmp,
         })
@@ -126,12 +236,13 @@ impl GifWriter {
             });
         }
         // Sizes were checked against u16 in `create`.
-        let mut gif_frame = gif::Frame::from_rgb_speed(
-            self.width as u16,
-            self.height as u16,
-            &frame.rgb,
-            GIF_QUANT_SPEED,
-        );
+        let (w, h) = (self.width as u16, self.height as u16);
+        let mut gif_frame = match self.palette {
+            GifPalette::Scene => {
+                gif::Frame::from_indexed_pixels(w, h, scene_palette_indices(&frame.rgb), None)
+            }
+            GifPalette::Adaptive => gif::Frame::from_rgb_speed(w, h, &frame.rgb, GIF_QUANT_SPEED),
+        };
         gif_frame.delay = self.delay_cs;
         self.encoder
             .write_frame(&gif_frame)

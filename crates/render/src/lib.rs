@@ -42,6 +42,6 @@ pub use error::{RenderError, Result};
 pub use frame::Frame;
 pub use geometry::{Hit, Primitive, Ray, Vec3, intersect_world};
 pub use interplay_robot::Shape;
-pub use io::{GifWriter, write_gif, write_png};
+pub use io::{GifPalette, GifWriter, write_gif, write_png};
 pub use renderer::{RenderOptions, Renderer};
 pub use scene::{Body, Ground, Light, Rgb, RobotLook, Scene, palette};
