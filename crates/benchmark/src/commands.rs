@@ -207,7 +207,7 @@ fn compare(file: &Path, kept: &Entry, fresh: &Entry) -> Result<()> {
     Ok(())
 }
 
-/// `benchmark leaderboard add`: an entry from protocol result files (one per seed).
+/// `benchmark add`: an entry from protocol result files (one per seed).
 pub fn leaderboard_add(
     results: &[PathBuf],
     method: &str,
@@ -215,45 +215,25 @@ pub fn leaderboard_add(
     notes: &str,
     file: &Path,
 ) -> Result<String> {
-    let mut parsed = Vec::new();
-    for path in results {
-        let text = std::fs::read_to_string(path).map_err(|e| BenchmarkError::File {
-            path: path.clone(),
-            message: e.to_string(),
-        })?;
-        let v: serde_json::Value =
-            serde_json::from_str(&text).map_err(|e| BenchmarkError::File {
+    let mut first: Option<(String, String)> = None;
+    let mut seeds = Vec::new();
+    for (i, path) in results.iter().enumerate() {
+        let (task_id, hash, metrics) = result_metrics(&read_json(path)?, i as u64);
+        let (want_task, want_hash) = first.get_or_insert_with(|| (task_id.clone(), hash.clone()));
+        if task_id != *want_task || hash != *want_hash {
+            return Err(BenchmarkError::File {
                 path: path.clone(),
-                message: format!("line {}: {e}", e.line()),
-            })?;
-        parsed.push((path.clone(), v));
+                message: format!("not a result of {want_task} with definition {want_hash}"),
+            });
+        }
+        seeds.push(metrics);
     }
-    let Some((_, first)) = parsed.first() else {
+    let Some((task_id, hash)) = first else {
         return Err(BenchmarkError::Policy {
             policy: method.to_owned(),
             message: "give at least one result file".into(),
         });
     };
-    let field = |v: &serde_json::Value, key: &str| v[key].as_str().unwrap_or_default().to_owned();
-    let (task_id, hash) = (field(first, "task"), field(first, "definition_hash"));
-    let mut seeds = Vec::new();
-    for (i, (path, v)) in parsed.iter().enumerate() {
-        if field(v, "task") != task_id || field(v, "definition_hash") != hash {
-            return Err(BenchmarkError::File {
-                path: path.clone(),
-                message: format!("not a result of {task_id} with definition {hash}"),
-            });
-        }
-        let all = &v["report"]["all"];
-        let num = |k: &str| all[k].as_f64().unwrap_or(f64::NAN);
-        seeds.push(SeedMetrics {
-            seed: i as u64,
-            success_rate: num("success_rate"),
-            g_mpjpe_mm: num("g_mpjpe_mm"),
-            mpjpe_mm: num("mpjpe_mm"),
-            contact_f1: all["contact_f1"].as_f64(),
-        });
-    }
     let mut board = Leaderboard::load(file)?;
     board.upsert(Entry {
         task: task_id.clone(),
@@ -267,6 +247,33 @@ pub fn leaderboard_add(
     });
     board.save(file, Some(&file.with_extension("md")))?;
     Ok(format!("{task_id} {method}: added to {}\n", file.display()))
+}
+
+/// `(task, definition hash, metrics)` of a protocol result JSON (`benchmark eval --out`).
+fn result_metrics(v: &serde_json::Value, seed: u64) -> (String, String, SeedMetrics) {
+    let field = |key: &str| v[key].as_str().unwrap_or_default().to_owned();
+    let all = &v["report"]["all"];
+    let num = |k: &str| all[k].as_f64().unwrap_or(f64::NAN);
+    let metrics = SeedMetrics {
+        seed,
+        success_rate: num("success_rate"),
+        g_mpjpe_mm: num("g_mpjpe_mm"),
+        mpjpe_mm: num("mpjpe_mm"),
+        contact_f1: all["contact_f1"].as_f64(),
+    };
+    (field("task"), field("definition_hash"), metrics)
+}
+
+/// Reads a JSON file, naming it and the line in errors.
+fn read_json(path: &Path) -> Result<serde_json::Value> {
+    let text = std::fs::read_to_string(path).map_err(|e| BenchmarkError::File {
+        path: path.to_owned(),
+        message: e.to_string(),
+    })?;
+    serde_json::from_str(&text).map_err(|e| BenchmarkError::File {
+        path: path.to_owned(),
+        message: format!("line {}: {e}", e.line()),
+    })
 }
 
 /// CPU model and core count of this machine.
@@ -316,4 +323,94 @@ mod tests {
         assert_eq!(civil_date(11_016), "2000-02-29"); // a leap day of a century leap year
         assert_eq!(civil_date(20_801), "2026-12-14");
     }
+}
+
+/// The method label of a PPO run from its resolved config: `ippo` (local critic) or `mappo`
+/// (centralized critic), with `-separate-actors` when the actor is not shared.
+fn ppo_method(run_dir: &Path) -> Result<String> {
+    let path = run_dir.join("config.resolved.yaml");
+    let config = interplay_core::config::Config::load(&path).map_err(|e| BenchmarkError::File {
+        path: path.clone(),
+        message: e.to_string(),
+    })?;
+    let network = config.value().pointer("/algo/network");
+    let field = |k: &str| network.and_then(|n| n.get(k)).cloned();
+    let critic = field("critic_input").and_then(|v| v.as_str().map(str::to_owned));
+    let shared = field("share_parameters")
+        .and_then(|v| v.as_bool())
+        .unwrap_or(true);
+    let base = match critic.as_deref() {
+        Some("centralized") => "mappo",
+        _ => "ippo",
+    };
+    Ok(if shared {
+        base.to_owned()
+    } else {
+        format!("{base}-separate-actors")
+    })
+}
+
+/// `benchmark add-grid`: one leaderboard entry per task and method from a grid run of task
+/// files (`<output_dir>/<grid>.grid.json`): each completed cell's `benchmark.json` is one seed,
+/// the budget is the cells' env steps.
+pub fn leaderboard_add_grid(summary: &Path, notes: &str, file: &Path) -> Result<String> {
+    let grid = read_json(summary)?;
+    let mut groups: std::collections::BTreeMap<(String, String), Entry> = Default::default();
+    let cells = grid["cells"].as_array().cloned().unwrap_or_default();
+    for cell in cells.iter().filter(|c| c["status"] != "failed") {
+        let Some(run_dir) = cell["run_dir"].as_str().map(PathBuf::from) else {
+            continue;
+        };
+        let bench_path = run_dir.join("benchmark.json");
+        if !bench_path.exists() {
+            continue; // not a task run
+        }
+        let (task_id, hash, metrics) = result_metrics(&read_json(&bench_path)?, seed_of(&run_dir));
+        let method = ppo_method(&run_dir)?;
+        let steps = cell["detail"]["env_steps"].as_u64().unwrap_or(0);
+        let entry = groups
+            .entry((task_id.clone(), method.clone()))
+            .or_insert_with(|| Entry {
+                task: task_id,
+                definition_hash: hash.clone(),
+                method,
+                seeds: Vec::new(),
+                budget_env_steps: steps,
+                hardware: hardware(),
+                date: today(),
+                notes: notes.to_owned(),
+            });
+        if entry.definition_hash != hash {
+            return Err(BenchmarkError::File {
+                path: bench_path,
+                message: format!(
+                    "definition {hash} differs from the other seeds' {}",
+                    entry.definition_hash
+                ),
+            });
+        }
+        entry.budget_env_steps = entry.budget_env_steps.max(steps);
+        entry.seeds.push(metrics);
+    }
+    let mut board = Leaderboard::load(file)?;
+    let mut out = String::new();
+    for ((task_id, method), mut entry) in groups {
+        entry.seeds.sort_by_key(|s| s.seed);
+        out.push_str(&format!(
+            "{task_id} {method}: {} seeds added to {}\n",
+            entry.seeds.len(),
+            file.display()
+        ));
+        board.upsert(entry);
+    }
+    board.save(file, Some(&file.with_extension("md")))?;
+    Ok(out)
+}
+
+/// The seed of a run from its resolved config (`run.seeds[0]`), 0 if unreadable.
+fn seed_of(run_dir: &Path) -> u64 {
+    interplay_core::config::Config::load(run_dir.join("config.resolved.yaml"))
+        .ok()
+        .and_then(|c| c.value().pointer("/run/seeds/0").and_then(|v| v.as_u64()))
+        .unwrap_or(0)
 }

@@ -331,3 +331,55 @@ fn a_new_rust_learner_trains_with_the_driver_and_is_evaluated_by_the_protocol() 
     assert_eq!(result.policy, "constant-search");
     assert_eq!(result.report.all.episodes, 4);
 }
+
+#[test]
+fn a_grid_of_task_runs_becomes_ippo_and_mappo_leaderboard_rows() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let task_file = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../experiments/tasks/Dance-H1-v0.yaml");
+    let grid_file = dir.path().join("g.yaml");
+    let out = dir.path().join("runs");
+    std::fs::write(
+        &grid_file,
+        format!(
+            "name: tiny\nexperiments: [{}]\nseeds: [0, 1]\naxes:\n  algo.network.critic_input: [local, centralized]\n\
+             set: [data.source=scripted, env.episode_s=0.3, run.iterations=1, run.n_envs=1, \
+             run.eval_episodes=1, run.eval_video=false, algo.n_steps=8, algo.n_minibatches=1, \
+             algo.n_epochs=1, run.output_dir={}]\n",
+            task_file.display(),
+            out.display()
+        ),
+    )
+    .expect("write");
+    let grid = interplay_experiment::load_grid(&grid_file, &[]).expect("grid");
+    let options = interplay_experiment::GridOptions {
+        workers: 1,
+        threads: 1,
+        force: false,
+    };
+    let outcomes =
+        interplay_experiment::run_grid(&grid, &interplay_benchmark::BenchmarkRunner, &options);
+    assert!(
+        outcomes.iter().all(|o| o.status == "completed"),
+        "{outcomes:?}"
+    );
+    let board_file = dir.path().join("leaderboard.json");
+    let text = interplay_benchmark::commands::leaderboard_add_grid(
+        &out.join("tiny.grid.json"),
+        "tiny",
+        &board_file,
+    )
+    .expect("adds");
+    assert!(
+        text.contains("Dance-H1-v0 ippo: 2 seeds") && text.contains("Dance-H1-v0 mappo: 2 seeds"),
+        "{text}"
+    );
+    let board = Leaderboard::load(&board_file).expect("loads");
+    let ippo = board.get("Dance-H1-v0", "ippo").expect("ippo row");
+    assert_eq!(
+        ippo.seeds.iter().map(|s| s.seed).collect::<Vec<_>>(),
+        [0, 1]
+    );
+    assert!(ippo.budget_env_steps >= 8, "{}", ippo.budget_env_steps);
+    assert!(dir.path().join("leaderboard.md").exists());
+}

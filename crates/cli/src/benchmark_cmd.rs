@@ -64,6 +64,17 @@ pub enum BenchmarkCommand {
         #[arg(long, default_value = commands::LEADERBOARD)]
         leaderboard: PathBuf,
     },
+    /// Add rows for every task and method (ippo / mappo) of a grid run of task files.
+    AddGrid {
+        /// The grid summary `<output_dir>/<grid>.grid.json`.
+        summary: PathBuf,
+        /// Free text for every row.
+        #[arg(long, default_value = "")]
+        notes: String,
+        /// The leaderboard file.
+        #[arg(long, default_value = commands::LEADERBOARD)]
+        leaderboard: PathBuf,
+    },
 }
 
 /// Runs a benchmark subcommand; returns what to print.
@@ -101,5 +112,10 @@ pub fn run(cmd: &BenchmarkCommand) -> Result<String, interplay_benchmark::Benchm
             notes,
             leaderboard,
         } => commands::leaderboard_add(results, method, *budget, notes, leaderboard),
+        BenchmarkCommand::AddGrid {
+            summary,
+            notes,
+            leaderboard,
+        } => commands::leaderboard_add_grid(summary, notes, leaderboard),
     }
 }
