@@ -51,6 +51,24 @@ impl CollisionSet {
         Self { shapes }
     }
 
+    /// The same links and shape frames with every primitive replaced by `shape` (e.g.
+    /// spheres, whose distances are smooth everywhere, for gradient checks).
+    pub fn with_shape(&self, shape: Shape) -> Self {
+        let (parry, align) = to_parry(&shape);
+        let shapes = self
+            .shapes
+            .iter()
+            .map(|s| LinkShape {
+                link: s.link,
+                origin: s.origin,
+                shape,
+                parry: parry.clone(),
+                align,
+            })
+            .collect();
+        Self { shapes }
+    }
+
     /// Lowest world z of any shape for link poses `poses` (from FK).
     pub fn lowest_z(&self, poses: &[Isometry3<f64>]) -> f64 {
         self.shapes

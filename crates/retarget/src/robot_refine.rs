@@ -263,4 +263,43 @@ mod tests {
             );
         }
     }
+
+    /// Where every distance is smooth (all shapes spheres: sphere–sphere distance is the
+    /// centre distance minus the radii, differentiable away from coincident centres) and no
+    /// term switches on or off within ±h, the analytic gradient matches central finite
+    /// differences to 1 %, per component.
+    #[test]
+    fn gradient_matches_finite_differences_on_smooth_distances() {
+        let mut ctx = RetargetContext::h1_builtin();
+        let params = RetargetParams::quick();
+        let clip = library::generate(library::DEFAULT_SEED, 0, 0, Some(1.0)).expect("clip");
+        let prepared = PreparedClip::new(&ctx, clip, params.contact_eps).expect("prepare");
+        let r = retargeter(Method::Phc, &params)
+            .retarget_pair(&ctx, &prepared)
+            .expect("phc");
+        ctx.shapes = ctx
+            .shapes
+            .with_shape(interplay_robot::Shape::Sphere { radius: 0.06 });
+        let problem = Refinement::new(&ctx, &prepared, &r.motions, &RefineParams::default())
+            .expect("problem");
+        let mut checked = 0;
+        for x in [[0.01, -0.02, 0.03], [-0.03, 0.01, -0.02], [0.02, 0.02, 0.0]] {
+            let (l, g) = problem.loss_grad(&x);
+            assert!(l > 0.0);
+            let h = 1e-4;
+            for i in 0..3 {
+                let (mut xp, mut xm) = (x, x);
+                xp[i] += h;
+                xm[i] -= h;
+                let fd = (problem.loss_grad(&xp).0 - problem.loss_grad(&xm).0) / (2.0 * h);
+                assert!(
+                    (fd - g[i]).abs() <= 1e-2 * fd.abs().max(1e-3),
+                    "x {x:?} component {i}: analytic {} vs fd {fd}",
+                    g[i]
+                );
+                checked += usize::from(fd.abs() > 1e-3);
+            }
+        }
+        assert!(checked >= 6, "too few informative components: {checked}");
+    }
 }
