@@ -5,6 +5,7 @@
 
 mod bench_env;
 mod bench_sim;
+mod benchmark_cmd;
 mod config_cmd;
 mod eval_cmd;
 mod motion_cmd;
@@ -134,7 +135,9 @@ enum Command {
     /// Benchmarks (print side-by-side numbers; see benchmarks/README.md for the comparisons).
     #[command(subcommand)]
     Bench(BenchCommand),
+    /// The multi-agent benchmark: versioned tasks, the evaluation protocol, the leaderboard.
     #[command(subcommand)]
+    Benchmark(benchmark_cmd::BenchmarkCommand),
 }
 
 #[derive(Debug, Subcommand)]
@@ -412,6 +415,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
         }
         Command::Bench(BenchCommand::Contacts) => print!("{}", motion_cmd::bench_contacts()?),
         Command::Bench(BenchCommand::Retarget) => print!("{}", retarget_cmd::bench_retarget()?),
+        Command::Benchmark(cmd) => print!("{}", benchmark_cmd::run(&cmd).map_err(Failure::input)?),
     }
     Ok(())
 }

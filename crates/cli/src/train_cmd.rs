@@ -5,7 +5,7 @@ use std::path::Path;
 use anyhow::Context;
 use interplay_experiment::report::{ReportSpec, write_plots, write_report};
 use interplay_experiment::run::{prepare_run_dir, run_dir};
-use interplay_experiment::train::{TrainRunner, TrainSettings, train_experiment_with};
+use interplay_experiment::train::{TrainSettings, train_experiment_with};
 use interplay_experiment::{GridOptions, load_grid, run_grid};
 
 /// Trains one experiment (or, with `resume`, continues a killed run); returns where the run
@@ -41,6 +41,9 @@ pub fn train(
         }
         (None, _) => anyhow::bail!("give an experiment YAML, or --resume <run-dir>"),
     };
+    // A benchmark task file trains on its train split and ends with the task's protocol.
+    let task = interplay_benchmark::runner::as_task(&exp)?;
+    let exp = task.as_ref().map_or(exp, |t| t.train.clone());
     warn_if_config_changed(&exp, &dir, resume.is_some());
     prepare_run_dir(&exp, &dir)
         .with_context(|| format!("cannot write run directory {}", dir.display()))?;
@@ -52,9 +55,18 @@ pub fn train(
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()?;
-    let summary = pool
+    let mut summary = pool
         .install(|| train_experiment_with(&exp, &dir, &settings))
         .map_err(|e| anyhow::anyhow!("{e}"))?;
+    if let Some(t) = &task {
+        let result = pool.install(|| interplay_benchmark::runner::evaluate_run(t, &dir))?;
+        if let Some(obj) = summary.as_object_mut() {
+            obj.insert(
+                "benchmark".into(),
+                serde_json::to_value(&result.report.all)?,
+            );
+        }
+    }
     Ok(format!(
         "run directory: {}\n{}\n",
         dir.display(),
@@ -102,7 +114,7 @@ pub fn grid(
         threads: 0,
         force,
     };
-    let outcomes = run_grid(&grid, &TrainRunner, &options);
+    let outcomes = run_grid(&grid, &interplay_benchmark::BenchmarkRunner, &options);
     for o in &outcomes {
         out.push_str(&format!(
             "  {:<48} {:<9} {:>8.1} s\n",
