@@ -313,18 +313,6 @@ fn civil_date(days: u64) -> String {
     format!("{y:04}-{m:02}-{d:02}")
 }
 
-#[cfg(test)]
-mod tests {
-    use super::civil_date;
-
-    #[test]
-    fn civil_dates_match_known_days() {
-        assert_eq!(civil_date(0), "1970-01-01");
-        assert_eq!(civil_date(11_016), "2000-02-29"); // a leap day of a century leap year
-        assert_eq!(civil_date(20_801), "2026-12-14");
-    }
-}
-
 /// The method label of a PPO run from its resolved config: `ippo` (local critic) or `mappo`
 /// (centralized critic), with `-separate-actors` when the actor is not shared.
 fn ppo_method(run_dir: &Path) -> Result<String> {
@@ -413,4 +401,16 @@ fn seed_of(run_dir: &Path) -> u64 {
         .ok()
         .and_then(|c| c.value().pointer("/run/seeds/0").and_then(|v| v.as_u64()))
         .unwrap_or(0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::civil_date;
+
+    #[test]
+    fn civil_dates_match_known_days() {
+        assert_eq!(civil_date(0), "1970-01-01");
+        assert_eq!(civil_date(11_016), "2000-02-29"); // a leap day of a century leap year
+        assert_eq!(civil_date(20_801), "2026-12-14");
+    }
 }
