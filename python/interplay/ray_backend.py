@@ -70,13 +70,16 @@ def run_grid(
     checkpoint_every: int = 1,
     max_failures: int = 0,
     resume: bool = False,
-    metric: str = "charts/episodic_return",
-    mode: str = "max",
+    metric: Optional[str] = None,
+    mode: Optional[str] = None,
     ray_init: Optional[Dict[str, Any]] = None,
 ) -> List[Dict[str, Any]]:
     """Runs every cell of ``grid_yaml`` as a Ray Tune trial; returns one dict per trial
     (``id``, ``status``, ``metrics``, ``path``, ``error``). ``storage_path`` defaults to
-    ``runs/ray`` (made absolute); ``resume=True`` restores the sweep ``<storage>/<name>``."""
+    ``runs/ray`` (made absolute); ``resume=True`` restores the sweep ``<storage>/<name>``.
+    ``metric``/``mode`` (e.g. ``"eval/success_rate"``, ``"max"``) go to ``TuneConfig``; Tune
+    then requires the metric in every report, and ``charts/episodic_return`` is only present
+    in iterations where an episode ended, so it is not the default."""
     import ray
     from ray import tune
 
