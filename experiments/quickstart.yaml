@@ -9,6 +9,10 @@
 #   the policy barely moves.
 # - entropy 0: the bonus otherwise widens the action distribution again.
 # - reset at frame 0: the evaluation protocol; every training episode plays the clip.
+# Measured (release, 2 shared cores, 3.3 min): deterministic eval before → after training:
+# success 1.0 → 1.0, E_g-MPJPE 178 → 159 mm, E_MPJPE 78 → 79 mm, Contact F1 0 → 0.04.
+# Not yet a clear win on every metric: the training return plateaus (~700 of ~1000) with
+# falls in about half of the episodes, and 400 iterations do not do better.
 extends: base.yaml
 name: quickstart
 description: PPO with a shared actor on the scripted handshake-reach pair; a small budget.
