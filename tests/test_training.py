@@ -2,6 +2,8 @@
 
 import json
 import os
+import subprocess
+import sys
 import textwrap
 
 import pytest
@@ -90,6 +92,10 @@ def test_console_script(tmp_path, capfd):
     bad.write_text("extends: nowhere.yaml\n")
     assert cli.main(["config", "check", str(bad)]) == 2
     assert "nowhere.yaml" in capfd.readouterr().err
+    # As a process: the Rust stdout is flushed before Python exits (JSON without a newline).
+    cmd = [sys.executable, "-m", "interplay.cli", "config", "show", "experiments/quickstart.yaml", "--json"]
+    out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
+    assert json.loads(out[out.index("{") :])["name"] == "quickstart"
 
 
 def test_ray_grid(tmp_path):

@@ -24,7 +24,12 @@ fn version() -> &'static str {
 /// The GIL is released while the command runs.
 #[pyfunction]
 fn cli_main(py: Python<'_>, argv: Vec<String>) -> i32 {
-    i32::from(py.detach(|| interplay_cli::run_from(argv)))
+    py.detach(|| {
+        let code = interplay_cli::run_from(argv);
+        // Rust's stdout is line-buffered and is not flushed when the Python process exits.
+        let _ = std::io::Write::flush(&mut std::io::stdout());
+        i32::from(code)
+    })
 }
 
 /// The native module `interplay._core`.
