@@ -84,7 +84,7 @@ pub fn eval(
     let out = out.map_or_else(|| t.run_dir.join("eval"), Path::to_owned);
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
     let mut env = build_env(&exp, 1, true)?;
-    let ppo = Ppo::load(&t.checkpoint, env.spec(), &Device::Cpu)?;
+    let ppo = Ppo::load_for_eval(&t.checkpoint, env.spec(), &Device::Cpu)?;
     let episodes = episodes.unwrap_or(exp.experiment.run.eval_episodes);
     let rec = video.then(|| VideoRecorder {
         dir: out.join("videos"),
@@ -161,7 +161,7 @@ pub fn render_run(
     let t = resolve_target(run_dir)?;
     let exp = load_run(&t.run_dir, clip, &[])?;
     let mut env = build_env(&exp, 1, true)?;
-    let ppo = Ppo::load(&t.checkpoint, env.spec(), &Device::Cpu)?;
+    let ppo = Ppo::load_for_eval(&t.checkpoint, env.spec(), &Device::Cpu)?;
     let tmp = out.with_extension("frames");
     let rec = VideoRecorder {
         dir: tmp.clone(),
@@ -232,7 +232,7 @@ pub fn render_clip(
     width: u32,
     height: u32,
 ) -> Result<String> {
-    use interplay_render::{GifWriter, Renderer, RobotLook, Scene, palette};
+    use interplay_render::{GifPalette, GifWriter, Renderer, RobotLook, Scene, palette};
     check_gif(out)?;
     let exp = clip_experiment(clip, config)?;
     let env = build_env(&exp, 1, true)?;
@@ -259,7 +259,7 @@ pub fn render_clip(
     let camera = interplay_experiment::eval::fit_camera(&scene_at(0)?, &o)
         .map_err(|e| anyhow::anyhow!("{e}"))?;
     let fps = (1.0 / (track.dt * o.every as f64)).clamp(1.0, 50.0);
-    let mut gif = GifWriter::create(out, width, height, fps)?;
+    let mut gif = GifWriter::create_with(out, width, height, fps, GifPalette::Scene)?;
     let mut renderer = Renderer::default();
     for k in (0..track.len()).step_by(o.every) {
         gif.push(&renderer.render_new(&scene_at(k)?, &camera, width, height)?)?;

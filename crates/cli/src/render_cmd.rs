@@ -6,7 +6,7 @@ use std::path::Path;
 
 use anyhow::{Context, Result, bail};
 use interplay_render::{
-    Camera, GifWriter, RenderOptions, Renderer, RobotLook, Scene, palette, write_png,
+    Camera, GifPalette, GifWriter, RenderOptions, Renderer, RobotLook, Scene, palette, write_png,
 };
 use interplay_robot::{Robot, RobotModel};
 use nalgebra::{Isometry3, Vector3};
@@ -42,7 +42,7 @@ pub fn render_robot_pose(target: &str, out: &Path, width: u32, height: u32) -> R
             "PNG".to_string()
         }
         "gif" => {
-            let mut gif = GifWriter::create(out, width, height, TURN_FPS)?;
+            let mut gif = GifWriter::create_with(out, width, height, TURN_FPS, GifPalette::Scene)?;
             for i in 0..TURN_FRAMES {
                 let azimuth = STILL_AZIMUTH + 360.0 * i as f64 / TURN_FRAMES as f64;
                 let camera =

@@ -141,7 +141,11 @@ fn train_logs_periodic_evals_and_resumes_after_a_crash_bit_for_bit() {
 #[test]
 fn eval_render_and_bad_output_dirs() {
     let dir = tempfile::tempdir().expect("tmp");
-    let run = run_tiny(&dir.path().join("r"), &["--set", "run.eval_video=false"]);
+    // Trained with 2 envs: evaluation (1 env) must not need the rollout state's shape.
+    let run = run_tiny(
+        &dir.path().join("r"),
+        &["--set", "run.eval_video=false", "--set", "run.n_envs=2"],
+    );
     assert!(
         !run.join("videos").exists(),
         "run.eval_video=false writes no videos"

@@ -12,7 +12,9 @@ use std::time::Instant;
 use interplay_algos::ppo::Ppo;
 use interplay_core::env::{StepOutput, VecMultiAgentEnv};
 use interplay_envs::{EvalReport, EvalSummary, InteractionEnv};
-use interplay_render::{Camera, GifWriter, RenderOptions, Renderer, RobotLook, Scene, palette};
+use interplay_render::{
+    Camera, GifPalette, GifWriter, RenderOptions, Renderer, RobotLook, Scene, palette,
+};
 use interplay_sim::Backend;
 use serde_json::Value;
 
@@ -168,7 +170,8 @@ fn start_video(
         .map_err(|e| format!("cannot create video folder {}: {e}", v.dir.display()))?;
     let scene = frame_scene(env, 0, &v.options)?;
     let camera = fit_camera(&scene, &v.options)?;
-    let gif = GifWriter::create(&path, v.options.width, v.options.height, video_fps(env, v))?;
+    let (w, h, fps) = (v.options.width, v.options.height, video_fps(env, v));
+    let gif = GifWriter::create_with(&path, w, h, fps, GifPalette::Scene)?;
     Ok(Some(Recording {
         path,
         gif,

@@ -17,13 +17,13 @@ pub const GIF_QUANT_SPEED: i32 = 10;
 /// How GIF frames get their 256 colours.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum GifPalette {
-    /// One global palette built for our shaded scenes (default): 48-level ramps of the two
+    /// One global palette built for our shaded scenes (what the renderer's videos use): 48-level ramps of the two
     /// robot colours and the contact colour, 32 greys for ground, sky and ghosts, and a
     /// 5×6×5 colour cube for everything else. Pixels map through a 32×32×32 lookup table
     /// (built once per process), so a frame costs a table lookup per pixel.
-    #[default]
     Scene,
-    /// A NeuQuant palette per frame (slower, adapts to arbitrary content).
+    /// A NeuQuant palette per frame (the default: slower, but adapts to arbitrary content).
+    #[default]
     Adaptive,
 }
 

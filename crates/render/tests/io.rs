@@ -5,7 +5,7 @@ use std::fs::File;
 use std::io::BufReader;
 use std::path::Path;
 
-use interplay_render::{Frame, GifWriter, RenderError, write_gif, write_png};
+use interplay_render::{Frame, GifWriter, RenderError, palette, write_gif, write_png};
 
 /// A deterministic test card: colour bands and a gradient.
 fn card(width: u32, height: u32, shift: u32) -> Frame {
@@ -138,4 +138,31 @@ fn writer_errors_name_the_file() {
         write_png(&path, &bad),
         Err(RenderError::InvalidFrame(_))
     ));
+}
+
+#[test]
+fn the_scene_palette_keeps_shaded_robot_colours_close() {
+    use interplay_render::io::{scene_palette_indices, scene_palette_rgb};
+    let pal = scene_palette_rgb();
+    assert_eq!(pal.len(), 256 * 3);
+    // Shaded robot, contact and grey pixels land within a few levels of themselves; the
+    // lookup uses 5 bits per channel, so the error bound is the 8-level cell plus the ramp step.
+    for base in [
+        palette::ROBOT_0,
+        palette::ROBOT_1,
+        palette::CONTACT,
+        [128, 128, 128],
+    ] {
+        for f in [0.3, 0.55, 0.8, 1.0] {
+            let px: Vec<u8> = base.iter().map(|c| (f64::from(*c) * f) as u8).collect();
+            let i = usize::from(scene_palette_indices(&px)[0]);
+            let got = &pal[3 * i..3 * i + 3];
+            let err = px
+                .iter()
+                .zip(got)
+                .map(|(a, b)| (i32::from(*a) - i32::from(*b)).abs())
+                .max();
+            assert!(err <= Some(12), "{px:?} -> {got:?}");
+        }
+    }
 }
