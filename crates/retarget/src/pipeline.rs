@@ -95,7 +95,8 @@ pub fn select_clips(selection: &str) -> Vec<(String, Result<TwoPersonClip>)> {
     out
 }
 
-/// The cache key of one clip and method.
+/// The cache key of one clip and method: the crate version and a hash of its sources (any
+/// code change invalidates the cache), the method, params, robot, body model and clip.
 pub fn input_hash(
     ctx: &RetargetContext,
     method: Method,
@@ -104,6 +105,7 @@ pub fn input_hash(
 ) -> String {
     let mut h = Sha256::new();
     h.update(env!("CARGO_PKG_VERSION"));
+    h.update(env!("RETARGET_SOURCE_HASH"));
     h.update(method.name());
     h.update(serde_json::to_string(params).unwrap_or_default());
     h.update(format!(
