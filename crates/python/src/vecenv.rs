@@ -2,7 +2,7 @@
 //! Rust with the GIL released; numpy arrays in and out (layouts of
 //! `interplay_core::env`).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
 use interplay_core::env::{StepOutput, VecMultiAgentEnv};
@@ -15,6 +15,9 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use crate::errors;
+
+/// `(low, high)` arrays of a space.
+type Bounds<'py> = (Bound<'py, PyArray1<f32>>, Bound<'py, PyArray1<f32>>);
 
 /// The Rust state behind one Python `VecEnv` (behind a mutex so the class is `Sync`).
 struct Inner {
@@ -41,7 +44,7 @@ impl VecEnv {
 }
 
 /// Loads an experiment file with `--set` overrides, mapping errors to `ConfigError`.
-pub fn load_experiment(path: &PathBuf, overrides: &[String]) -> PyResult<LoadedExperiment> {
+pub fn load_experiment(path: &Path, overrides: &[String]) -> PyResult<LoadedExperiment> {
     interplay_experiment::load(path, overrides).map_err(errors::config)
 }
 
@@ -160,11 +163,7 @@ impl VecEnv {
     }
 
     /// `(low, high)` float32 bounds of a space: `action`, `policy`, `critic` or `state`.
-    fn bounds<'py>(
-        &mut self,
-        py: Python<'py>,
-        space: &str,
-    ) -> PyResult<(Bound<'py, PyArray1<f32>>, Bound<'py, PyArray1<f32>>)> {
+    fn bounds<'py>(&mut self, py: Python<'py>, space: &str) -> PyResult<Bounds<'py>> {
         let spec = self.inner().env.spec();
         let b: &BoxSpace = match space {
             "action" => &spec.action_space,
