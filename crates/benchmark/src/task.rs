@@ -8,8 +8,9 @@
 
 use interplay_core::config::{Config, Override, content_hash};
 use interplay_envs::InteractionEnv;
-use interplay_experiment::LoadedExperiment;
+use interplay_experiment::{DataSource, LoadedExperiment};
 use serde_json::{Value, json};
+use sha2::{Digest, Sha256};
 
 use crate::error::{BenchmarkError, Result};
 use crate::protocol::{Protocol, ProtocolRun, protocol_env_config};
@@ -228,11 +229,38 @@ impl TaskInfo {
             "id": self.id,
             "robot": e.robot,
             "data": data,
+            "clips_digest": self.clips_digest(exp),
             "retarget": retarget,
             "env": e.env,
             "test": test,
             "protocol": self.protocol,
         })
+    }
+
+    /// For built-in clips, a SHA-256 of every train and test clip's content, so a change of the
+    /// motion library changes the definition too (`null` for user datasets and scripted data).
+    fn clips_digest(&self, exp: &LoadedExperiment) -> Value {
+        let (DataSource::Library, TestSplit::Clips(test)) = (exp.experiment.data.source, self.test)
+        else {
+            return Value::Null;
+        };
+        let mut names: Vec<&str> = exp
+            .experiment
+            .data
+            .clips
+            .iter()
+            .map(String::as_str)
+            .collect();
+        names.extend(test.iter().copied());
+        let mut h = Sha256::new();
+        for name in names {
+            h.update(name.as_bytes());
+            match interplay_human::loaders::load_any(name) {
+                Ok(clip) => h.update(format!("{clip:?}").as_bytes()),
+                Err(e) => h.update(format!("error: {e}").as_bytes()),
+            }
+        }
+        Value::String(h.finalize().iter().map(|b| format!("{b:02x}")).collect())
     }
 }
 

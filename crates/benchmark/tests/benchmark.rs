@@ -155,6 +155,11 @@ fn overrides_that_change_the_task_change_its_hash() {
         .expect("loads")
         .definition_hash();
     assert_ne!(base, changed);
+    // The built-in clips' content is part of the definition; scripted data has none.
+    let digest = info.load(&[]).expect("loads").definition()["clips_digest"].clone();
+    assert_eq!(digest.as_str().map(str::len), Some(64), "{digest}");
+    let scripted = scripted("Hug-H1-v0");
+    assert!(scripted.definition()["clips_digest"].is_null());
 }
 
 #[test]
