@@ -176,15 +176,8 @@ fn clips_look_like_people() {
                     );
                 }
                 let hit = det.detect(&s.vertices, &s.vertices);
-                // Known defect: in shoulder_to_shoulder the arm on the leaning side grazes the
-                // own hip (up to ~100 faces); unchecked there until fixed, see the issue report.
-                let allowed = if clip.category == "shoulder_to_shoulder" {
-                    usize::MAX
-                } else {
-                    0
-                };
                 assert!(
-                    hit.intersecting <= allowed,
+                    hit.intersecting == 0,
                     "{} frame {t}: arm intersects own body: {:?}",
                     clip.name,
                     hit.parts

@@ -14,6 +14,8 @@ type M3 = Matrix3<f64>;
 /// Canonical (rest-frame) axes: x left, y up, z forward.
 const X: V3 = V3::new(1.0, 0.0, 0.0);
 const Z: V3 = V3::new(0.0, 0.0, 1.0);
+/// Sideways offset of a relaxed hand beyond its shoulder, in the pelvis frame (m).
+const HIP_CLEARANCE: f64 = 0.08;
 
 /// A hand target: where the hand's centre should be and which way the elbow should point.
 #[derive(Debug, Clone, Copy)]
@@ -210,11 +212,27 @@ impl Poser {
             -gait.1 * 0.5 * (gait.0 + if side == 0 { 0.0 } else { std::f64::consts::PI }).sin();
         let local = V3::new(0.075 * sign, -0.52, 0.03 + swing * 0.35);
         let r = g_rot[9];
+        let hung = g_t[16 + side] + trans + r * local;
         HandGoal {
-            target: g_t[16 + side] + trans + r * local,
+            target: self.clear_of_hip(side, g_rot, g_t, trans, hung),
             pole: r * V3::new(0.4 * sign, -0.2, -1.0),
             weight: 1.0,
         }
+    }
+
+    /// Keeps a hanging hand out of the own hip: a side lean carries a chest-frame hand on the
+    /// convex side inwards over the hip, so the hand's sideways offset in the pelvis frame is held
+    /// at least at the standing offset plus a margin (smooth maximum, so the path stays C¹).
+    fn clear_of_hip(&self, side: usize, g_rot: &[M3], g_t: &[V3], trans: &V3, hand: V3) -> V3 {
+        let sign = if side == 0 { 1.0 } else { -1.0 };
+        let pelvis = g_rot[0];
+        let origin = g_t[0] + trans;
+        let mut local = pelvis.transpose() * (hand - origin);
+        let min_out = (self.rest[16 + side].x - self.rest[0].x) * sign + HIP_CLEARANCE;
+        let out = local.x * sign;
+        let soft = 0.5 * (out + min_out + ((out - min_out).powi(2) + 1e-4).sqrt());
+        local.x = soft * sign;
+        origin + pelvis * local
     }
 
     /// Two-bone IK: shoulder and elbow rotations that put the hand centre on the target
