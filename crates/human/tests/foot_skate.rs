@@ -3,8 +3,9 @@
 //! Metric: for each person and foot (SMPL joints 10/11), a frame is planted when the foot
 //! joint is within 2 cm of its lowest height in the clip; skate is the mean horizontal speed
 //! of planted feet between consecutive planted frames (mm/s). A real walker's planted foot
-//! stays still (0 mm/s); the gait generator moves the pelvis at constant speed while the legs
-//! swing, so planted feet slide.
+//! stays still (0 mm/s). The walking gait plants each stance foot at a fixed footstep and
+//! solves the leg towards it while the pelvis advances, so only the lowering and lifting
+//! of the swing foot within the 2 cm band is counted.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
@@ -42,13 +43,13 @@ fn skate_mm_s(category: &str, variant: usize) -> f64 {
     1e3 * sum / n as f64
 }
 
-/// Threshold: 600 mm/s. The current generator measures 449 and 490 mm/s on variants 0 and
-/// 1, close to the 0.55 m/s walking speed, so the planted feet hardly hold. This only guards
-/// against regressions until the gait plants its feet (docs/human.md); a handshake measures
-/// 0 mm/s.
+/// Threshold: 60 mm/s, the order of a real walker's planted foot (heel-to-toe roll). The
+/// planted-foot gait measures 6 and 10 mm/s on variants 0 and 1 (a gait that only swings
+/// the legs measured 449 and 490 mm/s, near the 0.55 m/s walking speed); a handshake
+/// measures 0 mm/s.
 #[test]
 fn linked_arms_feet_slide_less_than_the_threshold() {
-    const MAX_MM_S: f64 = 600.0;
+    const MAX_MM_S: f64 = 60.0;
     for v in 0..2 {
         let s = skate_mm_s("linked_arms", v);
         println!("linked_arms variant {v}: planted-foot skate {s:.0} mm/s");
@@ -58,4 +59,49 @@ fn linked_arms_feet_slide_less_than_the_threshold() {
     let still = skate_mm_s("handshake", 0);
     println!("handshake: planted-foot skate {still:.0} mm/s");
     assert!(still < 50.0, "{still}");
+}
+
+/// The feet really walk: each foot of each walker travels forward with the pelvis (within
+/// a stride) and is lifted clear of the floor (> 4 cm) in at least two separate swings.
+#[test]
+fn linked_arms_feet_step_forward_alternately() {
+    let c = CATEGORIES.iter().position(|x| *x == "linked_arms").unwrap();
+    let clip = generate(5, c, 0, Some(4.0)).unwrap();
+    let body = BuiltinBody::shared();
+    for (i, p) in clip.persons.iter().enumerate() {
+        let shaped = body.shaped(&p.betas);
+        let joints: Vec<_> = p
+            .frames
+            .iter()
+            .map(|f| body.pose(&shaped, f).joints)
+            .collect();
+        let n = joints.len() - 1;
+        let pelvis = joints[n][0].x - joints[0][0].x;
+        assert!(pelvis > 1.0, "person {i}: pelvis moved {pelvis} m");
+        let mut first_swing = [usize::MAX; 2];
+        for (k, foot) in [10usize, 11].into_iter().enumerate() {
+            let moved = joints[n][foot].x - joints[0][foot].x;
+            assert!(
+                (moved - pelvis).abs() < 0.7,
+                "person {i} foot {foot}: moved {moved} m, pelvis {pelvis} m"
+            );
+            let floor = joints
+                .iter()
+                .map(|j| j[foot].z)
+                .fold(f64::INFINITY, f64::min);
+            let up: Vec<bool> = joints.iter().map(|j| j[foot].z - floor > 0.04).collect();
+            let swings = up.windows(2).filter(|w| !w[0] && w[1]).count();
+            assert!(swings >= 2, "person {i} foot {foot}: {swings} swings");
+            first_swing[k] = up.iter().position(|&u| u).unwrap();
+        }
+        // The feet alternate: both feet are never lifted together.
+        let lo = |f: usize| joints.iter().map(|x| x[f].z).fold(f64::INFINITY, f64::min);
+        let (lo10, lo11) = (lo(10), lo(11));
+        let both = joints
+            .iter()
+            .filter(|j| j[10].z - lo10 > 0.04 && j[11].z - lo11 > 0.04)
+            .count();
+        assert_eq!(both, 0, "person {i}: both feet in the air in {both} frames");
+        assert_ne!(first_swing[0], first_swing[1]);
+    }
 }

@@ -16,6 +16,10 @@ const X: V3 = V3::new(1.0, 0.0, 0.0);
 const Z: V3 = V3::new(0.0, 0.0, 1.0);
 /// Sideways offset of a relaxed hand beyond its shoulder, in the pelvis frame (m).
 const HIP_CLEARANCE: f64 = 0.08;
+/// Knee flexion of a standing or planted leg (rad).
+const STAND_KNEE: f64 = 0.08;
+/// Extra knee flexion at the top of a swing (rad).
+const SWING_KNEE: f64 = 0.75;
 
 /// A hand target: where the hand's centre should be and which way the elbow should point.
 #[derive(Debug, Clone, Copy)]
@@ -46,6 +50,18 @@ pub struct Intent {
     pub gait: (f64, f64),
     /// Hand goals: left, right (`None` = arm hanging relaxed).
     pub hands: [Option<HandGoal>; 2],
+    /// Footsteps: left, right (`None` = the sinusoidal gait of `gait`).
+    pub feet: Option<[Foot; 2]>,
+}
+
+/// Where one foot is: its place along the facing direction and how high it is lifted.
+#[derive(Debug, Clone, Copy)]
+pub struct Foot {
+    /// World floor point the foot is over, given as the pelvis position at which this foot would
+    /// stand directly below its hip (m); only the component along the facing direction is used.
+    pub at: [f64; 2],
+    /// Swing lift, 0 (planted) to 1 (highest).
+    pub lift: f64,
 }
 
 impl Intent {
@@ -59,6 +75,7 @@ impl Intent {
             head: [0.0; 2],
             gait: (0.0, 0.0),
             hands: [None, None],
+            feet: None,
         }
     }
 }
@@ -149,7 +166,10 @@ impl Poser {
             rots[j] = axis_angle(&(about(X, it.lean / 3.0) * about(Z, it.side_lean / 3.0)));
         }
         rots[15] = axis_angle(&(about(V3::y(), it.head[0]) * about(Z, it.head[1])));
-        self.legs(it.gait, &mut rots);
+        match it.feet {
+            Some(feet) => self.step_legs(it, &feet, &mut rots),
+            None => self.legs(it.gait, &mut rots),
+        }
         let mut trans = V3::new(it.pos[0], it.pos[1], 0.0) - self.rest[0];
         let (g_rot, g_t) = self.fk(&rots);
         trans.z = -self
@@ -187,7 +207,6 @@ impl Poser {
 
     /// Hip flexion, knee flexion and a compensating ankle keep the feet level.
     fn legs(&self, (phase, amp): (f64, f64), rots: &mut [V3; 24]) {
-        const STAND_KNEE: f64 = 0.08;
         for (side, offset) in [(0usize, 0.0), (1, std::f64::consts::PI)] {
             let p = phase + offset;
             let hip = amp * p.sin() + STAND_KNEE / 2.0;
@@ -197,6 +216,46 @@ impl Poser {
             rots[4 + side] = X * knee;
             rots[7 + side] = X * ankle;
         }
+    }
+
+    /// Planted-foot legs: each hip angle is solved so that the foot lies at its footstep along
+    /// the facing direction, the knee flexes with the swing lift and the ankle keeps the foot
+    /// level, so a planted foot stays put while the pelvis moves over it.
+    fn step_legs(&self, it: &Intent, feet: &[Foot; 2], rots: &mut [V3; 24]) {
+        let fwd = [it.yaw.cos(), it.yaw.sin()];
+        for (side, foot) in feet.iter().enumerate() {
+            let knee = STAND_KNEE + SWING_KNEE * foot.lift;
+            let ahead = (foot.at[0] - it.pos[0]) * fwd[0] + (foot.at[1] - it.pos[1]) * fwd[1];
+            let want = self.foot_forward(side, STAND_KNEE / 2.0, STAND_KNEE) + ahead;
+            let hip = self.solve_hip(side, knee, want);
+            rots[1 + side] = X * -hip;
+            rots[4 + side] = X * knee;
+            rots[7 + side] = X * (hip - knee);
+        }
+    }
+
+    /// Forward (rest-frame z) offset of foot joint 10/11 from the pelvis for a level foot.
+    fn foot_forward(&self, side: usize, hip: f64, knee: f64) -> f64 {
+        let r = &self.rest;
+        let (h, k, a, f) = (1 + side, 4 + side, 7 + side, 10 + side);
+        let thigh = about(X, -hip);
+        let shin = thigh * about(X, knee);
+        (r[h] - r[0] + thigh * (r[k] - r[h]) + shin * (r[a] - r[k]) + (r[f] - r[a])).z
+    }
+
+    /// Hip flexion putting the foot `want` metres forward of the pelvis (bisection; the offset
+    /// grows monotonically with flexion over the clamped range).
+    fn solve_hip(&self, side: usize, knee: f64, want: f64) -> f64 {
+        let (mut lo, mut hi) = (-1.0_f64, 1.0_f64);
+        for _ in 0..40 {
+            let mid = 0.5 * (lo + hi);
+            if self.foot_forward(side, mid, knee) < want {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
     }
 
     fn relaxed_hand(
