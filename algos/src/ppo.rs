@@ -123,6 +123,35 @@ impl Ppo {
         Ok(self.to_env_layout(&means, n_envs))
     }
 
+    /// Re-evaluates the current actor on the last rollout's stored inputs and actions:
+    /// `(max |log π(a) − stored log-prob|, mean KL(stored ‖ current))` over active rows.
+    /// Both are ~0 right after a rollout (or after an update with a negligible step): the
+    /// update then sees exactly the policy that acted (same inputs, rows and std).
+    pub fn replay_rollout(&self) -> Result<(f64, f64)> {
+        let (ad, m) = (self.dims.act, self.buf.samples());
+        let means = self.ac.infer_means(&self.buf.actor_in, m)?;
+        let (mut max_dlp, mut kl, mut n) = (0.0_f64, 0.0, 0.0);
+        for a in 0..self.spec.n_agents() {
+            let ls = self
+                .ac
+                .log_std_values(if self.ac.actors.len() == 1 { 0 } else { a })?;
+            for r in a * m..(a + 1) * m {
+                if !self.buf.active[r] {
+                    continue;
+                }
+                let (old, new) = (
+                    &self.buf.means[r * ad..(r + 1) * ad],
+                    &means[r * ad..(r + 1) * ad],
+                );
+                let lp = log_prob_raw(&self.buf.actions[r * ad..(r + 1) * ad], new, &ls);
+                max_dlp = max_dlp.max(f64::from(lp - self.buf.log_probs[r]).abs());
+                kl += kl_raw(old, &ls, new, &ls);
+                n += 1.0;
+            }
+        }
+        Ok((max_dlp, if n > 0.0 { kl / n } else { 0.0 }))
+    }
+
     /// Agent-major actor inputs from env-layout policy observations (normalized, plus ids).
     fn actor_inputs(&self, obs: &[f32], n_envs: usize, _update: bool) -> Vec<f32> {
         let (na, pd) = (self.spec.n_agents(), self.spec.policy_dim());
