@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The whole interplay test suite, on a machine with only the Rust toolchain and
 # Python 3 with pip: builds the workspace, runs the Rust tests, checks every
-# experiment YAML, builds the Python package into .venv and runs pytest.
+# experiment YAML, recomputes the benchmark's baseline rows, builds the Python package
+# into .venv and runs pytest.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -19,6 +20,13 @@ while IFS= read -r -d '' f; do
   esac
 done < <(find experiments -name '*.yaml' -print0 | sort -z)
 echo "checked $found experiment files"
+
+echo "== Benchmark baselines =="
+# The zero-action and random rows of every built-in task, recomputed with the evaluation
+# protocol (retargeting, physics and metrics included) and compared with docs/leaderboard.json.
+# Release build: the retargeting of the 16 test clips at paper settings takes ~1 min there.
+cargo build --release --locked -p interplay-cli
+./target/release/interplay benchmark baselines --check
 
 echo "== Python package =="
 python3 -m venv .venv

@@ -388,3 +388,34 @@ fn a_grid_of_task_runs_becomes_ippo_and_mappo_leaderboard_rows() {
     assert!(ippo.budget_env_steps >= 8, "{}", ippo.budget_env_steps);
     assert!(dir.path().join("leaderboard.md").exists());
 }
+
+#[test]
+fn the_leaderboard_has_protocol_baselines_for_every_task_at_its_frozen_definition() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .join(interplay_benchmark::commands::LEADERBOARD);
+    let board = Leaderboard::load(&path).expect("leaderboard");
+    assert!(!board.entries.is_empty(), "{} is missing", path.display());
+    for info in TASKS {
+        if !matches!(info.test, TestSplit::Clips(_)) {
+            continue;
+        }
+        for method in ["zero-action", "random"] {
+            let e = board
+                .get(info.id, method)
+                .unwrap_or_else(|| panic!("no {method} row for {}", info.id));
+            assert_eq!(
+                e.definition_hash, info.frozen_hash,
+                "{} {method}: rerun `interplay benchmark baselines`",
+                info.id
+            );
+            assert!(!e.seeds.is_empty() && !e.hardware.is_empty() && e.date.len() == 10);
+        }
+    }
+    let md = std::fs::read_to_string(path.with_extension("md")).expect("leaderboard.md");
+    assert_eq!(
+        md,
+        board.to_markdown(),
+        "leaderboard.md is generated from leaderboard.json"
+    );
+}

@@ -11,7 +11,7 @@ use interplay_algos::trainer::Algorithm;
 use interplay_core::env::VecMultiAgentEnv;
 use interplay_envs::InteractionEnv;
 use interplay_experiment::run::{prepare_run_dir, run_dir};
-use interplay_experiment::train::{TrainRunner, build_env, evaluate, train_experiment};
+use interplay_experiment::train::{build_env, evaluate, train_experiment};
 use interplay_experiment::{GridOptions, LoadedExperiment, load_grid, run_grid};
 use pyo3::prelude::*;
 use serde_json::{Value, json};
@@ -132,7 +132,7 @@ pub fn grid_local(
         threads,
         force,
     };
-    let outcomes = py.detach(|| run_grid(&grid, &TrainRunner, &options));
+    let outcomes = py.detach(|| run_grid(&grid, &interplay_benchmark::BenchmarkRunner, &options));
     to_json(&serde_json::to_value(&outcomes).map_err(errors::train)?)
 }
 
