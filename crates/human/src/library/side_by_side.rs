@@ -4,7 +4,7 @@ use super::Variation;
 use super::poser::{Foot, HandGoal, Intent, Poser};
 use super::shape::{ease, window};
 use nalgebra::Vector3;
-use std::f64::consts::{FRAC_PI_2, TAU};
+use std::f64::consts::TAU;
 
 /// Walking forward side by side with A's right arm hooked into B's left.
 pub fn linked_arms(t: f64, v: &Variation, p: &[Poser; 2]) -> [Intent; 2] {
@@ -21,15 +21,15 @@ pub fn linked_arms(t: f64, v: &Variation, p: &[Poser; 2]) -> [Intent; 2] {
     let link = ease(t, 0.1 * v.duration, 0.3 * v.duration);
     let mut a = Intent::stand([x, w_sep / 2.0], 0.0);
     let mut b = Intent::stand([x, -w_sep / 2.0], 0.0);
-    // With footsteps set, `gait` only swings the arms: a quarter cycle ahead of the legs puts
-    // each arm furthest back as the same-side foot lands.
-    a.gait = (phase + FRAC_PI_2, amp * go);
-    b.gait = (phase + 0.3 + FRAC_PI_2, amp * go);
+    // With footsteps set, `gait` only swings the arms. The footsteps run a quarter cycle
+    // behind that phase, so each arm is furthest back as the same-side foot lands.
+    a.gait = (phase, amp * go);
+    b.gait = (phase + 0.3, amp * go);
     let lane = |y: f64, off: f64| {
         [0, 1].map(|side| footstep(t, cycle, off + 0.5 * side as f64, |t| [x_at(t), y]))
     };
-    a.feet = Some(lane(w_sep / 2.0, v.phase / TAU));
-    b.feet = Some(lane(-w_sep / 2.0, (v.phase + 0.3) / TAU));
+    a.feet = Some(lane(w_sep / 2.0, v.phase / TAU - 0.25));
+    b.feet = Some(lane(-w_sep / 2.0, (v.phase + 0.3) / TAU - 0.25));
     let za = p[0].height_of(0) + 0.1;
     let zb = p[1].height_of(0) + 0.14;
     a.hands[1] = Some(HandGoal {
