@@ -44,7 +44,7 @@ fn skate_mm_s(category: &str, variant: usize) -> f64 {
 }
 
 /// Threshold: 60 mm/s, the order of a real walker's planted foot (heel-to-toe roll). The
-/// planted-foot gait measures 6 and 10 mm/s on variants 0 and 1 (a gait that only swings
+/// planted-foot gait measures 9 and 8 mm/s on variants 0 and 1 (a gait that only swings
 /// the legs measured 449 and 490 mm/s, near the 0.55 m/s walking speed); a handshake
 /// measures 0 mm/s.
 #[test]
