@@ -76,7 +76,7 @@ pub const TASKS: &[TaskInfo] = &[
             "pat_on_back_06",
         ]),
         protocol: PROTOCOL,
-        frozen_hash: "",
+        frozen_hash: "bdf4cb3bc5f74a7e244815220133d1605abcdc2f82c8472615d26c73f9eb82ea",
     },
     TaskInfo {
         id: "Hug-H1-v0",
@@ -84,7 +84,7 @@ pub const TASKS: &[TaskInfo] = &[
         yaml: include_str!("../../../experiments/tasks/Hug-H1-v0.yaml"),
         test: TestSplit::Clips(&["hug_05", "hug_06"]),
         protocol: PROTOCOL,
-        frozen_hash: "",
+        frozen_hash: "5a0dd2e22712daacee77b015555d55f9697a7d35afb99ca788aa9be085b12f08",
     },
     TaskInfo {
         id: "Handshake-H1-v0",
@@ -97,7 +97,7 @@ pub const TASKS: &[TaskInfo] = &[
             "high_five_06",
         ]),
         protocol: PROTOCOL,
-        frozen_hash: "",
+        frozen_hash: "e3b00fe3b9580415164873652ff57ee7dc9e1f6642cad892ecceb0c348a62610",
     },
     TaskInfo {
         id: "LinkArms-H1-v0",
@@ -110,7 +110,7 @@ pub const TASKS: &[TaskInfo] = &[
             "shoulder_to_shoulder_06",
         ]),
         protocol: PROTOCOL,
-        frozen_hash: "",
+        frozen_hash: "eecb0476a4a08ffb0233e6ecf631b6c5106bf2572db9e7d46aabb1fb0e24ad2a",
     },
     TaskInfo {
         id: "Dance-H1-v0",
@@ -118,7 +118,7 @@ pub const TASKS: &[TaskInfo] = &[
         yaml: include_str!("../../../experiments/tasks/Dance-H1-v0.yaml"),
         test: TestSplit::Clips(&["dance_holding_hands_05", "dance_holding_hands_06"]),
         protocol: PROTOCOL,
-        frozen_hash: "",
+        frozen_hash: "8a1780b001b604559db5291a5bdd4dc047d55ec60a89c2945214e206bbc2129d",
     },
     TaskInfo {
         id: "InteractionTrack-InterX-H1-v0",
@@ -126,7 +126,7 @@ pub const TASKS: &[TaskInfo] = &[
         yaml: include_str!("../../../experiments/tasks/InteractionTrack-InterX-H1-v0.yaml"),
         test: TestSplit::InterxOfficial,
         protocol: PROTOCOL,
-        frozen_hash: "",
+        frozen_hash: "c5727b92437e5204bec0caa2c69c50433abeb81998fee36b4611047e50e9ae82",
     },
 ];
 

@@ -68,14 +68,14 @@ fn built_in_splits_are_disjoint_and_cover_each_category() {
 
 #[test]
 fn frozen_definitions_have_not_drifted() {
+    let interx = fake_interx();
     for info in TASKS {
         let overrides: Vec<String> = match info.test {
             TestSplit::Clips(_) => Vec::new(),
             TestSplit::InterxOfficial => {
-                let dir = fake_interx();
                 vec![format!(
                     "data.path={}",
-                    dir.path().join("motions").display()
+                    interx.path().join("motions").display()
                 )]
             }
         };
