@@ -16,6 +16,8 @@
 # - reset at frame 0: the evaluation protocol; every training episode plays the clip.
 # Measured (release, 2 shared cores, 3.3 min): deterministic eval before → after training:
 # success 1.0 → 1.0, E_g-MPJPE 178 → 159 mm, E_MPJPE 78 → 79 mm, Contact F1 0 → 0.04.
+# Reproduced on 2026-12-14 (3.0 min, same numbers); seed 1: E_g-MPJPE 179 → 170 mm,
+# E_MPJPE 77 → 83 mm, success 1.0 → 1.0, Contact F1 0 → 0.02.
 # Not yet a clear win on every metric: the training return plateaus (~700 of ~1000) with
 # falls in about half of the episodes, and 400 iterations do not do better.
 # Alternatives measured (2026-12-14, 200 iterations, two runs sharing 2 cores, 4 eval
