@@ -61,22 +61,16 @@ pub fn policy_from_spec(
     }
 }
 
-/// The newest `checkpoints/*.safetensors` of a run directory.
-fn newest_checkpoint(run: &Path) -> Result<PathBuf> {
+/// The newest valid checkpoint of a run directory (corrupt or partial ones are skipped).
+pub(crate) fn newest_checkpoint(run: &Path) -> Result<PathBuf> {
     let dir = run.join("checkpoints");
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .map_err(|e| BenchmarkError::File {
-            path: dir.clone(),
-            message: format!("{e} (is this a run directory?)"),
-        })?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "safetensors"))
-        .collect();
-    files.sort();
-    files.pop().ok_or_else(|| BenchmarkError::File {
-        path: dir,
-        message: "no checkpoint in this run".into(),
-    })
+    match interplay_algos::checkpoint::latest_valid(&dir) {
+        (Some((path, _)), _) => Ok(path),
+        (None, _) => Err(BenchmarkError::File {
+            path: dir,
+            message: "no valid checkpoint (is this a run directory?)".into(),
+        }),
+    }
 }
 
 /// Runs the protocol of `id` for the policy `spec`.

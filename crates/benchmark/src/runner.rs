@@ -2,7 +2,6 @@
 
 use std::path::Path;
 
-use interplay_algos::checkpoint::latest_valid;
 use interplay_experiment::LoadedExperiment;
 use interplay_experiment::run::{Runner, RunnerError};
 use interplay_experiment::train::TrainRunner;
@@ -52,13 +51,7 @@ pub fn as_task(exp: &LoadedExperiment) -> Result<Option<LoadedTask>> {
 
 /// Runs the protocol on the newest valid checkpoint of a run and writes `benchmark.json`.
 pub fn evaluate_run(t: &LoadedTask, run_dir: &Path) -> Result<ProtocolResult> {
-    let dir = run_dir.join("checkpoints");
-    let (Some((ckpt, _)), _) = latest_valid(&dir) else {
-        return Err(BenchmarkError::File {
-            path: dir,
-            message: "no valid checkpoint to evaluate".into(),
-        });
-    };
+    let ckpt = crate::commands::newest_checkpoint(run_dir)?;
     let run = t.start_protocol()?;
     let mut policy = PpoPolicy::load(&ckpt, run.spec(), run_dir.display().to_string())?;
     let result = run_policy(run, &mut policy)?;

@@ -1,24 +1,15 @@
 //! End-to-end: `interplay benchmark ...` and training a task file through the real binary.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 fn repo() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
 fn interplay(args: &[&str], cwd: &Path) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_interplay"))
-        .args(args)
-        .current_dir(cwd)
-        .env("INTERPLAY_LOG", "warn")
-        .output()
-        .expect("run interplay");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
+    common::interplay_in(args, Some(cwd))
 }
 
 /// Scripted references and tiny budgets: the mechanics, not the numbers.

@@ -1,20 +1,11 @@
 //! End-to-end: `interplay config check|show` and `robot info` through the real binary.
 
+mod common;
+
 use std::path::Path;
-use std::process::Command;
 
 fn interplay(args: &[&str], cwd: &Path) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_interplay"))
-        .args(args)
-        .current_dir(cwd)
-        .env("INTERPLAY_LOG", "warn")
-        .output()
-        .expect("run interplay");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
+    common::interplay_in(args, Some(cwd))
 }
 
 fn write(dir: &Path, name: &str, text: &str) {

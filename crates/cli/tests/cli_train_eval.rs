@@ -2,24 +2,16 @@
 //! checkpoints), `train --resume` after a simulated crash, `eval`, `render` (run, clip,
 //! robot) and `report` (table + plots).
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use candle_core::Device;
 use interplay_algos::ppo::Ppo;
 use interplay_core::env::VecMultiAgentEnv;
 
 fn interplay(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_interplay"))
-        .args(args)
-        .env("INTERPLAY_LOG", "warn")
-        .output()
-        .expect("run interplay");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
+    common::interplay_in(args, None)
 }
 
 fn quickstart() -> String {

@@ -1,0 +1,20 @@
+//! Shared by the CLI end-to-end tests: run the real binary.
+
+use std::path::Path;
+use std::process::Command;
+
+/// Runs `interplay args` (in `cwd` if given) with warnings-only logs; returns the exit code,
+/// stdout and stderr.
+pub fn interplay_in(args: &[&str], cwd: Option<&Path>) -> (i32, String, String) {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_interplay"));
+    cmd.args(args).env("INTERPLAY_LOG", "warn");
+    if let Some(dir) = cwd {
+        cmd.current_dir(dir);
+    }
+    let out = cmd.output().expect("run interplay");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
