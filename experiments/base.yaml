@@ -304,6 +304,13 @@ env:
       max_angular_speed: 200.0    # rad/s
       max_penetration: 0.05       # m
 
+# Which registered learner trains (`interplay learners` lists them): ppo (settings under
+# algo:), constant_search (an example baseline), or one a program registered
+# (docs/benchmark.md). Other learners read their settings from a section named after them,
+# e.g. `constant_search: {sigma: 0.1, steps: 100}`; only the selected one's is used.
+learner:
+  name: ppo
+
 # PPO / MAPPO (interplay-algos; rsl_rl defaults).
 algo:
   n_steps: 24                     # rollout steps per env per iteration

@@ -86,6 +86,29 @@ def test_trainer_checkpoint_resumes_exactly(tmp_path):
     assert resumed.train_iteration()["charts/global_step"] != want["charts/global_step"]
 
 
+def test_trainer_runs_the_learner_the_yaml_selects(tmp_path):
+    # `learner.name` picks the registered example learner; its checkpoint resumes exactly too.
+    sets = TINY_TRAIN + [
+        "learner.name=constant_search",
+        "learner.constant_search={sigma: 0.2, steps: 3}",
+    ]
+    path = "experiments/quickstart.yaml"
+    first = interplay._core.Trainer(path, sets, 1, None)
+    m = first.train_iteration()
+    assert m["search/best_score"] >= m["search/candidate_score"]
+    assert first.env_steps == 3
+    ckpt = tmp_path / "cs.safetensors"
+    first.save(str(ckpt))
+    want = first.train_iteration()
+    resumed = interplay._core.Trainer(path, sets, 1, str(ckpt))
+    assert resumed.iteration == 1
+    assert resumed.train_iteration() == want
+    report = json.loads(resumed.evaluate(1))
+    assert report["all"]["episodes"] == 1
+    with pytest.raises(interplay.TrainError, match="written by learner `constant_search`"):
+        interplay._core.Trainer(path, TINY_TRAIN, 1, str(ckpt))
+
+
 def test_console_script(tmp_path, capfd):
     assert cli.main(["config", "check", "experiments/quickstart.yaml"]) == 0
     bad = tmp_path / "bad.yaml"

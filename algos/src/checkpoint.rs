@@ -138,23 +138,7 @@ impl Ppo {
         ] {
             meta.insert(k.to_owned(), v);
         }
-        meta.insert("checksum".into(), entries_checksum(&entries, &meta));
-        let views: Vec<(String, TensorView)> = entries
-            .iter()
-            .map(|e| {
-                TensorView::new(e.dtype, e.shape.clone(), &e.bytes).map(|v| (e.name.clone(), v))
-            })
-            .collect::<std::result::Result<_, _>>()
-            .map_err(|e| AlgoError::Checkpoint {
-                path: path.to_owned(),
-                msg: e.to_string(),
-            })?;
-        let bytes =
-            safetensors::serialize(views, Some(meta)).map_err(|e| AlgoError::Checkpoint {
-                path: path.to_owned(),
-                msg: e.to_string(),
-            })?;
-        write_atomic(path, &bytes)
+        write_checkpoint(path, &entries, meta)
     }
 
     /// Loads a checkpoint written by [`Ppo::save`] for envs shaped like `spec`.
@@ -229,12 +213,162 @@ impl Ppo {
     }
 }
 
-/// Checks that `path` is a complete, uncorrupted checkpoint; returns its iteration.
+/// Checksums `entries` and `meta` and writes them as one safetensors file (atomically).
+fn write_checkpoint(
+    path: &Path,
+    entries: &[Entry],
+    mut meta: HashMap<String, String>,
+) -> Result<()> {
+    let err = |msg: String| AlgoError::Checkpoint {
+        path: path.to_owned(),
+        msg,
+    };
+    meta.insert("checksum".into(), entries_checksum(entries, &meta));
+    let views: Vec<(String, TensorView)> = entries
+        .iter()
+        .map(|e| TensorView::new(e.dtype, e.shape.clone(), &e.bytes).map(|v| (e.name.clone(), v)))
+        .collect::<std::result::Result<_, _>>()
+        .map_err(|e| err(e.to_string()))?;
+    let bytes = safetensors::serialize(views, Some(meta)).map_err(|e| err(e.to_string()))?;
+    write_atomic(path, &bytes)
+}
+
+/// Format tag of [`LearnerCheckpoint`] files.
+pub const LEARNER_FORMAT: &str = "interplay-learner-v1";
+
+/// The checkpoint container of any other learner than PPO: named f32 tensors and string
+/// metadata, with the same atomic write, checksum, iteration and env-schedule fields as PPO's,
+/// so [`latest_valid`], resume and evaluation treat every learner's run directory alike.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct LearnerCheckpoint {
+    /// The registered learner name that reads the file back.
+    pub learner: String,
+    /// Completed iterations.
+    pub iteration: u64,
+    /// The env's schedule state at the checkpoint (see [`VecMultiAgentEnv::schedule_state`]).
+    ///
+    /// [`VecMultiAgentEnv::schedule_state`]: interplay_core::env::VecMultiAgentEnv::schedule_state
+    pub env_schedule: Vec<f64>,
+    /// The learner's tensors, flat.
+    pub tensors: std::collections::BTreeMap<String, Vec<f32>>,
+    /// The learner's other state, as text (keys other than the reserved `format`, `learner`,
+    /// `iteration`, `env_schedule`, `checksum`).
+    pub meta: std::collections::BTreeMap<String, String>,
+}
+
+const RESERVED: [&str; 5] = ["format", "learner", "iteration", "env_schedule", "checksum"];
+
+impl LearnerCheckpoint {
+    /// Writes the checkpoint to `path` atomically.
+    pub fn save(&self, path: &Path) -> Result<()> {
+        let entries: Vec<Entry> = self
+            .tensors
+            .iter()
+            .map(|(k, v)| f32_entry(k.clone(), v))
+            .collect();
+        let mut meta: HashMap<String, String> = HashMap::new();
+        for (k, v) in &self.meta {
+            if RESERVED.contains(&k.as_str()) {
+                return Err(AlgoError::Checkpoint {
+                    path: path.to_owned(),
+                    msg: format!("metadata key `{k}` is reserved"),
+                });
+            }
+            meta.insert(k.clone(), v.clone());
+        }
+        meta.insert("format".into(), LEARNER_FORMAT.into());
+        meta.insert("learner".into(), self.learner.clone());
+        meta.insert("iteration".into(), self.iteration.to_string());
+        meta.insert("env_schedule".into(), bits_text(&self.env_schedule));
+        write_checkpoint(path, &entries, meta)
+    }
+
+    /// Reads a checkpoint written by [`LearnerCheckpoint::save`] (checksum verified).
+    pub fn load(path: &Path) -> Result<Self> {
+        let bytes = std::fs::read(path).map_err(|e| io_err(path, e))?;
+        let ck = Reader::new(path, &bytes)?;
+        if ck.meta("format")? != LEARNER_FORMAT {
+            return Err(ck.err(format!("metadata `format` is not {LEARNER_FORMAT}")));
+        }
+        let mut tensors = std::collections::BTreeMap::new();
+        for (name, view) in ck.st.tensors() {
+            let n = view.shape().iter().product();
+            tensors.insert(name.clone(), ck.f32(&name, n)?);
+        }
+        let env_schedule = parse_bits(ck.meta("env_schedule")?)
+            .ok_or_else(|| ck.err("metadata `env_schedule`".into()))?;
+        let meta = ck
+            .meta
+            .iter()
+            .filter(|(k, _)| !RESERVED.contains(&k.as_str()))
+            .map(|(k, v)| (k.clone(), v.clone()))
+            .collect();
+        Ok(Self {
+            learner: ck.meta("learner")?.to_owned(),
+            iteration: ck.parse("iteration")?,
+            env_schedule,
+            tensors,
+            meta,
+        })
+    }
+
+    /// A metadata entry, or an error naming the file and key.
+    pub fn meta_str(&self, path: &Path, key: &str) -> Result<&str> {
+        self.meta
+            .get(key)
+            .map(String::as_str)
+            .ok_or_else(|| AlgoError::Checkpoint {
+                path: path.to_owned(),
+                msg: format!("missing metadata `{key}`"),
+            })
+    }
+
+    /// A tensor, or an error naming the file, the tensor and the expected length.
+    pub fn tensor(&self, path: &Path, name: &str, len: usize) -> Result<&[f32]> {
+        match self.tensors.get(name) {
+            Some(t) if t.len() == len => Ok(t),
+            found => Err(AlgoError::Checkpoint {
+                path: path.to_owned(),
+                msg: format!(
+                    "tensor `{name}`: {}, expected [{len}]",
+                    found.map_or_else(|| "missing".to_owned(), |t| format!("[{}]", t.len()))
+                ),
+            }),
+        }
+    }
+}
+
+/// The learner that wrote a checkpoint: `ppo` for PPO files, the `learner` entry otherwise.
+pub fn learner_of(path: &Path) -> Result<String> {
+    let bytes = std::fs::read(path).map_err(|e| io_err(path, e))?;
+    let ck = Reader::new(path, &bytes)?;
+    match ck.meta("format")? {
+        FORMAT => Ok("ppo".into()),
+        LEARNER_FORMAT => Ok(ck.meta("learner")?.to_owned()),
+        other => Err(ck.err(format!("unknown checkpoint format `{other}`"))),
+    }
+}
+
+/// The env schedule state saved in a checkpoint of any learner (empty if it has none).
+pub fn env_schedule_of(path: &Path) -> Result<Vec<f64>> {
+    let bytes = std::fs::read(path).map_err(|e| io_err(path, e))?;
+    let ck = Reader::new(path, &bytes)?;
+    match ck.meta.get("env_schedule") {
+        Some(text) => parse_bits(text).ok_or_else(|| ck.err("metadata `env_schedule`".into())),
+        None => Ok(Vec::new()),
+    }
+}
+
+/// Checks that `path` is a complete, uncorrupted checkpoint (of PPO or any other learner);
+/// returns its iteration.
 pub fn verify(path: &Path) -> Result<u64> {
     let bytes = std::fs::read(path).map_err(|e| io_err(path, e))?;
     let ck = Reader::new(path, &bytes)?;
-    if ck.meta("format")? != FORMAT {
-        return Err(ck.err(format!("metadata `format` is not {FORMAT}")));
+    let format = ck.meta("format")?;
+    if format != FORMAT && format != LEARNER_FORMAT {
+        return Err(ck.err(format!(
+            "metadata `format` is `{format}`, not {FORMAT} or {LEARNER_FORMAT}"
+        )));
     }
     ck.parse("iteration")
 }

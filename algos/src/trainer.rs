@@ -12,7 +12,7 @@
 use std::path::{Path, PathBuf};
 
 use indicatif::{ProgressBar, ProgressStyle};
-use interplay_core::env::{StepOutput, VecMultiAgentEnv};
+use interplay_core::env::{EnvSpec, StepOutput, VecMultiAgentEnv};
 
 use crate::error::{AlgoError, Result};
 use crate::logger::MetricsLogger;
@@ -149,24 +149,44 @@ fn progress_bar(opts: &TrainOptions) -> ProgressBar {
     bar
 }
 
-/// Where a resumed PPO run continues from.
-pub struct Resumed {
+impl<T: Algorithm + ?Sized> Algorithm for Box<T> {
+    fn train_iteration(&mut self, env: &mut dyn VecMultiAgentEnv) -> Result<Metrics> {
+        (**self).train_iteration(env)
+    }
+    fn iteration(&self) -> u64 {
+        (**self).iteration()
+    }
+    fn save_checkpoint(&self, path: &Path, env_schedule: &[f64]) -> Result<()> {
+        (**self).save_checkpoint(path, env_schedule)
+    }
+    fn restart_episodes(&mut self, env: &mut dyn VecMultiAgentEnv) -> Result<()> {
+        (**self).restart_episodes(env)
+    }
+}
+
+/// Where a resumed run continues from.
+pub struct Resumed<A> {
     /// The learner as of the checkpoint, its env reset as the uninterrupted run's was.
-    pub ppo: Ppo,
+    pub learner: A,
     /// The checkpoint used.
     pub checkpoint: PathBuf,
     /// Newer checkpoints that were rejected (corrupt, partial), with the reason.
     pub rejected: Vec<AlgoError>,
 }
 
-/// Loads the newest valid checkpoint of `run_dir/checkpoints` (falling back past corrupt or
-/// partial ones), restores `env`'s schedule state and restarts its episodes exactly as the
-/// uninterrupted run did after that checkpoint. `Ok(None)`: nothing to resume from.
-pub fn resume_ppo(
+/// Loads the newest valid checkpoint of `run_dir/checkpoints` with `load` (falling back past
+/// corrupt or partial ones), restores `env`'s schedule state from what `load` returns and
+/// restarts its episodes exactly as the uninterrupted run did after that checkpoint.
+/// `Ok(None)`: nothing to resume from.
+pub fn resume_with<A, E>(
     run_dir: &Path,
     env: &mut dyn VecMultiAgentEnv,
-    device: &candle_core::Device,
-) -> Result<Option<Resumed>> {
+    load: impl FnOnce(&Path, &EnvSpec) -> std::result::Result<(A, Vec<f64>), E>,
+) -> std::result::Result<Option<Resumed<A>>, E>
+where
+    A: Algorithm,
+    E: From<AlgoError>,
+{
     let (found, rejected) = crate::checkpoint::latest_valid(&run_dir.join("checkpoints"));
     for r in &rejected {
         tracing::warn!("skipping checkpoint: {r}");
@@ -174,14 +194,25 @@ pub fn resume_ppo(
     let Some((checkpoint, _)) = found else {
         return Ok(None);
     };
-    let (mut ppo, schedule) = Ppo::load_with_schedule(&checkpoint, env.spec(), device)?;
+    let (mut learner, schedule) = load(&checkpoint, env.spec())?;
     if !schedule.is_empty() {
-        env.set_schedule_state(&schedule)?;
+        env.set_schedule_state(&schedule).map_err(AlgoError::from)?;
     }
-    ppo.restart_episodes(env)?;
+    learner.restart_episodes(env)?;
     Ok(Some(Resumed {
-        ppo,
+        learner,
         checkpoint,
         rejected,
     }))
+}
+
+/// [`resume_with`] for PPO.
+pub fn resume_ppo(
+    run_dir: &Path,
+    env: &mut dyn VecMultiAgentEnv,
+    device: &candle_core::Device,
+) -> Result<Option<Resumed<Ppo>>> {
+    resume_with(run_dir, env, |path, spec| {
+        Ppo::load_with_schedule(path, spec, device)
+    })
 }

@@ -240,7 +240,7 @@ fn a_crashed_run_resumes_past_a_corrupt_checkpoint_bit_for_bit() {
     assert_eq!(resumed.rejected.len(), 1, "{:?}", resumed.rejected);
     assert!(resumed.rejected[0].to_string().contains("iter_000004"));
     assert_eq!(env_c.calls, 2, "schedule state restored");
-    let mut ppo = resumed.ppo;
+    let mut ppo = resumed.learner;
     train(&mut ppo, &mut env_c, &opts(dir.path())).expect("resume training");
 
     assert_eq!(params(&straight), params(&ppo), "parameters differ");
@@ -299,4 +299,54 @@ fn the_trainer_ends_every_iteration_on_the_env_and_logs_its_metrics() {
     let last = interplay_algos::trainer::train(&mut ppo, &mut env, &opts).expect("train");
     assert_eq!(env.calls, 3);
     assert_eq!(last.get("schedule/calls"), Some(&3.0));
+}
+
+#[test]
+fn a_learner_checkpoint_round_trips_and_shares_the_checks_of_ppo_files() {
+    use interplay_algos::checkpoint::{
+        LearnerCheckpoint, env_schedule_of, latest_valid, learner_of, verify,
+    };
+    let dir = tempfile::tempdir().expect("tmp");
+    let ck = LearnerCheckpoint {
+        learner: "es".into(),
+        iteration: 7,
+        env_schedule: vec![0.25, f64::NEG_INFINITY, 1e-300],
+        tensors: [("best".to_owned(), vec![1.5, -2.0, 0.0])].into(),
+        meta: [("sigma".to_owned(), "0.1".to_owned())].into(),
+    };
+    let ckpts = dir.path().join("checkpoints");
+    std::fs::create_dir_all(&ckpts).expect("dir");
+    let path = ckpts.join("iter_000007.safetensors");
+    ck.save(&path).expect("save");
+    assert_eq!(LearnerCheckpoint::load(&path).expect("load"), ck);
+    assert_eq!(verify(&path).expect("valid"), 7);
+    assert_eq!(learner_of(&path).expect("learner"), "es");
+    assert_eq!(env_schedule_of(&path).expect("schedule"), ck.env_schedule);
+    assert_eq!(
+        ck.tensor(&path, "best", 3).expect("best"),
+        &[1.5, -2.0, 0.0]
+    );
+    let wrong = ck.tensor(&path, "best", 4).expect_err("length");
+    assert!(wrong.to_string().contains("expected [4]"), "{wrong}");
+
+    // A PPO file says `ppo`; a reserved key is refused; a corrupt newer file is skipped.
+    let ppo = Ppo::new(config(true), VecRendezvous::new(2).spec(), &Device::Cpu).expect("ppo");
+    let ppo_path = dir.path().join("ppo.safetensors");
+    ppo.save(&ppo_path).expect("save");
+    assert_eq!(learner_of(&ppo_path).expect("learner"), "ppo");
+    let mut reserved = ck.clone();
+    reserved.meta.insert("iteration".into(), "9".into());
+    assert!(reserved.save(&dir.path().join("r.safetensors")).is_err());
+    let newer = ckpts.join("iter_000008.safetensors");
+    let mut bytes = std::fs::read(&path).expect("read");
+    let last = bytes.len() - 1;
+    bytes[last] ^= 0x40;
+    std::fs::write(&newer, &bytes).expect("write");
+    let (found, rejected) = latest_valid(&ckpts);
+    assert_eq!(found.expect("a valid one").1, 7);
+    assert!(
+        rejected[0].to_string().contains("checksum"),
+        "{:?}",
+        rejected
+    );
 }

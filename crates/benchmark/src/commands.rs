@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use crate::error::{BenchmarkError, Result};
 use crate::leaderboard::{Entry, Leaderboard, SeedMetrics};
-use crate::policy::{Policy, PpoPolicy, RandomPolicy, ZeroPolicy};
+use crate::policy::{Policy, RandomPolicy, TrainedPolicy, ZeroPolicy};
 use crate::protocol::{ProtocolResult, run_policy};
 use crate::task::{TASKS, task};
 
@@ -56,7 +56,7 @@ pub fn policy_from_spec(
             } else {
                 path.to_owned()
             };
-            Ok(Box::new(PpoPolicy::load(&ckpt, env, spec)?))
+            Ok(Box::new(TrainedPolicy::load(&ckpt, env, spec)?))
         }
     }
 }

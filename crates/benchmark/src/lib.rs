@@ -4,13 +4,13 @@
 //! - [`task`]: versioned task ids (`InteractionTrack-H1-v0`, `Hug-H1-v0`, ...) with frozen,
 //!   hashed definitions and fixed train/test splits;
 //! - [`protocol`]: the evaluation protocol, steppable from Rust or Python;
-//! - [`policy`]: the [`policy::Policy`] trait with zero, random and trained-PPO policies;
+//! - [`policy`]: the [`policy::Policy`] trait with zero, random and trained policies (a
+//!   checkpoint of any registered learner, see `interplay_experiment::learner`);
 //! - [`leaderboard`]: results per task and method with budget and hardware, rendered as
 //!   Markdown (mean ± 95 % CI, IQM with bootstrap intervals).
 
 pub mod commands;
 pub mod error;
-pub mod example;
 mod interx;
 pub mod leaderboard;
 pub mod policy;
@@ -20,7 +20,7 @@ pub mod task;
 
 pub use error::{BenchmarkError, Result};
 pub use leaderboard::{Entry, Leaderboard, SeedMetrics};
-pub use policy::{Policy, PpoPolicy, RandomPolicy, ZeroPolicy};
+pub use policy::{Policy, RandomPolicy, TrainedPolicy, ZeroPolicy};
 pub use protocol::{Protocol, ProtocolResult, ProtocolRun, run_policy};
 pub use runner::BenchmarkRunner;
 pub use task::{LoadedTask, TASKS, TaskInfo, TestSplit, task};

@@ -2,9 +2,8 @@
 
 use std::path::Path;
 
-use candle_core::Device;
-use interplay_algos::ppo::Ppo;
 use interplay_core::env::EnvSpec;
+use interplay_experiment::learner::{Learner, load_for_eval};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -57,33 +56,34 @@ impl Policy for RandomPolicy {
     }
 }
 
-/// A trained PPO/MAPPO actor, acting with its deterministic means.
-pub struct PpoPolicy {
-    ppo: Ppo,
+/// A trained policy: a checkpoint of any registered learner (PPO/MAPPO, the example
+/// `constant_search`, or one a program registered), acting deterministically.
+pub struct TrainedPolicy {
+    learner: Box<dyn Learner>,
     name: String,
 }
 
-impl PpoPolicy {
-    /// Loads a checkpoint written by `interplay train` for envs shaped like `spec`.
+impl TrainedPolicy {
+    /// Loads a checkpoint written by `interplay train` for envs shaped like `spec`; the file
+    /// says which learner reads it.
     pub fn load(path: &Path, spec: &EnvSpec, name: impl Into<String>) -> Result<Self> {
-        let ppo =
-            Ppo::load_for_eval(path, spec, &Device::Cpu).map_err(|e| BenchmarkError::Policy {
-                policy: path.display().to_string(),
-                message: e.to_string(),
-            })?;
+        let learner = load_for_eval(path, spec).map_err(|e| BenchmarkError::Policy {
+            policy: path.display().to_string(),
+            message: e.to_string(),
+        })?;
         Ok(Self {
-            ppo,
+            learner,
             name: name.into(),
         })
     }
 }
 
-impl Policy for PpoPolicy {
+impl Policy for TrainedPolicy {
     fn name(&self) -> String {
         self.name.clone()
     }
     fn act(&mut self, _spec: &EnvSpec, policy_obs: &[f32]) -> Result<Vec<f32>> {
-        self.ppo
+        self.learner
             .act_deterministic(policy_obs)
             .map_err(|e| BenchmarkError::Policy {
                 policy: self.name.clone(),

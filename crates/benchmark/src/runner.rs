@@ -8,7 +8,7 @@ use interplay_experiment::train::TrainRunner;
 use serde_json::Value;
 
 use crate::error::{BenchmarkError, Result};
-use crate::policy::PpoPolicy;
+use crate::policy::TrainedPolicy;
 use crate::protocol::{ProtocolResult, run_policy};
 use crate::task::{LoadedTask, task};
 
@@ -53,7 +53,7 @@ pub fn as_task(exp: &LoadedExperiment) -> Result<Option<LoadedTask>> {
 pub fn evaluate_run(t: &LoadedTask, run_dir: &Path) -> Result<ProtocolResult> {
     let ckpt = crate::commands::newest_checkpoint(run_dir)?;
     let run = t.start_protocol()?;
-    let mut policy = PpoPolicy::load(&ckpt, run.spec(), run_dir.display().to_string())?;
+    let mut policy = TrainedPolicy::load(&ckpt, run.spec(), run_dir.display().to_string())?;
     let result = run_policy(run, &mut policy)?;
     let path = run_dir.join("benchmark.json");
     let text = serde_json::to_string_pretty(&result).unwrap_or_default() + "\n";

@@ -308,12 +308,17 @@ fn a_grid_cell_of_a_task_trains_then_runs_the_protocol() {
 #[test]
 fn a_new_rust_learner_trains_with_the_driver_and_is_evaluated_by_the_protocol() {
     use interplay_algos::trainer::{Algorithm, TrainOptions, train};
-    use interplay_benchmark::example::ConstantSearch;
+    use interplay_benchmark::TrainedPolicy;
     use interplay_core::env::VecMultiAgentEnv;
+    use interplay_experiment::learner::{ConstantSearch, ConstantSearchParams};
 
     let t = scripted("Handshake-H1-v0");
     let mut env = interplay_experiment::data::build_env(&t.train, 2, false).expect("env");
-    let mut learner = ConstantSearch::new(env.spec(), 5, 0.2, 10);
+    let params = ConstantSearchParams {
+        sigma: 0.2,
+        steps: 10,
+    };
+    let mut learner = ConstantSearch::new(env.spec(), 5, params);
     let dir = tempfile::tempdir().expect("tmp");
     let opts = TrainOptions {
         iterations: 6,
@@ -325,14 +330,14 @@ fn a_new_rust_learner_trains_with_the_driver_and_is_evaluated_by_the_protocol() 
     assert_eq!(learner.iteration(), 6);
     // The (1+1) rule keeps the best candidate: its score bounds every candidate's.
     assert!(last["search/best_score"] >= last["search/candidate_score"]);
-    let saved: ConstantSearch = serde_json::from_str(
-        &std::fs::read_to_string(dir.path().join("checkpoints/iter_000006.safetensors"))
-            .expect("checkpoint"),
-    )
-    .expect("json");
+    let ckpt = dir.path().join("checkpoints/iter_000006.safetensors");
+    let (saved, _) = ConstantSearch::load(&ckpt, env.spec()).expect("loads");
     assert_eq!(saved, learner);
 
-    let result = run_policy(t.start_protocol().expect("starts"), &mut learner).expect("runs");
+    // The protocol loads the checkpoint through the learner registry (1 env, not 2).
+    let run = t.start_protocol().expect("starts");
+    let mut policy = TrainedPolicy::load(&ckpt, run.spec(), "constant-search").expect("policy");
+    let result = run_policy(run, &mut policy).expect("runs");
     assert_eq!(result.policy, "constant-search");
     assert_eq!(result.report.all.episodes, 4);
 }

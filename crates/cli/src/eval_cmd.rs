@@ -7,11 +7,10 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
-use candle_core::Device;
-use interplay_algos::ppo::Ppo;
 use interplay_core::env::VecMultiAgentEnv;
 use interplay_experiment::LoadedExperiment;
 use interplay_experiment::eval::{VideoOptions, VideoRecorder, eval_json, evaluate};
+use interplay_experiment::learner::load_for_eval;
 use interplay_experiment::train::{build_env, write_json};
 
 /// What `eval` and `render` act on.
@@ -84,14 +83,14 @@ pub fn eval(
     let out = out.map_or_else(|| t.run_dir.join("eval"), Path::to_owned);
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
     let mut env = build_env(&exp, 1, true)?;
-    let ppo = Ppo::load_for_eval(&t.checkpoint, env.spec(), &Device::Cpu)?;
+    let policy = load_for_eval(&t.checkpoint, env.spec()).map_err(|e| anyhow::anyhow!("{e}"))?;
     let episodes = episodes.unwrap_or(exp.experiment.run.eval_episodes);
     let rec = video.then(|| VideoRecorder {
         dir: out.join("videos"),
         options: VideoOptions::default(),
     });
     let seed = exp.experiment.run.seeds.first().copied().unwrap_or(0);
-    let ev = evaluate(&ppo, &mut env, seed, episodes, rec.as_ref())
+    let ev = evaluate(policy.as_ref(), &mut env, seed, episodes, rec.as_ref())
         .map_err(|e| anyhow::anyhow!("{e}"))?;
     let mut json = eval_json(None, &ev, &out);
     if let Some(o) = json.as_object_mut() {
@@ -161,7 +160,7 @@ pub fn render_run(
     let t = resolve_target(run_dir)?;
     let exp = load_run(&t.run_dir, clip, &[])?;
     let mut env = build_env(&exp, 1, true)?;
-    let ppo = Ppo::load_for_eval(&t.checkpoint, env.spec(), &Device::Cpu)?;
+    let policy = load_for_eval(&t.checkpoint, env.spec()).map_err(|e| anyhow::anyhow!("{e}"))?;
     let tmp = out.with_extension("frames");
     let rec = VideoRecorder {
         dir: tmp.clone(),
@@ -172,7 +171,8 @@ pub fn render_run(
         },
     };
     let seed = exp.experiment.run.seeds.first().copied().unwrap_or(0);
-    let ev = evaluate(&ppo, &mut env, seed, 1, Some(&rec)).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let ev = evaluate(policy.as_ref(), &mut env, seed, 1, Some(&rec))
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
     let first = ev
         .videos
         .first()

@@ -70,7 +70,10 @@ enum Command {
         #[arg(long, default_value_t = 480)]
         height: u32,
     },
-    /// Train one experiment: env from the YAML → PPO/MAPPO → evaluation, into runs/<name>/<run-id>/.
+    /// The learners `learner.name` can select (built-in ones and any a program registered).
+    Learners,
+    /// Train one experiment: env from the YAML → the selected learner (PPO/MAPPO by default) →
+    /// evaluation, into runs/<name>/<run-id>/.
     Train {
         /// The experiment YAML (optional with `--resume <run-dir>`).
         file: Option<PathBuf>,
@@ -324,6 +327,11 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Command::Motion(MotionCommand::Export { clip, out }) => {
             motion_cmd::export(&clip, &out).map_err(Failure::input)?;
             println!("wrote {}", out.display());
+        }
+        Command::Learners => {
+            for k in interplay_experiment::learner::learners() {
+                println!("{:<18} {}", k.name, k.about);
+            }
         }
         Command::Contacts { clip } => {
             print!("{}", motion_cmd::contacts(&clip).map_err(Failure::input)?)

@@ -9,7 +9,7 @@ use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use interplay_algos::ppo::Ppo;
+use crate::learner::Learner;
 use interplay_core::env::{StepOutput, VecMultiAgentEnv};
 use interplay_envs::{EvalReport, EvalSummary, InteractionEnv};
 use interplay_render::{
@@ -84,7 +84,7 @@ struct Recording {
 
 /// Rolls out the deterministic policy until `episodes` episodes have finished in total.
 pub fn evaluate(
-    ppo: &Ppo,
+    policy: &dyn Learner,
     env: &mut InteractionEnv,
     seed: u64,
     episodes: usize,
@@ -121,7 +121,7 @@ pub fn evaluate(
             }
             video_seconds += t.elapsed().as_secs_f64();
         }
-        let actions = ppo.act_deterministic(&out.policy_obs)?;
+        let actions = policy.act_deterministic(&out.policy_obs)?;
         env.step(&actions, &mut out)?;
         records.extend(env.take_records());
         if out.episode_done.first() == Some(&true)

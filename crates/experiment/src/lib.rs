@@ -5,15 +5,18 @@
 //! types alone cannot (files exist, the robot loads, seeds are given).
 //!
 //! Sections: `name`, `description`, `robot`, `data` and `retarget` (where the reference
-//! motions come from; [`data`] loads and retargets them, with a cache), `env`, `algo`, `run`.
+//! motions come from; [`data`] loads and retargets them, with a cache), `env`, `learner`
+//! (which registered [`learner`] trains), `algo` (PPO's settings), `run`.
 //!
 //! [`grid`] expands grid files (experiments × axes × seeds) into cells; [`run`]
 //! prepares run directories and runs cells on local workers, each failure kept to
 //! its own cell.
 
+mod constant_search;
 pub mod data;
 pub mod eval;
 pub mod grid;
+pub mod learner;
 pub mod plot;
 pub mod report;
 pub mod run;
@@ -23,7 +26,9 @@ pub mod train;
 
 pub use grid::{Cell, Grid, GridSpec, load_grid};
 pub use run::{GridOptions, Runner, run_grid};
-pub use schema::{DataSection, DataSource, Experiment, RetargetSection, RobotSection, RunSection};
+pub use schema::{
+    DataSection, DataSource, Experiment, LearnerSection, RetargetSection, RobotSection, RunSection,
+};
 
 use std::path::{Path, PathBuf};
 
@@ -71,11 +76,22 @@ pub fn from_config(config: Config) -> Result<LoadedExperiment, ExperimentError> 
 }
 
 impl LoadedExperiment {
-    /// Checks what the types cannot: the robot loads and the run section is usable.
+    /// Checks what the types cannot: the robot loads, the run section is usable and the learner
+    /// is registered and accepts its params.
     pub fn validate(&self) -> Result<(), ExperimentError> {
         self.robot()?;
         if self.experiment.run.seeds.is_empty() {
             return Err(self.invalid("run.seeds", "give at least one seed".into()));
+        }
+        let section = &self.experiment.learner;
+        learner::learner_kind(&section.name).map_err(|e| self.invalid("learner.name", e))?;
+        // Every settings section belongs to a registered learner and passes its check, so a
+        // typo in the name of a learner a grid axis selects later is caught now.
+        for (name, params) in &section.settings {
+            let key = format!("learner.{name}");
+            let kind = learner::learner_kind(name)
+                .map_err(|e| self.invalid(&key, format!("no such learner section: {e}")))?;
+            (kind.check)(params).map_err(|e| self.invalid(&key, e))?;
         }
         Ok(())
     }

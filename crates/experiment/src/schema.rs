@@ -26,12 +26,51 @@ pub struct Experiment {
     /// The multi-agent env: task, clips, observations, rewards, curriculum, terminations, sim.
     #[serde(default)]
     pub env: interplay_envs::EnvConfig,
-    /// PPO / MAPPO settings.
+    /// Which registered learner trains (see [`crate::learner`]).
+    #[serde(default)]
+    pub learner: LearnerSection,
+    /// PPO / MAPPO settings (the `ppo` learner's).
     #[serde(default)]
     pub algo: interplay_algos::config::PpoConfig,
     /// Seeds, output directory, threads.
     #[serde(default)]
     pub run: RunSection,
+}
+
+/// The learner: a name from the registry, and settings sections keyed by learner name
+/// (`learner.constant_search.sigma`), so a grid can compare learners with one file: each
+/// reads only its own section.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LearnerSection {
+    /// A registered learner (`ppo`, `constant_search`, or one a program registered). Default `ppo`.
+    #[serde(default = "default_learner")]
+    pub name: String,
+    /// Settings of learners by name (`ppo` reads `algo:` instead and has none).
+    #[serde(flatten)]
+    pub settings: serde_json::Map<String, serde_json::Value>,
+}
+
+impl Default for LearnerSection {
+    fn default() -> Self {
+        Self {
+            name: default_learner(),
+            settings: serde_json::Map::new(),
+        }
+    }
+}
+
+impl LearnerSection {
+    /// The selected learner's settings (an empty map when it has no section).
+    pub fn params(&self) -> serde_json::Value {
+        self.settings
+            .get(&self.name)
+            .cloned()
+            .unwrap_or_else(|| serde_json::Value::Object(serde_json::Map::new()))
+    }
+}
+
+fn default_learner() -> String {
+    "ppo".into()
 }
 
 /// Which robot model to use.

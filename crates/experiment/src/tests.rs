@@ -67,3 +67,43 @@ fn override_can_fix_a_bad_value() {
     let loaded = load(&f, &["robot.name=h1".into()]).expect("override fixes it");
     assert_eq!(loaded.experiment.robot.name, "h1");
 }
+
+#[test]
+fn constant_search_settings_default_and_reject_bad_values() {
+    use crate::learner::ConstantSearchParams;
+    let d = ConstantSearchParams::from_value(&serde_json::json!({})).expect("defaults");
+    assert_eq!((d.sigma, d.steps), (0.1, 100));
+    let p = ConstantSearchParams::from_value(&serde_json::json!({"steps": 7})).expect("steps");
+    assert_eq!((p.sigma, p.steps), (0.1, 7));
+    for (bad, says) in [
+        (serde_json::json!({"sigma": 0.0}), "sigma: must be > 0"),
+        (serde_json::json!({"steps": 0}), "steps: must be at least 1"),
+        (serde_json::json!({"step": 3}), "unknown field `step`"),
+        (serde_json::json!([1]), "expected a map of settings"),
+        (serde_json::json!({"steps": "many"}), "invalid type"),
+    ] {
+        let e = ConstantSearchParams::from_value(&bad).expect_err("bad");
+        assert!(e.contains(says), "{bad}: {e}");
+    }
+}
+
+#[test]
+fn the_learner_section_names_a_registered_learner_with_the_line_of_the_key() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let file = dir.path().join("e.yaml");
+    std::fs::write(&file, "name: e\nlearner:\n  name: sac\n").expect("write");
+    let e = crate::load(&file, &[]).expect_err("unknown learner");
+    let text = e.to_string();
+    assert!(text.contains("e.yaml:3"), "{text}");
+    assert!(
+        text.contains("learner.name") && text.contains("constant_search"),
+        "{text}"
+    );
+    std::fs::write(
+        &file,
+        "name: e\nlearner:\n  name: constant_search\n  constant_search: {steps: 5}\n",
+    )
+    .expect("write");
+    let exp = crate::load(&file, &[]).expect("loads").experiment;
+    assert_eq!(exp.learner.params(), serde_json::json!({"steps": 5}));
+}

@@ -1,4 +1,5 @@
-//! `interplay train`: references → env → PPO/MAPPO → evaluation, into a run directory.
+//! `interplay train`: references → env → the selected learner (PPO/MAPPO by default) →
+//! evaluation, into a run directory.
 //!
 //! Run directory contents: `config.resolved.yaml`, `config.hash`, `metrics.jsonl`,
 //! `metrics.csv`, `checkpoints/*.safetensors`, `eval_initial.json`, `eval.json`,
@@ -12,9 +13,7 @@
 
 use std::path::Path;
 
-use candle_core::Device;
-use interplay_algos::ppo::Ppo;
-use interplay_algos::trainer::{TrainOptions, resume_ppo, train_with};
+use interplay_algos::trainer::{TrainOptions, resume_with, train_with};
 use interplay_core::env::VecMultiAgentEnv;
 use interplay_envs::{EvalReport, InteractionEnv};
 use serde_json::{Value, json};
@@ -22,6 +21,7 @@ use serde_json::{Value, json};
 use crate::LoadedExperiment;
 pub use crate::data::{build_env, references};
 use crate::eval::{Evaluation, VideoOptions, VideoRecorder, eval_json, summary_metrics};
+use crate::learner::{Learner, LearnerInit, learner_kind};
 use crate::run::{Runner, RunnerError};
 
 /// How [`train_experiment_with`] runs.
@@ -56,14 +56,20 @@ pub fn train_experiment_with(
     let mut env = build_env(exp, run.n_envs, false)?;
     let mut eval_env = build_env(exp, 1, true)?;
     let seed = run.seeds.first().copied().unwrap_or(0);
-    let mut ppo = start_learner(exp, run_dir, &mut env, seed, settings.resume)?;
+    let mut learner = start_learner(exp, run_dir, &mut env, seed, settings.resume)?;
     let opts = TrainOptions {
         iterations: run.iterations,
         run_dir: Some(run_dir.to_owned()),
         checkpoint_every: run.checkpoint_every,
         progress: settings.progress,
     };
-    let before = initial_eval(&ppo, &mut eval_env, run_dir, seed, run.eval_episodes)?;
+    let before = initial_eval(
+        learner.as_ref(),
+        &mut eval_env,
+        run_dir,
+        seed,
+        run.eval_episodes,
+    )?;
     let videos = |sub: Option<String>| {
         run.eval_video.then(|| VideoRecorder {
             dir: sub.map_or_else(
@@ -74,7 +80,7 @@ pub fn train_experiment_with(
         })
     };
     let every = run.eval_every;
-    let mut hook = |p: &Ppo, it: u64, m: &mut interplay_algos::ppo::Metrics| {
+    let mut hook = |p: &(dyn Learner + 'static), it: u64, m: &mut interplay_algos::ppo::Metrics| {
         if every == 0 || !it.is_multiple_of(every) || it >= run.iterations {
             return Ok::<(), RunnerError>(());
         }
@@ -83,16 +89,23 @@ pub fn train_experiment_with(
         m.extend(summary_metrics("eval/", &ev.report.all));
         Ok(())
     };
-    let last = train_with(&mut ppo, &mut env, &opts, &mut hook)?;
+    let last = train_with(learner.as_mut(), &mut env, &opts, &mut hook)?;
     let rec = videos(None);
-    let after = crate::eval::evaluate(&ppo, &mut eval_env, seed, run.eval_episodes, rec.as_ref())?;
+    let after = crate::eval::evaluate(
+        learner.as_ref(),
+        &mut eval_env,
+        seed,
+        run.eval_episodes,
+        rec.as_ref(),
+    )?;
     write_json(
         &run_dir.join("eval.json"),
         &eval_json(Some(&before), &after, run_dir),
     )?;
     Ok(json!({
-        "iterations": ppo.iteration(),
-        "env_steps": ppo.env_steps(),
+        "learner": exp.experiment.learner.name,
+        "iterations": learner.iteration(),
+        "env_steps": learner.env_steps(),
         "final_episodic_return": last.get("charts/episodic_return"),
         "eval": after.report.all,
         "eval_initial": before.all,
@@ -100,43 +113,96 @@ pub fn train_experiment_with(
     }))
 }
 
-/// A fresh learner, or (resume) the one of the newest valid checkpoint.
+/// A fresh learner, or (resume) the one of the newest valid checkpoint: its env schedule
+/// state restored and its episodes restarted exactly as the uninterrupted run's were.
 fn start_learner(
     exp: &LoadedExperiment,
     run_dir: &Path,
     env: &mut InteractionEnv,
     seed: u64,
     resume: bool,
-) -> Result<Ppo, RunnerError> {
-    if resume && let Some(r) = resume_ppo(run_dir, env, &Device::Cpu)? {
+) -> Result<Box<dyn Learner>, RunnerError> {
+    if resume
+        && let Some(r) = resume_with(run_dir, env, |path, spec| load_learner(exp, path, spec))?
+    {
         tracing::info!(
             checkpoint = %r.checkpoint.display(),
-            iteration = r.ppo.iteration(),
+            iteration = r.learner.iteration(),
             "resuming"
         );
-        return Ok(r.ppo);
+        return Ok(r.learner);
     }
-    let mut algo_cfg = exp.experiment.algo.clone();
-    algo_cfg.seed = seed;
-    Ok(Ppo::new(algo_cfg, env.spec(), &Device::Cpu)?)
+    new_learner(exp, env.spec(), seed)
+}
+
+/// A fresh learner of the experiment's `learner.name` for envs shaped like `spec`.
+pub fn new_learner(
+    exp: &LoadedExperiment,
+    spec: &interplay_core::env::EnvSpec,
+    seed: u64,
+) -> Result<Box<dyn Learner>, RunnerError> {
+    let kind = learner_kind(&exp.experiment.learner.name)?;
+    let params = exp.experiment.learner.params();
+    let init = LearnerInit {
+        experiment: &exp.experiment,
+        params: &params,
+        spec,
+        seed,
+    };
+    (kind.create)(&init)
+}
+
+/// Continues training from checkpoint `path` of the experiment's learner on `env`: the env's
+/// schedule state is restored and its episodes restarted as the uninterrupted run's were.
+pub fn resume_learner(
+    exp: &LoadedExperiment,
+    path: &Path,
+    env: &mut dyn VecMultiAgentEnv,
+) -> Result<Box<dyn Learner>, RunnerError> {
+    let (mut learner, schedule) = load_learner(exp, path, env.spec())?;
+    if !schedule.is_empty() {
+        env.set_schedule_state(&schedule)
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+    }
+    learner.restart_episodes(env)?;
+    Ok(learner)
+}
+
+/// Loads checkpoint `path`, which must be of the experiment's learner, with its schedule state.
+fn load_learner(
+    exp: &LoadedExperiment,
+    path: &Path,
+    spec: &interplay_core::env::EnvSpec,
+) -> Result<(Box<dyn Learner>, Vec<f64>), RunnerError> {
+    let name = &exp.experiment.learner.name;
+    let saved_by = interplay_algos::checkpoint::learner_of(path)?;
+    if &saved_by != name {
+        return Err(format!(
+            "{}: written by learner `{saved_by}`, but the experiment selects `{name}`",
+            path.display()
+        )
+        .into());
+    }
+    let loaded = (learner_kind(name)?.load)(path, spec)?;
+    Ok((loaded.learner, loaded.env_schedule))
 }
 
 /// The evaluation before training; a resumed run reuses the one its first start wrote.
 fn initial_eval(
-    ppo: &Ppo,
+    learner: &dyn Learner,
     env: &mut InteractionEnv,
     run_dir: &Path,
     seed: u64,
     episodes: usize,
 ) -> Result<EvalReport, RunnerError> {
     let path = run_dir.join("eval_initial.json");
-    if ppo.iteration() > 0
+    if learner.iteration() > 0
         && let Ok(text) = std::fs::read_to_string(&path)
         && let Ok(report) = serde_json::from_str::<StoredReport>(&text)
     {
         return Ok(report.into_report());
     }
-    let report = evaluate(ppo, env, seed, episodes)?;
+    let report = evaluate(learner, env, seed, episodes)?;
     write_json(
         &path,
         &json!({"all": report.all, "per_category": report.per_category}),
@@ -201,23 +267,23 @@ pub fn write_json(path: &Path, value: &Value) -> Result<(), RunnerError> {
 /// Rolls out the deterministic policy until `episodes` episodes have finished in total (no
 /// videos); see [`crate::eval::evaluate`].
 pub fn evaluate(
-    ppo: &Ppo,
+    learner: &dyn Learner,
     env: &mut InteractionEnv,
     seed: u64,
     episodes: usize,
 ) -> Result<EvalReport, RunnerError> {
-    Ok(crate::eval::evaluate(ppo, env, seed, episodes, None)?.report)
+    Ok(crate::eval::evaluate(learner, env, seed, episodes, None)?.report)
 }
 
 /// An evaluation with videos, for callers that want both.
 pub fn evaluate_with_videos(
-    ppo: &Ppo,
+    learner: &dyn Learner,
     env: &mut InteractionEnv,
     seed: u64,
     episodes: usize,
     videos: &VideoRecorder,
 ) -> Result<Evaluation, RunnerError> {
-    crate::eval::evaluate(ppo, env, seed, episodes, Some(videos))
+    crate::eval::evaluate(learner, env, seed, episodes, Some(videos))
 }
 
 /// The grid runner that trains each cell.

@@ -5,13 +5,14 @@
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
-use candle_core::Device;
-use interplay_algos::ppo::Ppo;
 use interplay_algos::trainer::Algorithm;
 use interplay_core::env::VecMultiAgentEnv;
 use interplay_envs::InteractionEnv;
+use interplay_experiment::learner::{Learner, load_for_eval};
 use interplay_experiment::run::{prepare_run_dir, run_dir};
-use interplay_experiment::train::{build_env, evaluate, train_experiment};
+use interplay_experiment::train::{
+    build_env, evaluate, new_learner, resume_learner, train_experiment,
+};
 use interplay_experiment::{GridOptions, LoadedExperiment, load_grid, run_grid};
 use pyo3::prelude::*;
 use serde_json::{Value, json};
@@ -98,12 +99,12 @@ pub fn evaluate_run(
         .detach(|| {
             pool.install(|| -> Result<Value, String> {
                 let mut env = build_env(&exp, 1, true).map_err(|e| e.to_string())?;
-                let ppo = Ppo::load_for_eval(&ckpt, env.spec(), &Device::Cpu)
+                let policy = load_for_eval(&ckpt, env.spec()).map_err(|e| e.to_string())?;
+                let r = evaluate(policy.as_ref(), &mut env, seed, episodes)
                     .map_err(|e| e.to_string())?;
-                let r = evaluate(&ppo, &mut env, seed, episodes).map_err(|e| e.to_string())?;
                 Ok(json!({
                     "checkpoint": ckpt,
-                    "iteration": ppo.iteration(),
+                    "iteration": policy.iteration(),
                     "episodes": episodes,
                     "all": r.all,
                     "per_category": r.per_category,
@@ -159,12 +160,13 @@ pub fn grid_cells(path: PathBuf, overrides: Vec<String>) -> PyResult<String> {
 }
 
 struct TrainerState {
-    ppo: Ppo,
+    learner: Box<dyn Learner>,
     env: InteractionEnv,
     eval_env: InteractionEnv,
 }
 
-/// PPO/MAPPO on one experiment, one iteration per call (GIL released), with checkpoints that
+/// The experiment's learner (`learner.name`: PPO/MAPPO by default) on one experiment, one
+/// iteration per call (GIL released), with checkpoints that
 /// resume exactly: like the Rust trainer, `save` restarts the training episodes from a seed of
 /// the iteration and stores the env's schedule state, and loading restarts them the same way.
 #[pyclass(module = "interplay._core", name = "Trainer")]
@@ -204,15 +206,15 @@ impl Trainer {
                 let mut env =
                     build_env(&exp, exp.experiment.run.n_envs, false).map_err(|e| s(&e))?;
                 let eval_env = build_env(&exp, 1, true).map_err(|e| s(&e))?;
-                let ppo = match &checkpoint {
-                    Some(c) => resume(c, &mut env)?,
-                    None => {
-                        let mut cfg = exp.experiment.algo.clone();
-                        cfg.seed = seed;
-                        Ppo::new(cfg, env.spec(), &Device::Cpu).map_err(|e| s(&e))?
-                    }
+                let learner = match &checkpoint {
+                    Some(c) => resume_learner(&exp, c, &mut env).map_err(|e| s(&e))?,
+                    None => new_learner(&exp, env.spec(), seed).map_err(|e| s(&e))?,
                 };
-                Ok(TrainerState { ppo, env, eval_env })
+                Ok(TrainerState {
+                    learner,
+                    env,
+                    eval_env,
+                })
             })
         });
         let state = state.map_err(errors::train)?;
@@ -227,13 +229,13 @@ impl Trainer {
     /// Completed iterations.
     #[getter]
     fn iteration(&mut self) -> u64 {
-        self.state().ppo.iteration()
+        self.state().learner.iteration()
     }
 
     /// Env steps collected so far.
     #[getter]
     fn env_steps(&mut self) -> u64 {
-        self.state().ppo.env_steps()
+        self.state().learner.env_steps()
     }
 
     /// `run.iterations` of the experiment.
@@ -242,8 +244,8 @@ impl Trainer {
         self.exp.experiment.run.iterations
     }
 
-    /// One PPO iteration (rollout + update), then the env's schedule step; returns the
-    /// metrics (CleanRL names) as a dict of floats.
+    /// One iteration of the learner (PPO: rollout + update), then the env's schedule step;
+    /// returns the metrics (PPO: CleanRL names) as a dict of floats.
     fn train_iteration(
         &mut self,
         py: Python<'_>,
@@ -252,7 +254,7 @@ impl Trainer {
         let st = self.state.get_mut().unwrap_or_else(|p| p.into_inner());
         py.detach(|| {
             pool.install(|| {
-                let mut m = st.ppo.train_iteration(&mut st.env)?;
+                let mut m = st.learner.train_iteration(&mut st.env)?;
                 m.extend(st.env.end_iteration());
                 Ok::<_, interplay_algos::error::AlgoError>(m)
             })
@@ -270,12 +272,12 @@ impl Trainer {
                 if let Some(dir) = path.parent() {
                     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
                 }
-                st.ppo
+                st.learner
                     .restart_episodes(&mut st.env)
                     .map_err(|e| e.to_string())?;
                 let schedule = st.env.schedule_state();
-                st.ppo
-                    .save_with_schedule(&path, &schedule)
+                st.learner
+                    .save_checkpoint(&path, &schedule)
                     .map_err(|e| e.to_string())
             })
         })
@@ -291,21 +293,11 @@ impl Trainer {
             .max(1);
         let (pool, seed) = (&self.pool, self.seed);
         let st = self.state.get_mut().unwrap_or_else(|p| p.into_inner());
+        // Moved in as `&mut` (Send for a Send learner; a shared borrow would need Sync).
+        let (learner, env) = (&mut st.learner, &mut st.eval_env);
         let report = py
-            .detach(|| pool.install(|| evaluate(&st.ppo, &mut st.eval_env, seed, episodes)))
+            .detach(move || pool.install(move || evaluate(learner.as_ref(), env, seed, episodes)))
             .map_err(errors::train)?;
         to_json(&json!({"all": report.all, "per_category": report.per_category}))
     }
-}
-
-/// Loads a `save`d checkpoint: the learner, the env's schedule state, and the episode restart.
-fn resume(ckpt: &Path, env: &mut InteractionEnv) -> Result<Ppo, String> {
-    let (mut ppo, schedule) =
-        Ppo::load_with_schedule(ckpt, env.spec(), &Device::Cpu).map_err(|e| e.to_string())?;
-    if !schedule.is_empty() {
-        env.set_schedule_state(&schedule)
-            .map_err(|e| format!("{}: {e}", ckpt.display()))?;
-    }
-    ppo.restart_episodes(env).map_err(|e| e.to_string())?;
-    Ok(ppo)
 }
