@@ -67,8 +67,14 @@ pub fn train(
             );
         }
     }
+    // The run's report (before/after table, per category) after the summary.
+    let report = summary
+        .get("report")
+        .and_then(serde_json::Value::as_str)
+        .and_then(|p| std::fs::read_to_string(p).ok())
+        .unwrap_or_default();
     Ok(format!(
-        "run directory: {}\n{}\n",
+        "run directory: {}\n{}\n\n{report}",
         dir.display(),
         serde_json::to_string_pretty(&summary)?
     ))

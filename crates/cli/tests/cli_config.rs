@@ -135,9 +135,15 @@ fn train_writes_a_complete_run_directory() {
         "metrics.jsonl",
         "metrics.csv",
         "eval.json",
+        "report.md",
+        "curves.png",
     ] {
         assert!(dir.join(file).exists(), "missing {file}");
     }
+    assert!(
+        stdout.contains("| metric | before training | after training |"),
+        "the report follows the summary: {stdout}"
+    );
     let eval: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("eval.json")).expect("eval"))
             .expect("json");

@@ -550,4 +550,164 @@ mod tests {
         );
         assert_eq!((c[1].0, c[1].1), (200.0, 4.0));
     }
+
+    #[test]
+    fn a_run_report_tables_before_and_after_and_the_ends_of_the_curve() {
+        let dir = tempfile::tempdir().expect("tmp");
+        let eval = json!({
+            "initial": {"success_rate": 0.5, "g_mpjpe_mm": 178.24, "contact_f1": null},
+            "final": {"success_rate": 1.0, "g_mpjpe_mm": 159.0, "contact_f1": 0.04},
+            "per_category": {"handshake": {"episodes": 4, "success_rate": 1.0}},
+            "videos": ["videos/handshake_00.gif"],
+        });
+        std::fs::write(dir.path().join("eval.json"), eval.to_string()).expect("eval");
+        // 20 rows: returns 1..=20; the first and last tenth are rows 1-2 and 19-20.
+        let rows: String = (1..=20)
+            .map(|i| format!("{{\"iteration\":{i},\"charts/global_step\":{},\"charts/episodic_return\":{i}}}\n", i * 10))
+            .collect();
+        std::fs::write(dir.path().join("metrics.jsonl"), rows).expect("metrics");
+        let r = write_run_report(dir.path(), "qs").expect("report");
+        let t = &r.text;
+        assert!(t.contains("| Succ ↑ | 0.500 | 1.000 |"), "{t}");
+        assert!(t.contains("| E_g-MPJPE (mm) ↓ | 178.2 | 159.0 |"), "{t}");
+        assert!(t.contains("| Contact F1 ↑ | — | 0.040 |"), "{t}");
+        assert!(
+            t.contains("| training return | 1.500 (first iterations) | 19.500 (last iterations) |"),
+            "{t}"
+        );
+        assert!(t.contains("| handshake | 4 | 1.000 |"), "{t}");
+        assert!(t.contains("[videos/handshake_00.gif]"), "{t}");
+        assert_eq!(std::fs::read_to_string(&r.markdown).expect("md"), *t);
+        let png = std::fs::read(&r.curves).expect("png");
+        assert_eq!(&png[1..4], b"PNG");
+        assert!(
+            write_run_report(&dir.path().join("none"), "qs").is_err(),
+            "no eval.json"
+        );
+    }
+}
+
+/// What [`write_run_report`] wrote.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunReport {
+    /// `report.md`: before/after evaluation, per-category results, the learning curve.
+    pub markdown: std::path::PathBuf,
+    /// `curves.png`: episodic return against env steps.
+    pub curves: std::path::PathBuf,
+    /// The Markdown text.
+    pub text: String,
+}
+
+/// The evaluation metrics of a run's report: summary key and label (with the better direction).
+const RUN_METRICS: [(&str, &str); 7] = [
+    ("success_rate", "Succ ↑"),
+    ("robot_success_rate", "Robot succ ↑"),
+    ("g_mpjpe_mm", "E_g-MPJPE (mm) ↓"),
+    ("mpjpe_mm", "E_MPJPE (mm) ↓"),
+    ("acc_mm_per_frame2", "E_acc (mm/frame²) ↓"),
+    ("vel_mm_per_frame", "E_vel (mm/frame) ↓"),
+    ("contact_f1", "Contact F1 ↑"),
+];
+
+/// Writes `report.md` and `curves.png` into a trained run directory from its `eval.json`
+/// and `metrics.jsonl`: the deterministic evaluation before and after training, the final
+/// results per category, and the training return at the start and end of the curve (mean of
+/// the first and last tenth of the logged iterations).
+pub fn write_run_report(run_dir: &Path, title: &str) -> std::io::Result<RunReport> {
+    let eval_path = run_dir.join("eval.json");
+    let eval: Value = serde_json::from_str(&std::fs::read_to_string(&eval_path)?)
+        .map_err(|e| std::io::Error::other(format!("{}: {e}", eval_path.display())))?;
+    let curve = read_curve(run_dir);
+    let mut md = format!("# {title}\n\nRun directory: `{}`\n\n", run_dir.display());
+    md.push_str("| metric | before training | after training |\n|---|---|---|\n");
+    for (key, label) in RUN_METRICS {
+        let cell = |section: &str| {
+            eval[section]
+                .get(key)
+                .and_then(Value::as_f64)
+                .map_or("—".into(), round3)
+        };
+        md.push_str(&format!(
+            "| {label} | {} | {} |\n",
+            cell("initial"),
+            cell("final")
+        ));
+    }
+    if let Some((first, last)) = curve_ends(&curve) {
+        md.push_str(&format!(
+            "| training return | {} (first iterations) | {} (last iterations) |\n",
+            round3(first),
+            round3(last)
+        ));
+    }
+    md.push_str("\nFinal evaluation per category:\n\n| category | episodes |");
+    let cats = eval["per_category"]
+        .as_object()
+        .cloned()
+        .unwrap_or_default();
+    md.push_str(
+        &RUN_METRICS
+            .iter()
+            .map(|(_, l)| format!(" {l} |"))
+            .collect::<String>(),
+    );
+    md.push_str(&format!(
+        "\n|---|---|{}\n",
+        "---|".repeat(RUN_METRICS.len())
+    ));
+    for (cat, s) in &cats {
+        let n = s.get("episodes").and_then(Value::as_u64).unwrap_or(0);
+        md.push_str(&format!("| {cat} | {n} |"));
+        for (key, _) in RUN_METRICS {
+            let v = s
+                .get(key)
+                .and_then(Value::as_f64)
+                .map_or("—".into(), round3);
+            md.push_str(&format!(" {v} |"));
+        }
+        md.push('\n');
+    }
+    md.push_str("\n![episodic return](curves.png)\n");
+    let videos: Vec<&str> = eval["videos"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .filter_map(Value::as_str)
+        .collect();
+    if !videos.is_empty() {
+        md.push_str("\nVideos of the final evaluation:\n\n");
+        for v in videos {
+            md.push_str(&format!("- [{v}]({v})\n"));
+        }
+    }
+    let curves = run_dir.join("curves.png");
+    let points = mean_curve(&[curve]);
+    let chart = crate::plot::line_chart(
+        title,
+        "env steps",
+        "episodic return",
+        &[crate::plot::Curve {
+            label: "training".into(),
+            points,
+        }],
+        (720, 420),
+    );
+    chart.save_png(&curves).map_err(std::io::Error::other)?;
+    let markdown = run_dir.join("report.md");
+    interplay_core::io::write_atomic(&markdown, &md)?;
+    Ok(RunReport {
+        markdown,
+        curves,
+        text: md,
+    })
+}
+
+/// Mean training return over the first and the last tenth (at least one row) of a curve.
+fn curve_ends(curve: &[(u64, f64, f64)]) -> Option<(f64, f64)> {
+    if curve.is_empty() {
+        return None;
+    }
+    let k = (curve.len() / 10).max(1);
+    let mean = |rows: &[(u64, f64, f64)]| rows.iter().map(|r| r.2).sum::<f64>() / rows.len() as f64;
+    Some((mean(&curve[..k]), mean(&curve[curve.len() - k..])))
 }

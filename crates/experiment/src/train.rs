@@ -3,6 +3,7 @@
 //!
 //! Run directory contents: `config.resolved.yaml`, `config.hash`, `metrics.jsonl`,
 //! `metrics.csv`, `checkpoints/*.safetensors`, `eval_initial.json`, `eval.json`,
+//! `report.md` + `curves.png` (before/after table, per category, learning curve),
 //! `videos/<clip>.gif` (final evaluation) and `videos/iter_NNNNNN/` (periodic ones),
 //! `status.json`.
 //!
@@ -102,6 +103,8 @@ pub fn train_experiment_with(
         &run_dir.join("eval.json"),
         &eval_json(Some(&before), &after, run_dir),
     )?;
+    let report = crate::report::write_run_report(run_dir, &exp.experiment.name)
+        .map_err(|e| format!("cannot write the report in {}: {e}", run_dir.display()))?;
     Ok(json!({
         "learner": exp.experiment.learner.name,
         "iterations": learner.iteration(),
@@ -110,6 +113,7 @@ pub fn train_experiment_with(
         "eval": after.report.all,
         "eval_initial": before.all,
         "videos": after.videos.len(),
+        "report": report.markdown,
     }))
 }
 
