@@ -15,16 +15,7 @@ use interplay_experiment::learner::{
     ConstantSearch, Learner, LearnerKind, LoadedLearner, register_learner,
 };
 
-fn interplay(args: &[&str]) -> (i32, String, String) {
-    common::interplay_in(args, None)
-}
-
-fn quickstart() -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../experiments/quickstart.yaml")
-        .display()
-        .to_string()
-}
+use common::{interplay, quickstart};
 
 /// `train` arguments: the quickstart on a tiny budget with learner `name`.
 fn tiny(out: &Path, name: &str, iterations: u64) -> Vec<String> {

@@ -10,16 +10,7 @@ use candle_core::Device;
 use interplay_algos::ppo::Ppo;
 use interplay_core::env::VecMultiAgentEnv;
 
-fn interplay(args: &[&str]) -> (i32, String, String) {
-    common::interplay_in(args, None)
-}
-
-fn quickstart() -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../experiments/quickstart.yaml")
-        .display()
-        .to_string()
-}
+use common::{interplay, quickstart};
 
 /// `train` arguments for a run of 2 iterations × 4 steps, 1 env, 0.2 s episodes.
 fn tiny(out: &Path, extra: &[&str]) -> Vec<String> {

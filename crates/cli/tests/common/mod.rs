@@ -18,3 +18,18 @@ pub fn interplay_in(args: &[&str], cwd: Option<&Path>) -> (i32, String, String) 
         String::from_utf8_lossy(&out.stderr).into_owned(),
     )
 }
+
+/// `interplay` in the current directory.
+#[allow(dead_code)] // not every test binary uses every helper
+pub fn interplay(args: &[&str]) -> (i32, String, String) {
+    interplay_in(args, None)
+}
+
+/// The quickstart experiment file, by a path that works from any working directory.
+#[allow(dead_code)]
+pub fn quickstart() -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../experiments/quickstart.yaml")
+        .display()
+        .to_string()
+}
