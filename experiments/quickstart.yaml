@@ -18,16 +18,18 @@
 # success 1.0 → 1.0, E_g-MPJPE 178 → 159 mm, E_MPJPE 78 → 79 mm, Contact F1 0 → 0.04.
 # Reproduced on 2026-12-14 (3.0 min, same numbers); seed 1: E_g-MPJPE 179 → 170 mm,
 # E_MPJPE 77 → 83 mm, success 1.0 → 1.0, Contact F1 0 → 0.02.
-# Not yet a clear win on every metric: the training return plateaus (~700 of ~1000) with
-# falls in about half of the episodes, and 400 iterations do not do better.
+# Reproduced on 2026-12-15 (1.7 min; report.md): the same eval numbers (178.4 -> 158.7,
+# 77.5 -> 79.4, F1 0 -> 0.038), and the training return over the first / last tenth of the
+# iterations 727 -> 669: it oscillates between ~450 and ~900 without a trend (curves.png).
+# Not yet a clear win on every metric: falls in about half of the episodes, and 400
+# iterations do not do better.
 # Alternatives measured (2026-12-14, 200 iterations, two runs sharing 2 cores, 4 eval
 # episodes; before = success 1.0, E_g-MPJPE 178 mm, E_MPJPE 78 mm), after = success /
 # E_g-MPJPE / E_MPJPE: fixed 3e-4: 0.0 / 205 / 109; adaptive, desired_kl 0.05: 0.0 / 234 /
 # 135 (lr at the floor); fixed 1e-4 at 2x2 mini-batch updates: 1.0 / 179 / 78 (unchanged);
 # init_std 0.2: 0.0 / 219 / 103; adaptive at 2x2: 0.0 / 240 / 126; adaptive at 2x2,
 # desired_kl 0.02: 1.0 / 214 / 103. The initial near-zero policy stands in the default pose
-# and already succeeds; training returns rise (~600 -> ~800) mostly by surviving the
-# exploration noise, and the deterministic mean tracks worse once it moves much.
+# and already succeeds; the deterministic mean tracks worse once it moves much.
 extends: base.yaml
 name: quickstart
 description: PPO with a shared actor on the scripted handshake-reach pair; a small budget.
