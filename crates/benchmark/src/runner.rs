@@ -26,19 +26,45 @@ impl Runner for BenchmarkRunner {
         run_dir: &Path,
         threads: usize,
     ) -> std::result::Result<Value, RunnerError> {
-        let Some(t) = as_task(exp)? else {
-            return TrainRunner.run(exp, run_dir, threads);
-        };
-        let mut summary = TrainRunner.run(&t.train, run_dir, threads)?;
-        let result = evaluate_run(&t, run_dir)?;
-        if let Some(obj) = summary.as_object_mut() {
-            obj.insert(
-                "benchmark".into(),
-                serde_json::to_value(&result.report.all)?,
-            );
-        }
-        Ok(summary)
+        train_then_protocol(exp, run_dir, threads, false)
     }
+
+    fn resume(
+        &self,
+        exp: &LoadedExperiment,
+        run_dir: &Path,
+        threads: usize,
+    ) -> std::result::Result<Value, RunnerError> {
+        train_then_protocol(exp, run_dir, threads, true)
+    }
+}
+
+/// Trains (or continues) the cell as [`TrainRunner`] does; a task cell then runs the protocol.
+fn train_then_protocol(
+    exp: &LoadedExperiment,
+    run_dir: &Path,
+    threads: usize,
+    resume: bool,
+) -> std::result::Result<Value, RunnerError> {
+    let train = |e: &LoadedExperiment| {
+        if resume {
+            TrainRunner.resume(e, run_dir, threads)
+        } else {
+            TrainRunner.run(e, run_dir, threads)
+        }
+    };
+    let Some(t) = as_task(exp)? else {
+        return train(exp);
+    };
+    let mut summary = train(&t.train)?;
+    let result = evaluate_run(&t, run_dir)?;
+    if let Some(obj) = summary.as_object_mut() {
+        obj.insert(
+            "benchmark".into(),
+            serde_json::to_value(&result.report.all)?,
+        );
+    }
+    Ok(summary)
 }
 
 /// The task an experiment is (its name is a registered id), applied to its config.

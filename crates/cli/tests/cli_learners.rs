@@ -267,3 +267,56 @@ fn a_learner_registered_by_a_program_trains_through_the_cli_library() {
             .expect("json");
     assert_eq!(eval["final"]["episodes"], 1);
 }
+
+#[test]
+fn a_killed_grid_cell_continues_from_its_checkpoint() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let grid = dir.path().join("g.yaml");
+    let set: Vec<String> = with_params(
+        tiny(&dir.path().join("runs"), "constant_search", 4),
+        "{sigma: 0.3, steps: 4}",
+    )
+    .chunks(2)
+    .skip(1)
+    .map(|kv| format!("    - \"{}\"", kv[1]))
+    .collect();
+    std::fs::write(
+        &grid,
+        format!(
+            "name: g\nexperiments: [{}]\nseeds: [0]\nset:\n{}\n",
+            quickstart(),
+            set.join("\n")
+        ),
+    )
+    .expect("write");
+    let grid_s = grid.display().to_string();
+    let (code, stdout, stderr) = interplay(&["grid", &grid_s]);
+    assert_eq!(code, 0, "{stdout}\n{stderr}");
+    let run = dir.path().join("runs/quickstart/seed0");
+    let finished = search_at(&run, 4);
+
+    // Killed after iteration 2: status still `running`, the later checkpoints gone.
+    for it in [3, 4] {
+        std::fs::remove_file(run.join(format!("checkpoints/iter_{it:06}.safetensors")))
+            .expect("rm");
+    }
+    let status = run.join("status.json");
+    let mut s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&status).expect("status")).expect("json");
+    s["state"] = "running".into();
+    std::fs::write(&status, s.to_string()).expect("write");
+    let first = run.join("checkpoints/iter_000001.safetensors");
+    let written = std::fs::metadata(&first).and_then(|m| m.modified()).expect("mtime");
+    let (code, stdout, stderr) = interplay(&["grid", &grid_s]);
+    assert_eq!(code, 0, "{stdout}\n{stderr}");
+    // A restart from scratch would give the same final state, but rewrite iteration 1.
+    let now = std::fs::metadata(&first).and_then(|m| m.modified()).expect("mtime");
+    assert_eq!(now, written, "the cell started over instead of continuing");
+    assert_eq!(search_at(&run, 4), finished, "the continued cell differs");
+    let rows = std::fs::read_to_string(run.join("metrics.jsonl")).expect("metrics");
+    assert_eq!(
+        rows.lines().count(),
+        4,
+        "iterations 3 and 4 logged once: {rows}"
+    );
+}

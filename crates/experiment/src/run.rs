@@ -3,7 +3,9 @@
 //! A run directory `<output_dir>/<experiment>/<run-id>/` holds `config.resolved.yaml`,
 //! `config.hash`, `status.json` and whatever the runner writes (metrics, checkpoints,
 //! eval). Every file is written atomically. A cell whose `status.json` says
-//! `completed` with the same config hash is skipped on the next grid run (resume).
+//! `completed` with the same config hash is skipped on the next grid run; one that says
+//! `running` (killed) or `failed` with the same hash continues from its newest valid
+//! checkpoint ([`Runner::resume`]) unless the grid runs with `force`.
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
@@ -30,6 +32,17 @@ pub trait Runner: Sync {
         run_dir: &Path,
         threads: usize,
     ) -> Result<Value, RunnerError>;
+
+    /// [`Runner::run`] for a run directory that holds an interrupted run of the same config:
+    /// continue it where it stopped. Runners that cannot resume start over (the default).
+    fn resume(
+        &self,
+        experiment: &LoadedExperiment,
+        run_dir: &Path,
+        threads: usize,
+    ) -> Result<Value, RunnerError> {
+        self.run(experiment, run_dir, threads)
+    }
 }
 
 /// State of one run, as stored in `status.json`.
@@ -178,13 +191,11 @@ fn run_cell(
         .map_or(cell.id.as_str(), |(_, r)| r);
     let dir = run_dir(&experiment, run_id);
     let hash = experiment.config.hash();
+    let previous = read_status(&dir).filter(|s| s.config_hash == hash && !force);
     if let Some(RunStatus {
         state: RunState::Completed { summary },
-        config_hash,
         ..
-    }) = read_status(&dir)
-        && config_hash == hash
-        && !force
+    }) = previous
     {
         return CellOutcome {
             id: cell.id.clone(),
@@ -194,6 +205,8 @@ fn run_cell(
             seconds: 0.0,
         };
     }
+    // Killed (still `running`) or failed with this very config: continue from its checkpoints.
+    let resume = previous.is_some();
     let status = |state, seconds| RunStatus {
         config_hash: hash.clone(),
         seconds,
@@ -207,7 +220,14 @@ fn run_cell(
             format!("{}: cannot write run directory: {e}", dir.display()),
         );
     }
-    let result = catch_unwind(AssertUnwindSafe(|| runner.run(&experiment, &dir, threads)));
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        if resume {
+            tracing::info!(cell = %cell.id, "continuing an interrupted run");
+            runner.resume(&experiment, &dir, threads)
+        } else {
+            runner.run(&experiment, &dir, threads)
+        }
+    }));
     let seconds = start.elapsed().as_secs_f64();
     let (state, outcome) = match result {
         Ok(Ok(summary)) => (

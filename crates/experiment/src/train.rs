@@ -294,6 +294,24 @@ pub fn evaluate_with_videos(
 #[derive(Debug, Default)]
 pub struct TrainRunner;
 
+impl TrainRunner {
+    fn train(
+        exp: &LoadedExperiment,
+        run_dir: &Path,
+        threads: usize,
+        resume: bool,
+    ) -> Result<Value, RunnerError> {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads.max(1))
+            .build()?;
+        let settings = TrainSettings {
+            progress: false,
+            resume,
+        };
+        pool.install(|| train_experiment_with(exp, run_dir, &settings))
+    }
+}
+
 impl Runner for TrainRunner {
     fn run(
         &self,
@@ -301,9 +319,15 @@ impl Runner for TrainRunner {
         run_dir: &Path,
         threads: usize,
     ) -> Result<Value, RunnerError> {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads.max(1))
-            .build()?;
-        pool.install(|| train_experiment(exp, run_dir, false))
+        Self::train(exp, run_dir, threads, false)
+    }
+
+    fn resume(
+        &self,
+        exp: &LoadedExperiment,
+        run_dir: &Path,
+        threads: usize,
+    ) -> Result<Value, RunnerError> {
+        Self::train(exp, run_dir, threads, true)
     }
 }

@@ -182,3 +182,65 @@ fn a_cell_whose_config_is_broken_fails_alone() {
         outcomes[1]
     );
 }
+
+/// Records whether each call was a fresh run or a resume.
+#[derive(Default)]
+struct Recorder(std::sync::Mutex<Vec<&'static str>>);
+
+impl Runner for Recorder {
+    fn run(
+        &self,
+        _: &LoadedExperiment,
+        _: &Path,
+        _: usize,
+    ) -> Result<Value, Box<dyn std::error::Error + Send + Sync>> {
+        self.0.lock().unwrap().push("run");
+        Ok(json!({}))
+    }
+    fn resume(
+        &self,
+        _: &LoadedExperiment,
+        _: &Path,
+        _: usize,
+    ) -> Result<Value, Box<dyn std::error::Error + Send + Sync>> {
+        self.0.lock().unwrap().push("resume");
+        Ok(json!({}))
+    }
+}
+
+#[test]
+fn a_killed_or_failed_cell_of_the_same_config_resumes_unless_forced() {
+    let dir = tempfile::tempdir().unwrap();
+    write(dir.path(), "a.yaml", "name: a\nrun:\n  output_dir: runs\n");
+    let g = write(dir.path(), "g.yaml", "name: g\nexperiments: [a.yaml]\n");
+    let grid = load_grid(&g, &[]).unwrap();
+    let options = |force| GridOptions {
+        workers: 1,
+        threads: 1,
+        force,
+    };
+    let status_file = dir.path().join("runs/a/seed0/status.json");
+    let set_state = |state: &str| {
+        let mut s: Value =
+            serde_json::from_str(&std::fs::read_to_string(&status_file).unwrap()).unwrap();
+        s["state"] = json!(state);
+        s["error"] = json!("killed");
+        std::fs::write(&status_file, s.to_string()).unwrap();
+    };
+    let r = Recorder::default();
+    run_grid(&grid, &r, &options(false)); // fresh
+    set_state("running"); // killed mid-run
+    run_grid(&grid, &r, &options(false));
+    set_state("failed");
+    run_grid(&grid, &r, &options(false));
+    set_state("running");
+    run_grid(&grid, &r, &options(true)); // --force starts over
+    set_state("running");
+    let changed = load_grid(&g, &["set=[\"description=changed\"]".into()]).unwrap();
+    run_grid(&changed, &r, &options(false)); // another config: not the same run
+    run_grid(&changed, &r, &options(false)); // completed: skipped, no call
+    assert_eq!(
+        *r.0.lock().unwrap(),
+        vec!["run", "resume", "resume", "run", "run"]
+    );
+}
