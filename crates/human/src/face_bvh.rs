@@ -28,18 +28,16 @@ impl Box3 {
 
     fn of_tri(t: &[V3; 3], margin: f64) -> Box3 {
         Box3 {
-            lo: std::array::from_fn(|k| t[0][k].min(t[1][k]).min(t[2][k]) - margin),
-            hi: std::array::from_fn(|k| t[0][k].max(t[1][k]).max(t[2][k]) + margin),
+            lo: std::array::from_fn(|k| min(min(t[0][k], t[1][k]), t[2][k]) - margin),
+            hi: std::array::from_fn(|k| max(max(t[0][k], t[1][k]), t[2][k]) + margin),
         }
     }
 
     fn union(&self, o: &Box3) -> Box3 {
-        let mut b = *self;
-        for k in 0..3 {
-            b.lo[k] = b.lo[k].min(o.lo[k]);
-            b.hi[k] = b.hi[k].max(o.hi[k]);
+        Box3 {
+            lo: std::array::from_fn(|k| min(self.lo[k], o.lo[k])),
+            hi: std::array::from_fn(|k| max(self.hi[k], o.hi[k])),
         }
-        b
     }
 
     #[inline]
@@ -57,7 +55,7 @@ impl Box3 {
     pub fn distance2(&self, p: &V3) -> f64 {
         let mut s = 0.0;
         for k in 0..3 {
-            let d = (self.lo[k] - p[k]).max(p[k] - self.hi[k]).max(0.0);
+            let d = max(max(self.lo[k] - p[k], p[k] - self.hi[k]), 0.0);
             s += d * d;
         }
         s
@@ -75,14 +73,28 @@ impl Box3 {
             if a > c {
                 std::mem::swap(&mut a, &mut c);
             }
-            t0 = t0.max(a);
-            t1 = t1.min(c);
+            t0 = max(t0, a);
+            t1 = min(t1, c);
             if t0 > t1 {
                 return false;
             }
         }
         true
     }
+}
+
+/// `a.min(b)` for numbers that are never NaN (vertices are checked finite before a query):
+/// one `minsd`, where `f64::min`'s NaN rule costs a compare and a blend more. This runs for
+/// every face of both meshes every frame.
+#[inline]
+fn min(a: f64, b: f64) -> f64 {
+    if a < b { a } else { b }
+}
+
+/// `a.max(b)` for numbers that are never NaN (see [`min`]).
+#[inline]
+fn max(a: f64, b: f64) -> f64 {
+    if a > b { a } else { b }
 }
 
 /// Preorder node: a leaf holds `order[first..first + count]`; an inner node (`count == 0`)
@@ -144,7 +156,7 @@ impl FaceBvh {
         if self.nodes.is_empty() || other.nodes.is_empty() {
             return;
         }
-        let mut stack = vec![(0u32, 0u32)];
+        let mut stack = Stack::new((0u32, 0u32));
         while let Some((i, j)) = stack.pop() {
             let (a, b) = (&self.nodes[i as usize], &other.nodes[j as usize]);
             if !a.bx.overlaps(&b.bx) {
@@ -161,12 +173,12 @@ impl FaceBvh {
                         }
                     }
                 }
-                (false, true) => stack.extend([(i + 1, j), (a.first, j)]),
-                (true, false) => stack.extend([(i, j + 1), (i, b.first)]),
+                (false, true) => stack.push2((i + 1, j), (a.first, j)),
+                (true, false) => stack.push2((i, j + 1), (i, b.first)),
                 (false, false) if a.bx.half_area() >= b.bx.half_area() => {
-                    stack.extend([(i + 1, j), (a.first, j)])
+                    stack.push2((i + 1, j), (a.first, j))
                 }
-                (false, false) => stack.extend([(i, j + 1), (i, b.first)]),
+                (false, false) => stack.push2((i, j + 1), (i, b.first)),
             }
         }
     }
@@ -176,7 +188,7 @@ impl FaceBvh {
         if self.nodes.is_empty() {
             return;
         }
-        let mut stack = vec![0u32];
+        let mut stack = Stack::new(0u32);
         while let Some(i) = stack.pop() {
             let n = &self.nodes[i as usize];
             if !n.bx.meets_segment(o, inv_d) {
@@ -189,7 +201,7 @@ impl FaceBvh {
                     }
                 }
             } else {
-                stack.extend([n.first, i + 1]);
+                stack.push2(n.first, i + 1);
             }
         }
     }
@@ -212,7 +224,7 @@ impl FaceBvh {
         if let Some(h) = hint {
             best = (dist2(h), h);
         }
-        let mut stack = vec![(0u32, self.nodes[0].bx.distance2(p))];
+        let mut stack = Stack::new((0u32, self.nodes[0].bx.distance2(p)));
         while let Some((i, d)) = stack.pop() {
             if best.0 <= enough {
                 break;
@@ -238,13 +250,64 @@ impl FaceBvh {
                 );
                 // Push the farther child first so the nearer one is searched first.
                 if dl <= dr {
-                    stack.extend([(r, dr), (l, dl)]);
+                    stack.push2((r, dr), (l, dl));
                 } else {
-                    stack.extend([(l, dl), (r, dr)]);
+                    stack.push2((l, dl), (r, dr));
                 }
             }
         }
         best
+    }
+}
+
+/// Entries a [`Stack`] holds without allocating.
+const STACK_INLINE: usize = 64;
+
+/// A depth-first traversal stack kept on the call stack up to [`STACK_INLINE`] entries
+/// (a body mesh's tree needs about 30; deeper trees spill to the heap), so the many small
+/// queries of a frame (an edge or a closest-point search per flood-filled vertex) allocate
+/// nothing. Pops are last in, first out, as with a `Vec`.
+struct Stack<T: Copy + Default> {
+    inline: [T; STACK_INLINE],
+    len: usize,
+    spill: Vec<T>,
+}
+
+impl<T: Copy + Default> Stack<T> {
+    fn new(first: T) -> Self {
+        let mut s = Self {
+            inline: [T::default(); STACK_INLINE],
+            len: 0,
+            spill: Vec::new(),
+        };
+        s.push(first);
+        s
+    }
+
+    #[inline]
+    fn push(&mut self, t: T) {
+        if self.len < self.inline.len() {
+            self.inline[self.len] = t;
+            self.len += 1;
+        } else {
+            self.spill.push(t);
+        }
+    }
+
+    /// Pushes `a`, then `b` (so `b` pops first).
+    #[inline]
+    fn push2(&mut self, a: T, b: T) {
+        self.push(a);
+        self.push(b);
+    }
+
+    #[inline]
+    fn pop(&mut self) -> Option<T> {
+        if let Some(t) = self.spill.pop() {
+            return Some(t);
+        }
+        self.len = self.len.checked_sub(1)?;
+        Some(self.inline[self.len])
     }
 }
 
@@ -354,5 +417,21 @@ mod tests {
             .unwrap();
         assert_eq!(ta.min_distance2(&p, None, 0.0, dist2), brute);
         assert_eq!(ta.min_distance2(&p, Some(7), 0.0, dist2), brute);
+    }
+
+    #[test]
+    fn the_traversal_stack_is_last_in_first_out_past_its_inline_part() {
+        let n = STACK_INLINE as u32 * 2 + 3;
+        let mut s = Stack::new(0u32);
+        for v in 1..n {
+            s.push(v);
+            if v == STACK_INLINE as u32 + 5 {
+                // Interleave pops at the spill boundary.
+                assert_eq!(s.pop(), Some(v));
+                s.push(v);
+            }
+        }
+        let popped: Vec<u32> = std::iter::from_fn(|| s.pop()).collect();
+        assert_eq!(popped, (0..n).rev().collect::<Vec<_>>());
     }
 }
