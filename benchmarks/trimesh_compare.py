@@ -29,10 +29,10 @@ except ImportError as exc:  # pragma: no cover
     sys.exit(f"needs trimesh and python-fcl: pip install trimesh python-fcl ({exc})")
 
 
-def run_interplay(frames, dump):
+def run_interplay(frames, dump, extra=()):
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     cmd = ["cargo", "bench", "-q", "-p", "interplay-human", "--bench", "contacts", "--",
-           "--frames", str(frames), "--dump", dump]
+           "--frames", str(frames), "--dump", dump, *extra]
     out = subprocess.run(cmd, cwd=root, check=True, capture_output=True, text=True).stdout
     times = {}
     for line in out.splitlines():
@@ -62,10 +62,13 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         dump = os.path.join(tmp, "scenes.npz")
         report, ours = run_interplay(args.frames, dump)
+        # The query trimesh answers (face pairs, no penetration depth), timed on the same frames.
+        _, pairs_only = run_interplay(args.frames, dump, ["--no-penetration"])
         data = np.load(dump)
         faces = data["faces"]
         print(report, end="")
-        print(f"{'scene':<20} {'trimesh+fcl ms/frame':>21} {'interplay ms/frame':>19} {'ratio':>8}")
+        print(f"{'scene':<20} {'trimesh+fcl ms/frame':>21} {'interplay ms/frame':>19} {'ratio':>8}"
+              f"   {'pairs only':>10} {'ratio':>7}")
         k = 0
         while f"scene{k}_a" in data:
             label = bytes(data[f"scene{k}_label"]).decode()
@@ -75,7 +78,9 @@ def main():
             ms = float(np.median([r[0] for r in runs]))
             pairs = np.mean([r[1] for r in runs])
             ratio = ms / ours[label]
-            print(f"{label:<20} {ms:>21.1f} {ours[label]:>19.3f} {ratio:>7.0f}x   (trimesh: {pairs:.0f} intersecting pairs/frame)")
+            po = pairs_only[label]
+            print(f"{label:<20} {ms:>21.1f} {ours[label]:>19.3f} {ratio:>7.0f}x   {po:>10.3f} {ms / po:>6.0f}x"
+                  f"   (trimesh: {pairs:.0f} intersecting pairs/frame)")
             k += 1
 
 
