@@ -306,11 +306,15 @@ fn a_killed_grid_cell_continues_from_its_checkpoint() {
     s["state"] = "running".into();
     std::fs::write(&status, s.to_string()).expect("write");
     let first = run.join("checkpoints/iter_000001.safetensors");
-    let written = std::fs::metadata(&first).and_then(|m| m.modified()).expect("mtime");
+    let written = std::fs::metadata(&first)
+        .and_then(|m| m.modified())
+        .expect("mtime");
     let (code, stdout, stderr) = interplay(&["grid", &grid_s]);
     assert_eq!(code, 0, "{stdout}\n{stderr}");
     // A restart from scratch would give the same final state, but rewrite iteration 1.
-    let now = std::fs::metadata(&first).and_then(|m| m.modified()).expect("mtime");
+    let now = std::fs::metadata(&first)
+        .and_then(|m| m.modified())
+        .expect("mtime");
     assert_eq!(now, written, "the cell started over instead of continuing");
     assert_eq!(search_at(&run, 4), finished, "the continued cell differs");
     let rows = std::fs::read_to_string(run.join("metrics.jsonl")).expect("metrics");
