@@ -5,8 +5,8 @@
 //! Built in: `ppo` (PPO / MAPPO, configured by the `algo:` section) and `constant_search`
 //! ([`ConstantSearch`], a minimal example). A new Rust learner implements [`Learner`]
 //! (training: [`Algorithm`]; acting: [`Learner::act_deterministic`]), saves itself as a
-//! [`LearnerCheckpoint`] (or any file [`interplay_algos::checkpoint::verify`] accepts), and is
-//! made known with [`register_learner`] before the CLI runs: a binary of a few lines calling
+//! [`LearnerCheckpoint`] (so checkpoint lookup, resume and evaluation find and verify it), and
+//! is made known with [`register_learner`] before the CLI runs: a binary of a few lines calling
 //! `register_learner` and then `interplay_cli::run_from` is an `interplay` with one more
 //! learner (see `docs/benchmark.md`).
 //!
