@@ -70,8 +70,6 @@ pub struct ConstantSearch {
     pub params: ConstantSearchParams,
     /// Agents of the env it acts in.
     pub n_agents: usize,
-    /// Action size per agent.
-    pub act_dim: usize,
     /// Policy observation size per agent (to count the envs of an observation batch).
     pub policy_dim: usize,
     /// The best action vector `[n_agents, act_dim]`.
@@ -111,7 +109,6 @@ impl ConstantSearch {
             seed,
             params,
             n_agents: spec.n_agents(),
-            act_dim: spec.act_dim(),
             policy_dim: spec.policy_dim(),
             best: vec![0.0; spec.n_agents() * spec.act_dim()],
             best_score: f64::NEG_INFINITY,
@@ -144,7 +141,6 @@ impl ConstantSearch {
             seed: num("seed")?,
             params,
             n_agents: spec.n_agents(),
-            act_dim: spec.act_dim(),
             policy_dim: spec.policy_dim(),
             best,
             best_score: f64::from_bits(num("best_score_bits")?),

@@ -11,19 +11,34 @@
 
 use interplay_human::library::{CATEGORIES, generate};
 use interplay_human::{BodyModel, BuiltinBody};
+use nalgebra::Vector3;
+
+/// Joint positions per person and frame of a generated built-in clip.
+type Joints = Vec<Vec<Vec<Vector3<f64>>>>;
+
+/// The clip's fps and, per person, the posed joint positions of every frame.
+fn posed_joints(category: &str, variant: usize, seconds: f64) -> (f64, Joints) {
+    let c = CATEGORIES.iter().position(|x| *x == category).unwrap();
+    let clip = generate(5, c, variant, Some(seconds)).unwrap();
+    let body = BuiltinBody::shared();
+    let joints = clip
+        .persons
+        .iter()
+        .map(|p| {
+            let shaped = body.shaped(&p.betas);
+            p.frames
+                .iter()
+                .map(|f| body.pose(&shaped, f).joints)
+                .collect()
+        })
+        .collect();
+    (clip.fps, joints)
+}
 
 fn skate_mm_s(category: &str, variant: usize) -> f64 {
-    let c = CATEGORIES.iter().position(|x| *x == category).unwrap();
-    let clip = generate(5, c, variant, Some(3.0)).unwrap();
-    let body = BuiltinBody::shared();
+    let (fps, people) = posed_joints(category, variant, 3.0);
     let (mut sum, mut n) = (0.0, 0usize);
-    for p in &clip.persons {
-        let shaped = body.shaped(&p.betas);
-        let joints: Vec<_> = p
-            .frames
-            .iter()
-            .map(|f| body.pose(&shaped, f).joints)
-            .collect();
+    for joints in people {
         for foot in [10usize, 11] {
             let floor = joints
                 .iter()
@@ -33,7 +48,7 @@ fn skate_mm_s(category: &str, variant: usize) -> f64 {
             for t in 1..joints.len() {
                 if planted(t) && planted(t - 1) {
                     let d = joints[t][foot] - joints[t - 1][foot];
-                    sum += d.xy().norm() * clip.fps;
+                    sum += d.xy().norm() * fps;
                     n += 1;
                 }
             }
@@ -65,16 +80,8 @@ fn linked_arms_feet_slide_less_than_the_threshold() {
 /// a stride) and is lifted clear of the floor (> 4 cm) in at least two separate swings.
 #[test]
 fn linked_arms_feet_step_forward_alternately() {
-    let c = CATEGORIES.iter().position(|x| *x == "linked_arms").unwrap();
-    let clip = generate(5, c, 0, Some(4.0)).unwrap();
-    let body = BuiltinBody::shared();
-    for (i, p) in clip.persons.iter().enumerate() {
-        let shaped = body.shaped(&p.betas);
-        let joints: Vec<_> = p
-            .frames
-            .iter()
-            .map(|f| body.pose(&shaped, f).joints)
-            .collect();
+    let (_, people) = posed_joints("linked_arms", 0, 4.0);
+    for (i, joints) in people.iter().enumerate() {
         let n = joints.len() - 1;
         let pelvis = joints[n][0].x - joints[0][0].x;
         assert!(pelvis > 1.0, "person {i}: pelvis moved {pelvis} m");
