@@ -19,7 +19,7 @@
 use crate::error::{HumanError, Result};
 use crate::face_bvh::FaceBvh;
 use crate::tri_dist::{
-    closest_point_triangle, segment_hits_triangle, triangles_intersect, within_distance,
+    closest_point_triangle, segment_hits_triangle, segment_segment_dist2, triangles_intersect,
 };
 use nalgebra::Vector3;
 use rayon::prelude::*;
@@ -43,6 +43,10 @@ pub struct MeshTopology {
     /// Number of vertices.
     pub num_vertices: usize,
     vertex_nbrs: Vec<Vec<u32>>,
+    /// Faces around each vertex: those of vertex `v` are
+    /// `vertex_faces[vertex_faces_start[v]..vertex_faces_start[v + 1]]`.
+    vertex_faces_start: Vec<u32>,
+    vertex_faces: Vec<u32>,
 }
 
 impl MeshTopology {
@@ -89,11 +93,28 @@ impl MeshTopology {
             n.sort_unstable();
             n.dedup();
         }
+        let mut vertex_faces_start = vec![0u32; num_vertices + 1];
+        for &i in faces.iter().flatten() {
+            vertex_faces_start[i as usize + 1] += 1;
+        }
+        for v in 0..num_vertices {
+            vertex_faces_start[v + 1] += vertex_faces_start[v];
+        }
+        let mut fill = vertex_faces_start.clone();
+        let mut vertex_faces = vec![0u32; 3 * faces.len()];
+        for (f, tri) in faces.iter().enumerate() {
+            for &i in tri {
+                vertex_faces[fill[i as usize] as usize] = f as u32;
+                fill[i as usize] += 1;
+            }
+        }
         Ok(Self {
             faces,
             face_joint,
             num_vertices,
             vertex_nbrs,
+            vertex_faces_start,
+            vertex_faces,
         })
     }
 
@@ -109,6 +130,56 @@ impl MeshTopology {
 
     fn tri(&self, verts: &[V3], f: u32) -> [V3; 3] {
         self.faces[f as usize].map(|i| verts[i as usize])
+    }
+
+    /// The faces having both `u` and `v` as vertices (those of the edge `uv`).
+    fn edge_faces(&self, u: u32, v: u32) -> impl Iterator<Item = u32> + Clone + '_ {
+        let range = self.vertex_faces_start[u as usize] as usize
+            ..self.vertex_faces_start[u as usize + 1] as usize;
+        self.vertex_faces[range]
+            .iter()
+            .copied()
+            .filter(move |&f| self.faces[f as usize].contains(&v))
+    }
+}
+
+/// For each face of one mesh, the faces of the other within ε of it: this frame's pairs
+/// grouped by one side, as linked lists through the pair indices, so that filling and
+/// clearing cost a pass over the pairs and none over all faces.
+#[derive(Debug, Default)]
+struct NearFaces {
+    /// Per face: the index of its last pair, or [`NearFaces::END`].
+    head: Vec<u32>,
+    /// Per pair: this side's face, the other side's face and the previous pair of the face.
+    link: Vec<(u32, u32, u32)>,
+}
+
+impl NearFaces {
+    const END: u32 = u32::MAX;
+
+    /// Groups `pairs` by their `side` (0 or 1) face; `faces` is that mesh's face count.
+    fn fill(&mut self, pairs: &[(u32, u32)], side: usize, faces: usize) {
+        // Only the previous frame's faces are set: reset those.
+        for &(f, _, _) in &self.link {
+            self.head[f as usize] = Self::END;
+        }
+        self.head.resize(faces, Self::END);
+        self.link.clear();
+        for (i, p) in pairs.iter().enumerate() {
+            let (f, o) = if side == 0 { (p.0, p.1) } else { (p.1, p.0) };
+            let prev = std::mem::replace(&mut self.head[f as usize], i as u32);
+            self.link.push((f, o, prev));
+        }
+    }
+
+    /// The faces of the other mesh within ε of face `f`.
+    fn of(&self, f: u32) -> impl Iterator<Item = u32> + '_ {
+        let mut i = self.head[f as usize];
+        std::iter::from_fn(move || {
+            let &(_, o, prev) = self.link.get(i as usize)?;
+            i = prev;
+            Some(o)
+        })
     }
 }
 
@@ -155,6 +226,7 @@ pub struct ContactDetector {
     eps: f64,
     bvh: Option<(FaceBvh, FaceBvh)>,
     state: [Vec<u8>; 2],
+    near: [NearFaces; 2],
     cand: Vec<(u32, u32)>,
     /// Whether to compute the penetration depth.
     pub penetration: bool,
@@ -169,6 +241,7 @@ impl ContactDetector {
             eps,
             bvh: None,
             state: [Vec::new(), Vec::new()],
+            near: Default::default(),
             cand: Vec::new(),
             penetration: true,
         }
@@ -235,14 +308,25 @@ impl ContactDetector {
                 }
             }
         }
-        out.pairs.sort_unstable();
+        // One u64 compare per step instead of a tuple's two: the same order.
+        out.pairs
+            .sort_unstable_by_key(|&(fa, fb)| (u64::from(fa) << 32) | u64::from(fb));
         out.intersecting = hits.len();
         out.parts = summarize(&out.pairs, a, b);
         if self.penetration && !hits.is_empty() {
             let [st_a, st_b] = &mut self.state;
+            let [near_a, near_b] = &mut self.near;
+            near_a.fill(&out.pairs, 0, a.faces.len());
+            near_b.fill(&out.pairs, 1, b.faces.len());
             let (da, db) = rayon::join(
-                || depth_inside(a, va, hits.iter().map(|h| h.0), b, vb, bvh_b, st_a),
-                || depth_inside(b, vb, hits.iter().map(|h| h.1), a, va, bvh_a, st_b),
+                || {
+                    let seeds = hits.iter().map(|h| h.0);
+                    depth_inside(a, va, seeds, near_a, b, vb, bvh_b, st_a)
+                },
+                || {
+                    let seeds = hits.iter().map(|h| h.1);
+                    depth_inside(b, vb, seeds, near_b, a, va, bvh_a, st_b)
+                },
             );
             out.penetration = da.max(db);
         }
@@ -279,7 +363,7 @@ impl ContactDetector {
 }
 
 /// What the exact tests say about a candidate face pair.
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 enum Pair {
     Apart,
     Near,
@@ -297,14 +381,15 @@ fn classify(ta: &[V3; 3], tb: &[V3; 3], eps: f64) -> Pair {
     if separated_along_centroids(ta, tb, eps) {
         return Pair::Apart;
     }
-    let (sa, sb) = (plane_side(ta, tb, eps), plane_side(tb, ta, eps));
+    // `db`: distances of tb's vertices to ta's plane; `da`: of ta's to tb's.
+    let ((sa, db), (sb, da)) = (plane_side(ta, tb, eps), plane_side(tb, ta, eps));
     if sa == Side::Beyond || sb == Side::Beyond {
         return Pair::Apart;
     }
     let may_intersect = sa == Side::Straddles && sb == Side::Straddles;
     if may_intersect && triangles_intersect(ta, tb) {
         Pair::Intersecting
-    } else if within_distance(ta, tb, eps) {
+    } else if within_distance_pruned(ta, tb, eps, &da, &db) {
         Pair::Near
     } else {
         Pair::Apart
@@ -342,26 +427,76 @@ enum Side {
     Straddles,
 }
 
-/// Where triangle `o` lies relative to the plane of `t`.
-fn plane_side(t: &[V3; 3], o: &[V3; 3], eps: f64) -> Side {
+/// Where triangle `o` lies relative to the plane of `t`, and the signed distances of its
+/// vertices to that plane (zeros for a degenerate `t`: they then prune nothing).
+fn plane_side(t: &[V3; 3], o: &[V3; 3], eps: f64) -> (Side, [f64; 3]) {
     let n = (t[1] - t[0]).cross(&(t[2] - t[0]));
     let len = n.norm();
     if len < 1e-18 {
-        return Side::Straddles;
+        return (Side::Straddles, [0.0; 3]);
     }
     let d: [f64; 3] = std::array::from_fn(|i| n.dot(&(o[i] - t[0])) / len);
-    if d.iter().all(|&x| x > eps) || d.iter().all(|&x| x < -eps) {
+    let side = if d.iter().all(|&x| x > eps) || d.iter().all(|&x| x < -eps) {
         Side::Beyond
     } else if d.iter().all(|&x| x > PLANE_TOL) || d.iter().all(|&x| x < -PLANE_TOL) {
         Side::Clear
     } else {
         Side::Straddles
+    };
+    (side, d)
+}
+
+/// Margin (m) on the plane-distance lower bounds of [`within_distance_pruned`]: a feature
+/// pair is skipped only when its bound beats ε by far more than rounding.
+const PRUNE_TOL: f64 = 1e-12;
+
+/// [`within_distance`] for non-intersecting `a`, `b`, given `da` (signed distances of `a`'s
+/// vertices to `b`'s plane) and `db` (of `b`'s to `a`'s), skipping the feature pairs whose
+/// distance these bound above ε: a vertex is at least its plane distance from the other
+/// triangle, and an edge with both ends on one side of the other triangle's plane is at
+/// least the nearer end's plane distance from every edge in that plane. Same answer as
+/// `within_distance` (the bounds are exact, taken with the margin [`PRUNE_TOL`]), at a
+/// fraction of the cost for pairs that only their boxes and planes brought together.
+fn within_distance_pruned(
+    a: &[V3; 3],
+    b: &[V3; 3],
+    eps: f64,
+    da: &[f64; 3],
+    db: &[f64; 3],
+) -> bool {
+    let (e2, lim) = (eps * eps, eps + PRUNE_TOL);
+    for (p, d) in a.iter().zip(da) {
+        if d.abs() <= lim && (closest_point_triangle(p, b).0 - p).norm_squared() <= e2 {
+            return true;
+        }
     }
+    for (p, d) in b.iter().zip(db) {
+        if d.abs() <= lim && (closest_point_triangle(p, a).0 - p).norm_squared() <= e2 {
+            return true;
+        }
+    }
+    // Whether edge `i` (vertices `i`, `i + 1`) lies beyond `lim` on one side of the plane.
+    let beyond = |d: &[f64; 3], i: usize| {
+        let (x, y) = (d[i], d[(i + 1) % 3]);
+        (x > lim && y > lim) || (x < -lim && y < -lim)
+    };
+    (0..3).filter(|&i| !beyond(da, i)).any(|i| {
+        (0..3)
+            .filter(|&j| !beyond(db, j))
+            .any(|j| segment_segment_dist2(&a[i], &a[(i + 1) % 3], &b[j], &b[(j + 1) % 3]) <= e2)
+    })
 }
 
 /// Vertex count and finiteness: a wrong count would index out of bounds, a NaN would
 /// poison the BVH.
 fn check_vertices(which: &str, topo: &MeshTopology, verts: &[V3]) -> Result<()> {
+    // `x * 0` is ±0 for a finite x and NaN otherwise, and a NaN stays in the sum: one
+    // branch-free pass for the common case, the exact search only when it fails (a vertex
+    // sum overflowing to infinity just takes that slower path).
+    let all_finite = || verts.iter().fold(0.0, |s, v| s + (v.x + v.y + v.z) * 0.0) == 0.0;
+    if verts.len() == topo.num_vertices && all_finite() {
+        return Ok(());
+    }
     let ctx = format!("contact detection, {which}");
     if verts.len() != topo.num_vertices {
         return Err(HumanError::invalid(
@@ -406,7 +541,8 @@ const OUTSIDE: u8 = 2;
 const INSIDE: u8 = 3;
 
 /// Largest distance to `other`'s surface of a vertex of `mesh` that lies inside `other`,
-/// flood-filling from the vertices of `seed_faces` (`state` is scratch space).
+/// flood-filling from the vertices of `seed_faces` (`state` is scratch space; `near` lists
+/// the faces of `other` within ε of each face of `mesh`).
 ///
 /// Inside-ness is the parity of surface crossings of a ray to infinity. For a vertex with an
 /// already classified neighbour it is that neighbour's, flipped once per crossing of the
@@ -414,10 +550,12 @@ const INSIDE: u8 = 3;
 /// between two points is the difference of their ray parities, and a centimetre edge is far
 /// cheaper to test than a ray through a whole body. Only vertices without such a neighbour
 /// shoot the ray.
+#[allow(clippy::too_many_arguments)]
 fn depth_inside(
     mesh: &MeshTopology,
     verts: &[V3],
     seed_faces: impl Iterator<Item = u32>,
+    near: &NearFaces,
     other: &MeshTopology,
     other_verts: &[V3],
     other_bvh: &FaceBvh,
@@ -439,10 +577,19 @@ fn depth_inside(
         let p = &verts[v as usize];
         let nbrs = &mesh.vertex_nbrs[v as usize];
         let inside = match nbrs.iter().find(|&&u| state[u as usize] >= OUTSIDE) {
-            Some(&u) => match edge_parity(&verts[u as usize], p, other, other_verts, other_bvh) {
-                Some(odd) => (state[u as usize] == INSIDE) != odd,
-                None => inside_by_parity(p, other, other_verts, other_bvh),
-            },
+            Some(&u) => {
+                let edge = EdgeQuery {
+                    mesh,
+                    verts,
+                    u,
+                    v,
+                    near,
+                };
+                match edge.parity(other, other_verts, other_bvh) {
+                    Some(odd) => (state[u as usize] == INSIDE) != odd,
+                    None => inside_by_parity(p, other, other_verts, other_bvh),
+                }
+            }
             None => inside_by_parity(p, other, other_verts, other_bvh),
         };
         state[v as usize] = if inside { INSIDE } else { OUTSIDE };
@@ -493,21 +640,51 @@ fn crossings(p: &V3, q: &V3, m: &MeshTopology, verts: &[V3], bvh: &FaceBvh) -> u
     n
 }
 
-/// Parity of the crossings of the edge `pq` with `m`, or `None` when a crossing is within
-/// rounding of a triangle's edge or of an end of the segment (a hit there may be counted on
-/// both neighbouring faces, or on neither): then the caller shoots a ray instead.
-fn edge_parity(p: &V3, q: &V3, m: &MeshTopology, verts: &[V3], bvh: &FaceBvh) -> Option<bool> {
-    let d = q - p;
-    let inv_d = [0, 1, 2].map(|k| 1.0 / d[k]);
-    let (mut odd, mut clean) = (false, true);
-    bvh.segment_faces(p, &inv_d, |f| {
-        match segment_crossing(p, q, &m.tri(verts, f)) {
-            Crossing::Miss => {}
-            Crossing::Clean => odd = !odd,
-            Crossing::Degenerate => clean = false,
+/// An edge `uv` of `mesh` whose crossings with the other mesh are wanted.
+struct EdgeQuery<'a> {
+    mesh: &'a MeshTopology,
+    verts: &'a [V3],
+    u: u32,
+    v: u32,
+    near: &'a NearFaces,
+}
+
+impl EdgeQuery<'_> {
+    /// Parity of the crossings of the edge with `m`, or `None` when a crossing is within
+    /// rounding of a triangle's edge or of an end of the segment (a hit there may be counted
+    /// on both neighbouring faces, or on neither): then the caller shoots a ray instead.
+    ///
+    /// Only faces of `m` within ε of a face of the edge are tested: a face the edge crosses
+    /// or grazes (barycentric and segment margins [`GRAZE`]) lies within about `GRAZE` times
+    /// a triangle's size of the edge's faces, so the pair is among this frame's pairs, and
+    /// the BVH search for those few faces would only repeat the broad and narrow phases.
+    /// Each face is tested once (it can be near both faces of the edge) and only if its box
+    /// meets the edge, as the BVH search would.
+    fn parity(&self, m: &MeshTopology, verts: &[V3], bvh: &FaceBvh) -> Option<bool> {
+        let (p, q) = (&self.verts[self.u as usize], &self.verts[self.v as usize]);
+        let d = q - p;
+        let inv_d = [0, 1, 2].map(|k| 1.0 / d[k]);
+        let (mut odd, mut clean) = (false, true);
+        let sides = self.mesh.edge_faces(self.u, self.v);
+        for (k, fa) in sides.clone().enumerate() {
+            for f in self.near.of(fa) {
+                if !bvh.face_box(f).meets_segment(p, &inv_d)
+                    || sides
+                        .clone()
+                        .take(k)
+                        .any(|e| self.near.of(e).any(|g| g == f))
+                {
+                    continue;
+                }
+                match segment_crossing(p, q, &m.tri(verts, f)) {
+                    Crossing::Miss => {}
+                    Crossing::Clean => odd = !odd,
+                    Crossing::Degenerate => clean = false,
+                }
+            }
         }
-    });
-    clean.then_some(odd)
+        clean.then_some(odd)
+    }
 }
 
 enum Crossing {
@@ -566,6 +743,150 @@ fn inside_by_parity(p: &V3, m: &MeshTopology, verts: &[V3], bvh: &FaceBvh) -> bo
 mod tests {
     use super::*;
     use crate::BuiltinBody;
+    use crate::tri_dist::{separated_by_plane, triangle_distance, within_distance};
+    use rand::{Rng, SeedableRng};
+
+    /// The pruned distance test against the plain one, with both plane-distance triples as
+    /// `classify` computes them.
+    fn pruned(a: &[V3; 3], b: &[V3; 3], eps: f64) -> bool {
+        let ((_, db), (_, da)) = (plane_side(a, b, eps), plane_side(b, a, eps));
+        within_distance_pruned(a, b, eps, &da, &db)
+    }
+
+    /// The detector's classification done the straightforward way.
+    fn classify_reference(a: &[V3; 3], b: &[V3; 3], eps: f64) -> Pair {
+        if separated_by_plane(a, b, eps) {
+            Pair::Apart
+        } else if triangles_intersect(a, b) {
+            Pair::Intersecting
+        } else if within_distance(a, b, eps) {
+            Pair::Near
+        } else {
+            Pair::Apart
+        }
+    }
+
+    fn v(x: f64, y: f64, z: f64) -> V3 {
+        V3::new(x, y, z)
+    }
+
+    /// Pairs exactly ε apart (and just farther) in each configuration: vertex–vertex and
+    /// edge–edge in one plane, parallel planes (vertex–face), skew edges, and a vertex
+    /// pointing at a face interior. Dyadic coordinates make the distances exact.
+    #[test]
+    fn pruned_distance_test_agrees_at_the_boundary() {
+        let unit = [v(0.0, 0.0, 0.0), v(1.0, 0.0, 0.0), v(0.0, 1.0, 0.0)];
+        let shift = |t: &[V3; 3], d: V3| t.map(|p| p + d);
+        let cases: [([V3; 3], [V3; 3]); 6] = [
+            // Coplanar, vertex to vertex along x.
+            (unit, [v(1.5, 0.0, 0.0), v(2.5, 0.0, 0.0), v(1.5, 1.0, 0.0)]),
+            // Coplanar, edge to parallel edge (a's along y = 0, b's along y = -0.5).
+            (
+                unit,
+                [v(0.25, -0.5, 0.0), v(0.75, -0.5, 0.0), v(0.5, -1.5, 0.0)],
+            ),
+            // Parallel planes half a unit apart, overlapping in projection.
+            (unit, shift(&unit, v(0.25, 0.25, 0.5))),
+            // Skew edges: a's along x at z = 0, b's along y at z = 0.5.
+            (
+                [v(-1.0, 0.0, 0.0), v(1.0, 0.0, 0.0), v(0.0, 0.0, -1.0)],
+                [v(0.0, -1.0, 0.5), v(0.0, 1.0, 0.5), v(0.0, 0.0, 1.5)],
+            ),
+            // A vertex of b half a unit above a's interior.
+            (
+                unit,
+                [v(0.25, 0.25, 0.5), v(0.0, 0.0, 2.0), v(1.0, 1.0, 2.0)],
+            ),
+            // Edge of b parallel to a's plane above its interior.
+            (
+                unit,
+                [v(0.125, 0.25, 0.5), v(0.5, 0.25, 0.5), v(0.25, 0.25, 2.0)],
+            ),
+        ];
+        for (k, (a, b)) in cases.iter().enumerate() {
+            let d = triangle_distance(a, b);
+            assert!(d > 0.0, "case {k}: intersecting");
+            for eps in [0.5, 0.5 - 1e-9, 0.5 + 1e-9, d, d.next_down(), d.next_up()] {
+                for (x, y) in [(a, b), (b, a)] {
+                    let want = within_distance(x, y, eps);
+                    assert_eq!(pruned(x, y, eps), want, "case {k}, eps {eps}");
+                    assert_eq!(
+                        classify(x, y, eps),
+                        classify_reference(x, y, eps),
+                        "case {k}"
+                    );
+                }
+            }
+            assert!(
+                within_distance(a, b, 0.5) == (d <= 0.5),
+                "case {k}: d = {d}"
+            );
+        }
+    }
+
+    /// Random centimetre triangles at millimetre gaps around ε, in every orientation, some
+    /// nearly coplanar: the pruned test never drops a pair the plain test accepts (nor adds
+    /// one), and the classification equals the straightforward one.
+    #[test]
+    fn pruned_distance_test_matches_the_plain_one_on_random_triangles() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let eps = DEFAULT_EPS;
+        let (mut near, mut apart, mut hit) = (0, 0, 0);
+        for k in 0..200_000 {
+            let mut r = |s: f64| V3::from_fn(|_, _| rng.random_range(-s..s));
+            let c = r(0.5);
+            let a: [V3; 3] = std::array::from_fn(|_| c + r(0.015));
+            let flat = k % 4 == 0;
+            let mut off = r(0.012);
+            let mut b: [V3; 3] = std::array::from_fn(|_| c + off + r(0.015));
+            if flat {
+                // Nearly in a's plane: project b onto it, then lift by a hair.
+                let n = (a[1] - a[0]).cross(&(a[2] - a[0])).normalize();
+                off = n * rng.random_range(-1e-6..1e-6);
+                b = b.map(|p| p - n * n.dot(&(p - a[0])) + off);
+            }
+            let want = within_distance(&a, &b, eps);
+            assert_eq!(pruned(&a, &b, eps), want, "pair {k}: {a:?} {b:?}");
+            let kind = classify(&a, &b, eps);
+            assert_eq!(
+                kind,
+                classify_reference(&a, &b, eps),
+                "pair {k}: {a:?} {b:?}"
+            );
+            match kind {
+                Pair::Near => near += 1,
+                Pair::Apart => apart += 1,
+                Pair::Intersecting => hit += 1,
+            }
+        }
+        assert!(
+            near > 10_000 && apart > 10_000 && hit > 10_000,
+            "{near} {apart} {hit}"
+        );
+    }
+
+    /// Pairs grouped by either side, then regrouped for another frame's pairs: each face
+    /// lists exactly its partners.
+    #[test]
+    fn near_faces_group_the_pairs_by_either_side() {
+        let mut near = NearFaces::default();
+        let frames: [&[(u32, u32)]; 2] = [&[(0, 3), (0, 5), (2, 3), (4, 1)], &[(1, 1), (4, 0)]];
+        for pairs in frames {
+            for side in 0..2 {
+                near.fill(pairs, side, 6);
+                for f in 0..6u32 {
+                    let mut got: Vec<u32> = near.of(f).collect();
+                    got.sort_unstable();
+                    let want: Vec<u32> = pairs
+                        .iter()
+                        .filter(|p| if side == 0 { p.0 == f } else { p.1 == f })
+                        .map(|p| if side == 0 { p.1 } else { p.0 })
+                        .collect();
+                    assert_eq!(got, want, "side {side} face {f}");
+                }
+            }
+        }
+    }
 
     /// The fast detector reports exactly the old detector's face pairs, intersection count
     /// and (to rounding) penetration, on deep-hug and handshake frames.

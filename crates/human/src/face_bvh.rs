@@ -147,6 +147,12 @@ impl FaceBvh {
         }
     }
 
+    /// Face `f`'s box (as of the last refit).
+    #[inline]
+    pub fn face_box(&self, f: u32) -> &Box3 {
+        &self.face_box[f as usize]
+    }
+
     fn leaf(&self, n: &Node) -> &[u32] {
         &self.order[n.first as usize..(n.first + n.count) as usize]
     }
@@ -166,6 +172,10 @@ impl FaceBvh {
                 (true, true) => {
                     for &fa in self.leaf(a) {
                         let ba = &self.face_box[fa as usize];
+                        // A face box clear of the other leaf's box meets none of its faces.
+                        if !ba.overlaps(&b.bx) {
+                            continue;
+                        }
                         for &fb in other.leaf(b) {
                             if ba.overlaps(&other.face_box[fb as usize]) {
                                 f(fa, fb);
