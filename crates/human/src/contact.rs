@@ -18,9 +18,7 @@
 
 use crate::error::{HumanError, Result};
 use crate::face_bvh::FaceBvh;
-use crate::tri_dist::{
-    closest_point_triangle, segment_hits_triangle, segment_segment_dist2, triangles_intersect,
-};
+use crate::tri_dist::{closest_point_triangle, segment_hits_triangle, segment_segment_dist2};
 use nalgebra::Vector3;
 use rayon::prelude::*;
 use std::collections::VecDeque;
@@ -285,7 +283,7 @@ impl ContactDetector {
         let (a, b, eps) = (&self.a, &self.b, self.eps);
         let cand = &mut self.cand;
         cand.clear();
-        bvh_a.overlapping_pairs(bvh_b, |fa, fb| cand.push((fa, fb)));
+        bvh_a.overlapping_pairs(bvh_b, cand);
         // Exact tests in parallel chunks; `collect` keeps the candidate order, so the output
         // does not depend on the thread count.
         let kinds: Vec<Pair> = cand
@@ -342,11 +340,11 @@ impl ContactDetector {
             return 0;
         }
         self.refit(va, vb);
-        let mut n = 0;
+        self.cand.clear();
         if let Some((a, b)) = &self.bvh {
-            a.overlapping_pairs(b, |_, _| n += 1);
+            a.overlapping_pairs(b, &mut self.cand);
         }
-        n
+        self.cand.len()
     }
 
     fn refit(&mut self, va: &[V3], vb: &[V3]) {
@@ -387,7 +385,7 @@ fn classify(ta: &[V3; 3], tb: &[V3; 3], eps: f64) -> Pair {
         return Pair::Apart;
     }
     let may_intersect = sa == Side::Straddles && sb == Side::Straddles;
-    if may_intersect && triangles_intersect(ta, tb) {
+    if may_intersect && triangles_intersect_pruned(ta, tb, &da, &db) {
         Pair::Intersecting
     } else if within_distance_pruned(ta, tb, eps, &da, &db) {
         Pair::Near
@@ -405,16 +403,13 @@ fn separated_along_centroids(ta: &[V3; 3], tb: &[V3; 3], eps: f64) -> bool {
     if len < 1e-12 {
         return false;
     }
-    let max_a = ta
-        .iter()
-        .map(|v| v.dot(&axis))
-        .fold(f64::NEG_INFINITY, f64::max);
-    let min_b = tb
-        .iter()
-        .map(|v| v.dot(&axis))
-        .fold(f64::INFINITY, f64::min);
-    // Margin far above rounding: a pair this close goes to the exact test.
-    (min_b - max_a) / len > eps + 1e-12
+    let pa = ta.map(|v| v.dot(&axis));
+    let pb = tb.map(|v| v.dot(&axis));
+    let max_a = max(max(pa[0], pa[1]), pa[2]);
+    let min_b = min(min(pb[0], pb[1]), pb[2]);
+    // Margin far above rounding (a pair this close goes to the exact test), which also
+    // covers multiplying by the length instead of dividing by it.
+    min_b - max_a > (eps + 1e-12) * len
 }
 
 #[derive(PartialEq)]
@@ -435,10 +430,18 @@ fn plane_side(t: &[V3; 3], o: &[V3; 3], eps: f64) -> (Side, [f64; 3]) {
     if len < 1e-18 {
         return (Side::Straddles, [0.0; 3]);
     }
-    let d: [f64; 3] = std::array::from_fn(|i| n.dot(&(o[i] - t[0])) / len);
-    let side = if d.iter().all(|&x| x > eps) || d.iter().all(|&x| x < -eps) {
+    let inv = 1.0 / len;
+    let d: [f64; 3] = std::array::from_fn(|i| n.dot(&(o[i] - t[0])) * inv);
+    // Beyond only with the pruning margin: then no rounding of `d` can reject a pair that
+    // the exact test would accept.
+    let far = eps + PRUNE_TOL;
+    // Non-short-circuit `&` / `|`: these outcomes are data-dependent, two branches on the
+    // results mispredict less than twelve on the single comparisons.
+    let above = |t: f64| (d[0] > t) & (d[1] > t) & (d[2] > t);
+    let below = |t: f64| (d[0] < -t) & (d[1] < -t) & (d[2] < -t);
+    let side = if above(far) | below(far) {
         Side::Beyond
-    } else if d.iter().all(|&x| x > PLANE_TOL) || d.iter().all(|&x| x < -PLANE_TOL) {
+    } else if above(PLANE_TOL) | below(PLANE_TOL) {
         Side::Clear
     } else {
         Side::Straddles
@@ -485,6 +488,31 @@ fn within_distance_pruned(
             .filter(|&j| !beyond(db, j))
             .any(|j| segment_segment_dist2(&a[i], &a[(i + 1) % 3], &b[j], &b[(j + 1) % 3]) <= e2)
     })
+}
+
+/// [`triangles_intersect`] given the plane distances of [`within_distance_pruned`],
+/// testing only the edges that reach the other triangle's plane: an edge with both ends
+/// farther than [`PLANE_TOL`] on one side cannot cross it (the same rule that lets
+/// `classify` skip the test for a triangle clear of the other's plane).
+fn triangles_intersect_pruned(a: &[V3; 3], b: &[V3; 3], da: &[f64; 3], db: &[f64; 3]) -> bool {
+    let reaches = |d: &[f64; 3], i: usize| {
+        let (x, y) = (d[i], d[(i + 1) % 3]);
+        !((x > PLANE_TOL && y > PLANE_TOL) || (x < -PLANE_TOL && y < -PLANE_TOL))
+    };
+    (0..3).any(|i| reaches(da, i) && segment_hits_triangle(&a[i], &a[(i + 1) % 3], b))
+        || (0..3).any(|i| reaches(db, i) && segment_hits_triangle(&b[i], &b[(i + 1) % 3], a))
+}
+
+/// `a.min(b)` for numbers that are never NaN (one `minsd`).
+#[inline]
+fn min(a: f64, b: f64) -> f64 {
+    if a < b { a } else { b }
+}
+
+/// `a.max(b)` for numbers that are never NaN.
+#[inline]
+fn max(a: f64, b: f64) -> f64 {
+    if a > b { a } else { b }
 }
 
 /// Vertex count and finiteness: a wrong count would index out of bounds, a NaN would
@@ -743,7 +771,9 @@ fn inside_by_parity(p: &V3, m: &MeshTopology, verts: &[V3], bvh: &FaceBvh) -> bo
 mod tests {
     use super::*;
     use crate::BuiltinBody;
-    use crate::tri_dist::{separated_by_plane, triangle_distance, within_distance};
+    use crate::tri_dist::{
+        separated_by_plane, triangle_distance, triangles_intersect, within_distance,
+    };
     use rand::{Rng, SeedableRng};
 
     /// The pruned distance test against the plain one, with both plane-distance triples as

@@ -40,9 +40,16 @@ impl Box3 {
         }
     }
 
+    /// Non-short-circuit `&`: one well-predicted branch on the result instead of up to six
+    /// data-dependent ones (the traversals' overlap outcomes are close to random).
     #[inline]
     pub fn overlaps(&self, o: &Box3) -> bool {
-        (0..3).all(|k| self.lo[k] <= o.hi[k] && o.lo[k] <= self.hi[k])
+        (self.lo[0] <= o.hi[0])
+            & (o.lo[0] <= self.hi[0])
+            & (self.lo[1] <= o.hi[1])
+            & (o.lo[1] <= self.hi[1])
+            & (self.lo[2] <= o.hi[2])
+            & (o.lo[2] <= self.hi[2])
     }
 
     fn half_area(&self) -> f64 {
@@ -110,8 +117,17 @@ struct Node {
 #[derive(Debug, Clone)]
 pub(crate) struct FaceBvh {
     nodes: Vec<Node>,
+    /// Faces in leaf order.
     order: Vec<u32>,
-    face_box: Vec<Box3>,
+    /// Face boxes in leaf order (`boxes[k]` is face `order[k]`'s): the refit writes them
+    /// and the leaf loops read them sequentially.
+    boxes: Vec<Box3>,
+    /// Position of each face in `order`.
+    pos: Vec<u32>,
+    /// Leaf node indices, then inner node indices in reverse preorder (children first),
+    /// so that the refit's loops do not branch on the node kind.
+    leaves: Vec<u32>,
+    inner: Vec<u32>,
 }
 
 impl FaceBvh {
@@ -122,43 +138,62 @@ impl FaceBvh {
         let mut order: Vec<u32> = (0..faces.len() as u32).collect();
         let mut nodes = Vec::with_capacity(2 * faces.len() / LEAF + 1);
         split(&mut nodes, &mut order, &cents, 0);
+        let mut pos = vec![0u32; faces.len()];
+        for (k, &f) in order.iter().enumerate() {
+            pos[f as usize] = k as u32;
+        }
+        let (leaves, mut inner): (Vec<u32>, Vec<u32>) =
+            (0..nodes.len() as u32).partition(|&i| nodes[i as usize].count > 0);
+        inner.reverse();
         Self {
             nodes,
             order,
-            face_box: vec![Box3::EMPTY; faces.len()],
+            boxes: vec![Box3::EMPTY; faces.len()],
+            pos,
+            leaves,
+            inner,
         }
     }
 
-    /// Recomputes every face box (inflated by `margin`) and every node box.
+    /// Recomputes every face box (inflated by `margin`) and every node box: each leaf with
+    /// its faces' boxes, then the inner nodes, children before parents.
     pub fn refit(&mut self, faces: &[[u32; 3]], verts: &[V3], margin: f64) {
-        for (b, f) in self.face_box.iter_mut().zip(faces) {
-            *b = Box3::of_tri(&f.map(|i| verts[i as usize]), margin);
+        let (nodes, order, boxes) = (&mut self.nodes, &self.order, &mut self.boxes);
+        for &i in &self.leaves {
+            let n = &mut nodes[i as usize];
+            let range = n.first as usize..(n.first + n.count) as usize;
+            let mut bx = Box3::EMPTY;
+            for (b, &f) in boxes[range.clone()].iter_mut().zip(&order[range]) {
+                *b = Box3::of_tri(&faces[f as usize].map(|i| verts[i as usize]), margin);
+                bx = bx.union(b);
+            }
+            n.bx = bx;
         }
-        for i in (0..self.nodes.len()).rev() {
-            let n = self.nodes[i];
-            self.nodes[i].bx = if n.count > 0 {
-                let range = n.first as usize..(n.first + n.count) as usize;
-                self.order[range]
-                    .iter()
-                    .fold(Box3::EMPTY, |b, &f| b.union(&self.face_box[f as usize]))
-            } else {
-                self.nodes[i + 1].bx.union(&self.nodes[n.first as usize].bx)
-            };
+        for &i in &self.inner {
+            let i = i as usize;
+            nodes[i].bx = nodes[i + 1].bx.union(&nodes[nodes[i].first as usize].bx);
         }
     }
 
     /// Face `f`'s box (as of the last refit).
     #[inline]
     pub fn face_box(&self, f: u32) -> &Box3 {
-        &self.face_box[f as usize]
+        &self.boxes[self.pos[f as usize] as usize]
     }
 
-    fn leaf(&self, n: &Node) -> &[u32] {
-        &self.order[n.first as usize..(n.first + n.count) as usize]
+    /// A leaf's faces and their boxes.
+    #[inline]
+    fn leaf(&self, n: &Node) -> impl Iterator<Item = (u32, &Box3)> + Clone {
+        let range = n.first as usize..(n.first + n.count) as usize;
+        self.order[range.clone()]
+            .iter()
+            .copied()
+            .zip(&self.boxes[range])
     }
 
-    /// Calls `f(face of self, face of other)` for every pair of overlapping face boxes.
-    pub fn overlapping_pairs(&self, other: &FaceBvh, mut f: impl FnMut(u32, u32)) {
+    /// Appends `(face of self, face of other)` to `out` for every pair of overlapping face
+    /// boxes.
+    pub fn overlapping_pairs(&self, other: &FaceBvh, out: &mut Vec<(u32, u32)>) {
         if self.nodes.is_empty() || other.nodes.is_empty() {
             return;
         }
@@ -170,18 +205,17 @@ impl FaceBvh {
             }
             match (a.count > 0, b.count > 0) {
                 (true, true) => {
-                    for &fa in self.leaf(a) {
-                        let ba = &self.face_box[fa as usize];
-                        // A face box clear of the other leaf's box meets none of its faces.
-                        if !ba.overlaps(&b.bx) {
-                            continue;
-                        }
-                        for &fb in other.leaf(b) {
-                            if ba.overlaps(&other.face_box[fb as usize]) {
-                                f(fa, fb);
-                            }
+                    // Branch-free: every pair is written, the count advances on overlap
+                    // (whether two face boxes overlap is close to a coin toss here).
+                    let mut buf = [(0u32, 0u32); LEAF * LEAF];
+                    let mut n = 0;
+                    for (fa, ba) in self.leaf(a) {
+                        for (fb, bb) in other.leaf(b) {
+                            buf[n] = (fa, fb);
+                            n += usize::from(ba.overlaps(bb));
                         }
                     }
+                    out.extend_from_slice(&buf[..n]);
                 }
                 (false, true) => stack.push2((i + 1, j), (a.first, j)),
                 (true, false) => stack.push2((i, j + 1), (i, b.first)),
@@ -205,8 +239,8 @@ impl FaceBvh {
                 continue;
             }
             if n.count > 0 {
-                for &face in self.leaf(n) {
-                    if self.face_box[face as usize].meets_segment(o, inv_d) {
+                for (face, bx) in self.leaf(n) {
+                    if bx.meets_segment(o, inv_d) {
                         f(face);
                     }
                 }
@@ -244,8 +278,8 @@ impl FaceBvh {
             }
             let n = &self.nodes[i as usize];
             if n.count > 0 {
-                for &face in self.leaf(n) {
-                    if self.face_box[face as usize].distance2(p) <= best.0 {
+                for (face, bx) in self.leaf(n) {
+                    if bx.distance2(p) <= best.0 {
                         let d = dist2(face);
                         if d < best.0 {
                             best = (d, face);
@@ -340,7 +374,9 @@ fn split(nodes: &mut Vec<Node>, order: &mut [u32], cents: &[V3], offset: u32) {
         hi = hi.sup(&cents[f as usize]);
     }
     let axis = (hi - lo).imax();
-    let mid = order.len() / 2;
+    // The left part a whole number of leaves: then every leaf but at most one is full, and
+    // the leaf loops run a fixed count (their exits predict).
+    let mid = (order.len() / 2).div_ceil(LEAF) * LEAF;
     order.select_nth_unstable_by(mid, |&x, &y| {
         cents[x as usize][axis].total_cmp(&cents[y as usize][axis])
     });
@@ -388,7 +424,7 @@ mod tests {
         ta.refit(&fa, &va, 0.01);
         tb.refit(&fb, &vb, 0.01);
         let mut got = Vec::new();
-        ta.overlapping_pairs(&tb, |a, b| got.push((a, b)));
+        ta.overlapping_pairs(&tb, &mut got);
         got.sort_unstable();
         let boxes = |f: &[[u32; 3]], v: &[V3]| -> Vec<Box3> {
             f.iter()
