@@ -6,7 +6,9 @@
 use std::collections::BTreeMap;
 
 use candle_core::{Device, Tensor};
-use interplay_core::env::{EnvSpec, INFO_LENGTH, INFO_RETURN, StepOutput, VecMultiAgentEnv};
+use interplay_core::env::{
+    EnvSpec, INFO_LENGTH, INFO_RETURN, INFO_RETURN_UNSCALED, StepOutput, VecMultiAgentEnv,
+};
 use rand::SeedableRng;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
@@ -656,6 +658,7 @@ fn episode_metrics(ep: BTreeMap<String, (f64, usize)>) -> Metrics {
         let mean = sum / n as f64;
         match k.as_str() {
             INFO_RETURN => m.insert("charts/episodic_return".into(), mean),
+            INFO_RETURN_UNSCALED => m.insert("charts/episodic_return_unscaled".into(), mean),
             INFO_LENGTH => m.insert("charts/episodic_length".into(), mean),
             other => m.insert(format!("env/{other}"), mean),
         };

@@ -13,8 +13,8 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
 use interplay_core::env::{
-    EnvError, EnvSpec, INFO_LENGTH, INFO_RETURN, INFO_TERM_PREFIX, StepOutput, VecMultiAgentEnv,
-    agent_names, check_actions,
+    EnvError, EnvSpec, INFO_LENGTH, INFO_RETURN, INFO_RETURN_UNSCALED, INFO_TERM_PREFIX,
+    StepOutput, VecMultiAgentEnv, agent_names, check_actions,
 };
 use interplay_core::spaces::BoxSpace;
 use interplay_robot::{KeypointSet, Robot};
@@ -63,6 +63,7 @@ struct Finished {
     returns: [f64; 2],
     length: usize,
     term_sums: Vec<[f64; 2]>,
+    returns_unscaled: [f64; 2],
     reasons: [Option<TerminationReason>; 2],
     failure: Option<(usize, usize)>,
     record: Option<EpisodeRecord>,
@@ -85,6 +86,8 @@ struct Slot {
     torques: [Vec<f64>; 2],
     term_sums: Vec<[f64; 2]>,
     returns: [f64; 2],
+    /// The return with every curriculum scale at 1 (comparable across the curriculum).
+    returns_unscaled: [f64; 2],
     vel_kernel: (f64, usize),
     rewards: [f64; 2],
     terminated: [bool; 2],
@@ -419,6 +422,8 @@ impl InteractionEnv {
             let Some(f) = s.finished.take() else { continue };
             for a in 0..2 {
                 out.episode_info.push(INFO_RETURN, f.returns[a] as f32);
+                out.episode_info
+                    .push(INFO_RETURN_UNSCALED, f.returns_unscaled[a] as f32);
                 out.episode_info.push(INFO_LENGTH, f.length as f32);
                 for (name, sums) in names.iter().zip(&f.term_sums) {
                     out.episode_info.push(name, sums[a] as f32);
@@ -604,6 +609,7 @@ impl Slot {
             torques: [vec![0.0; j], vec![0.0; j]],
             term_sums: vec![[0.0; 2]; sh.terms.len()],
             returns: [0.0; 2],
+            returns_unscaled: [0.0; 2],
             vel_kernel: (0.0, 0),
             rewards: [0.0; 2],
             terminated: [false; 2],
@@ -728,6 +734,7 @@ impl Slot {
         }
         self.steps = 0;
         self.returns = [0.0; 2];
+        self.returns_unscaled = [0.0; 2];
         self.term_sums.iter_mut().for_each(|s| *s = [0.0; 2]);
         self.record = record.then(|| EpisodeRecord::new(&track.name, &track.category));
         self.record_frame(sh);
@@ -864,11 +871,13 @@ impl Slot {
             1.0
         };
         let mut total = [0.0; 2];
-        for ((v, scale), sums) in values.iter().zip(scales).zip(self.term_sums.iter_mut()) {
+        for (i, (v, sums)) in values.iter().zip(self.term_sums.iter_mut()).enumerate() {
+            let (scale, weight) = (scales[i], sh.terms[i].weight);
             for a in 0..2 {
                 let r = scale * v[a] * dt_scale;
                 sums[a] += r;
                 total[a] += r;
+                self.returns_unscaled[a] += weight * v[a] * dt_scale;
             }
         }
         self.rewards = total;
@@ -886,6 +895,7 @@ impl Slot {
             returns: self.returns,
             length: self.steps,
             term_sums: self.term_sums.clone(),
+            returns_unscaled: self.returns_unscaled,
             reasons,
             failure: failed.then_some((self.clip, self.frame)),
             record,

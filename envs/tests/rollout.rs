@@ -2,7 +2,9 @@
 //! flags and buffers are consistent, a scripted fall terminates, and a seed gives bit-identical
 //! results on 1 and 2 threads.
 
-use interplay_core::env::{INFO_LENGTH, StepOutput, VecMultiAgentEnv};
+use interplay_core::env::{
+    INFO_LENGTH, INFO_RETURN, INFO_RETURN_UNSCALED, StepOutput, VecMultiAgentEnv,
+};
 use interplay_envs::config::ClipSelection;
 use interplay_envs::sampling::PhaseSampling;
 use interplay_envs::scripted::library;
@@ -234,4 +236,35 @@ fn end_iteration_advances_the_curriculum_and_its_state_round_trips() {
     assert_eq!(fresh.schedule_state(), full);
     let err = fresh.set_schedule_state(&[1.0]).expect_err("one value");
     assert!(err.to_string().contains("2 curriculum scales"), "{err}");
+}
+
+/// The unscaled return of a zero-action episode does not depend on the curriculum scales
+/// (it equals the return at scales 1), while the logged return does.
+#[test]
+fn unscaled_return_ignores_curriculum_scales() {
+    let episode = |tracking: f64, interaction: f64| -> (f32, f32) {
+        let mut e = env(1, &short_cfg());
+        e.set_curriculum_scales(tracking, interaction);
+        let spec = e.spec().clone();
+        let mut out = StepOutput::new(&spec);
+        e.reset(5, &mut out).expect("reset");
+        let zeros = vec![0.0; 2 * spec.act_dim()];
+        for _ in 0..40 {
+            e.step(&zeros, &mut out).expect("step");
+            if out.episode_done[0] {
+                let ret = out.episode_info.get(INFO_RETURN)[0];
+                let raw = out.episode_info.get(INFO_RETURN_UNSCALED)[0];
+                return (ret, raw);
+            }
+        }
+        panic!("0.5 s episode did not end within 40 steps");
+    };
+    let (ret1, raw1) = episode(1.0, 1.0);
+    assert_eq!(ret1, raw1, "scales 1: both returns agree");
+    let (ret2, raw2) = episode(0.5, 2.0);
+    assert!((raw2 - ret1).abs() <= 1e-4 * ret1.abs(), "{raw2} vs {ret1}");
+    assert!(
+        (ret2 - ret1).abs() > 1.0,
+        "scaled return moved: {ret2} vs {ret1}"
+    );
 }

@@ -46,6 +46,9 @@ pub const AGENT_PREFIX: &str = "humanoid";
 
 /// Standard `episode_info` key: the episode's undiscounted return per agent.
 pub const INFO_RETURN: &str = "episode/return";
+/// `episode_info` key of envs with reward scales that change during training (a
+/// curriculum): the return with every scale at 1, comparable across training.
+pub const INFO_RETURN_UNSCALED: &str = "episode/return_unscaled";
 /// Standard `episode_info` key: the episode's length in control steps.
 pub const INFO_LENGTH: &str = "episode/length";
 /// Prefix of per-reward-term episode sums in `episode_info`: `episode_reward/<term>`.

@@ -389,7 +389,10 @@ fn locate_run(dir: &Path, root: &Path) -> std::path::PathBuf {
     tail.iter().fold(root.to_owned(), |p, c| p.join(c))
 }
 
-/// `(env steps, episodic return)` per logged iteration that has a return.
+/// `(iteration, env steps, episodic return)` per logged iteration that has a return. The
+/// return is the curriculum-free one (`charts/episodic_return_unscaled`: every reward term at
+/// its configured weight) where the run logged it, so curves stay comparable while a
+/// curriculum rescales the reward terms and across runs with and without one.
 pub fn read_curve(run_dir: &Path) -> Vec<(u64, f64, f64)> {
     let Ok(text) = std::fs::read_to_string(run_dir.join("metrics.jsonl")) else {
         return Vec::new();
@@ -399,7 +402,10 @@ pub fn read_curve(run_dir: &Path) -> Vec<(u64, f64, f64)> {
         .filter_map(|v| {
             let it = v.get("iteration")?.as_f64()? as u64;
             let steps = v.get("charts/global_step")?.as_f64()?;
-            let ret = v.get("charts/episodic_return")?.as_f64()?;
+            let ret = v
+                .get("charts/episodic_return_unscaled")
+                .or_else(|| v.get("charts/episodic_return"))?
+                .as_f64()?;
             Some((it, steps, ret))
         })
         .collect()
@@ -549,6 +555,23 @@ mod tests {
             (hi - 2.0 - 12.706_204_736).abs() < 1e-6 && (2.0 - lo - 12.706_204_736).abs() < 1e-6
         );
         assert_eq!((c[1].0, c[1].1), (200.0, 4.0));
+    }
+
+    #[test]
+    fn curves_prefer_the_curriculum_free_return() {
+        let dir = tempfile::tempdir().expect("tmp");
+        let rows = concat!(
+            "{\"iteration\":1,\"charts/global_step\":10,\"charts/episodic_return\":5,",
+            "\"charts/episodic_return_unscaled\":7}\n",
+            "{\"iteration\":2,\"charts/global_step\":20,\"charts/episodic_return\":6}\n",
+            "{\"iteration\":3,\"charts/global_step\":30}\n",
+        );
+        std::fs::write(dir.path().join("metrics.jsonl"), rows).expect("metrics");
+        assert_eq!(
+            read_curve(dir.path()),
+            vec![(1, 10.0, 7.0), (2, 20.0, 6.0)],
+            "unscaled where logged, else the return; rows without one are skipped"
+        );
     }
 
     #[test]
