@@ -23,8 +23,8 @@ TINY_TRAIN = [
 
 
 def make_parallel(render_mode=None, max_cycles=None, **kw):
-    """The quickstart PettingZoo env with short episodes."""
-    return interplay.parallel_env("quickstart", render_mode=render_mode, max_cycles=max_cycles, overrides=SHORT, **kw)
+    """The scripted-pair PettingZoo env with short episodes."""
+    return interplay.parallel_env("scripted", render_mode=render_mode, max_cycles=max_cycles, overrides=SHORT, **kw)
 
 
 @pytest.fixture

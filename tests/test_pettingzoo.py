@@ -1,4 +1,4 @@
-"""PettingZoo conformance of the interaction-tracking env on the quickstart preset."""
+"""PettingZoo conformance of the interaction-tracking env on the scripted preset (the quickstart's env without retargeting)."""
 
 import warnings
 
@@ -127,7 +127,7 @@ def test_pettingzoo_registry():
 
 
 def test_overrides_as_keywords():
-    env = interplay.parallel_env("quickstart", env__episode_s=0.1)
+    env = interplay.parallel_env("scripted", env__episode_s=0.1)
     env.reset(seed=0)
     steps = 0
     while env.agents:

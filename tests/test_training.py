@@ -16,9 +16,9 @@ from conftest import TINY_TRAIN
 
 def test_train_then_eval(tmp_path):
     sets = TINY_TRAIN + [f"run.output_dir={tmp_path}"]
-    out = interplay.train("quickstart", sets, run_id="t")
+    out = interplay.train("scripted", sets, run_id="t")
     run = out["run_dir"]
-    assert run == tmp_path / "quickstart" / "t"
+    assert run == tmp_path / "scripted" / "t"
     assert out["summary"]["iterations"] == 2
     assert (run / "eval.json").is_file() and (run / "metrics.jsonl").is_file()
     assert len((run / "metrics.jsonl").read_text().splitlines()) == 2
@@ -36,7 +36,7 @@ def test_train_then_eval(tmp_path):
 
 def _grid(tmp_path):
     grid = tmp_path / "tiny.grid.yaml"
-    exp = os.path.abspath("experiments/quickstart.yaml")
+    exp = os.path.abspath("experiments/scripted.yaml")
     sets = TINY_TRAIN + [f"run.output_dir={tmp_path / 'runs'}", "run.iterations=1"]
     grid.write_text(
         textwrap.dedent(
@@ -67,7 +67,7 @@ def test_trainer_checkpoint_resumes_exactly(tmp_path):
     # Like the Rust trainer, save() restarts the episodes from a seed of the iteration, so a
     # run resumed from the checkpoint continues exactly as the run that saved it.
     sets = TINY_TRAIN + ["run.iterations=3"]
-    path = "experiments/quickstart.yaml"
+    path = "experiments/scripted.yaml"
     first = interplay._core.Trainer(path, sets, 1, None)
     assert first.iterations == 3
     first.train_iteration()
@@ -92,7 +92,7 @@ def test_trainer_runs_the_learner_the_yaml_selects(tmp_path):
         "learner.name=constant_search",
         "learner.constant_search={sigma: 0.2, steps: 3}",
     ]
-    path = "experiments/quickstart.yaml"
+    path = "experiments/scripted.yaml"
     first = interplay._core.Trainer(path, sets, 1, None)
     m = first.train_iteration()
     assert m["search/best_score"] >= m["search/candidate_score"]

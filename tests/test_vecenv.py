@@ -10,7 +10,7 @@ from conftest import SHORT
 
 @pytest.fixture(scope="module")
 def vec():
-    return interplay.VecEnv(2, "quickstart", overrides=SHORT)
+    return interplay.VecEnv(2, "scripted", overrides=SHORT)
 
 
 def test_shapes_and_dtypes(vec):
@@ -44,7 +44,7 @@ def test_shapes_and_dtypes(vec):
 
 def test_scene_seeding_matches_a_single_env(vec):
     # Scene e is seeded from (seed, e): scene 0 of two equals the only scene of one.
-    one = interplay.VecEnv(1, "quickstart", overrides=SHORT)
+    one = interplay.VecEnv(1, "scripted", overrides=SHORT)
     two = vec.reset(seed=5)
     single = one.reset(seed=5)
     np.testing.assert_array_equal(two["policy_obs"][0], single["policy_obs"][0])
@@ -91,7 +91,7 @@ def test_action_errors_name_the_problem(vec):
 
 def test_config_errors_name_key_and_preset():
     with pytest.raises(interplay.ConfigError, match="episode_sss"):
-        interplay.VecEnv(1, "quickstart", {"env.episode_sss": 1.0})
+        interplay.VecEnv(1, "scripted", {"env.episode_sss": 1.0})
     with pytest.raises(FileNotFoundError, match="unknown preset 'no_such_preset'"):
         interplay.VecEnv(1, "no_such_preset")
 

@@ -114,7 +114,7 @@ fn train_writes_a_complete_run_directory() {
     let (code, stdout, stderr) = interplay(
         &[
             "train",
-            "experiments/quickstart.yaml",
+            "experiments/scripted.yaml",
             "--set",
             "run.iterations=1",
             "--set",
@@ -128,7 +128,7 @@ fn train_writes_a_complete_run_directory() {
     );
     assert_eq!(code, 0, "{stderr}");
     assert!(stdout.contains("\"iterations\": 1"), "{stdout}");
-    let dir = out.path().join("quickstart/seed0");
+    let dir = out.path().join("scripted/seed0");
     for file in [
         "config.resolved.yaml",
         "config.hash",

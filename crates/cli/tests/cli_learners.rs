@@ -15,11 +15,11 @@ use interplay_experiment::learner::{
     ConstantSearch, Learner, LearnerKind, LoadedLearner, register_learner,
 };
 
-use common::{interplay, quickstart};
+use common::{interplay, scripted};
 
-/// `train` arguments: the quickstart on a tiny budget with learner `name`.
+/// `train` arguments: the scripted pair on a tiny budget with learner `name`.
 fn tiny(out: &Path, name: &str, iterations: u64) -> Vec<String> {
-    let mut a = vec!["train".to_owned(), quickstart()];
+    let mut a = vec!["train".to_owned(), scripted()];
     for s in [
         format!("run.output_dir={}", out.display()),
         format!("run.iterations={iterations}"),
@@ -66,7 +66,7 @@ fn the_yaml_key_selects_the_example_learner_for_train_resume_and_eval() {
         tiny(&dir.path().join("a"), "constant_search", 4),
         params,
     ));
-    let straight = dir.path().join("a/quickstart/seed0");
+    let straight = dir.path().join("a/scripted/seed0");
     let ckpt = straight.join("checkpoints/iter_000004.safetensors");
     assert_eq!(learner_of(&ckpt).expect("reads"), "constant_search");
     let s = search_at(&straight, 4);
@@ -79,7 +79,7 @@ fn the_yaml_key_selects_the_example_learner_for_train_resume_and_eval() {
         tiny(&dir.path().join("b"), "constant_search", 4),
         params,
     ));
-    let run = dir.path().join("b/quickstart/seed0");
+    let run = dir.path().join("b/scripted/seed0");
     let newest = run.join("checkpoints/iter_000004.safetensors");
     let bytes = std::fs::read(&newest).expect("ckpt");
     std::fs::write(&newest, &bytes[..bytes.len() / 2]).expect("truncate");
@@ -116,7 +116,7 @@ fn the_yaml_key_selects_the_example_learner_for_train_resume_and_eval() {
 
 #[test]
 fn bad_learner_keys_are_input_errors_naming_the_key() {
-    let qs = quickstart();
+    let qs = scripted();
     let (code, stdout, _) = interplay(&["learners"]);
     assert_eq!(code, 0);
     assert!(
@@ -159,7 +159,7 @@ fn a_grid_axis_compares_ppo_with_the_example_learner() {
         format!(
             "name: g\nexperiments: [{}]\nseeds: [0]\naxes:\n  learner.name: [ppo, constant_search]\n\
              set:\n    - \"algo.n_steps=4\"\n    - \"learner.constant_search={{steps: 4}}\"\n{}\n",
-            quickstart(),
+            scripted(),
             set.join("\n")
         ),
     )
@@ -167,9 +167,7 @@ fn a_grid_axis_compares_ppo_with_the_example_learner() {
     let (code, stdout, stderr) = interplay(&["grid", &grid.display().to_string()]);
     assert_eq!(code, 0, "{stdout}\n{stderr}");
     for name in ["ppo", "constant_search"] {
-        let run = dir
-            .path()
-            .join(format!("runs/quickstart/name={name}__seed0"));
+        let run = dir.path().join(format!("runs/scripted/name={name}__seed0"));
         let ckpt = run.join("checkpoints/iter_000002.safetensors");
         assert_eq!(learner_of(&ckpt).expect(name), name);
         assert!(run.join("eval.json").is_file(), "{name}");
@@ -256,7 +254,7 @@ fn a_learner_registered_by_a_program_trains_through_the_cli_library() {
     let mut args = vec!["interplay".to_owned()];
     args.extend(tiny(dir.path(), "hold_still", 3));
     assert_eq!(interplay_cli::run_from(&args), 0);
-    let run: PathBuf = dir.path().join("quickstart/seed0");
+    let run: PathBuf = dir.path().join("scripted/seed0");
     let ckpt = run.join("checkpoints/iter_000003.safetensors");
     assert_eq!(learner_of(&ckpt).expect("reads"), "hold_still");
     let rows = std::fs::read_to_string(run.join("metrics.jsonl")).expect("metrics");
@@ -284,7 +282,7 @@ fn a_killed_grid_cell_continues_from_its_checkpoint() {
         &grid,
         format!(
             "name: g\nexperiments: [{}]\nseeds: [0]\nset:\n{}\n",
-            quickstart(),
+            scripted(),
             set.join("\n")
         ),
     )
@@ -292,7 +290,7 @@ fn a_killed_grid_cell_continues_from_its_checkpoint() {
     let grid_s = grid.display().to_string();
     let (code, stdout, stderr) = interplay(&["grid", &grid_s]);
     assert_eq!(code, 0, "{stdout}\n{stderr}");
-    let run = dir.path().join("runs/quickstart/seed0");
+    let run = dir.path().join("runs/scripted/seed0");
     let finished = search_at(&run, 4);
 
     // Killed after iteration 2: status still `running`, the later checkpoints gone.

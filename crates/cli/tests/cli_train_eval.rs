@@ -10,11 +10,11 @@ use candle_core::Device;
 use interplay_algos::ppo::Ppo;
 use interplay_core::env::VecMultiAgentEnv;
 
-use common::{interplay, quickstart};
+use common::{interplay, scripted};
 
 /// `train` arguments for a run of 2 iterations × 4 steps, 1 env, 0.2 s episodes.
 fn tiny(out: &Path, extra: &[&str]) -> Vec<String> {
-    let mut a: Vec<String> = vec!["train".into(), quickstart()];
+    let mut a: Vec<String> = vec!["train".into(), scripted()];
     for s in [
         format!("run.output_dir={}", out.display()),
         "run.iterations=2".into(),
@@ -39,7 +39,7 @@ fn run_tiny(out: &Path, extra: &[&str]) -> PathBuf {
     let args: Vec<&str> = args.iter().map(String::as_str).collect();
     let (code, stdout, stderr) = interplay(&args);
     assert_eq!(code, 0, "{stdout}\n{stderr}");
-    out.join("quickstart/seed0")
+    out.join("scripted/seed0")
 }
 
 fn iterations(run: &Path) -> Vec<u64> {

@@ -25,11 +25,12 @@ pub fn interplay(args: &[&str]) -> (i32, String, String) {
     interplay_in(args, None)
 }
 
-/// The quickstart experiment file, by a path that works from any working directory.
+/// The scripted-pair experiment (the quickstart's recipe without retargeting, so cheap to
+/// build), by a path that works from any working directory.
 #[allow(dead_code)]
-pub fn quickstart() -> String {
+pub fn scripted() -> String {
     Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../experiments/quickstart.yaml")
+        .join("../../experiments/scripted.yaml")
         .display()
         .to_string()
 }
