@@ -39,7 +39,10 @@ fn base_yaml_is_exactly_the_rust_defaults() {
 
 /// Every experiment file under experiments/ except the embedded benchmark tasks.
 fn experiment_files() -> Vec<PathBuf> {
-    let mut out = vec![experiments().join("quickstart.yaml")];
+    let mut out = vec![
+        experiments().join("quickstart.yaml"),
+        experiments().join("scripted.yaml"),
+    ];
     for dir in ["presets", "ablations", "baselines", "retarget"] {
         for e in std::fs::read_dir(experiments().join(dir))
             .unwrap()
