@@ -567,7 +567,8 @@ fn frame(
         y: yr,
     };
     let (l, r, t, b) = axes.rect;
-    c.text(l as i64, 10, title, BLACK, 2);
+    // Title rows 4..18, the y label's 22..29: they share the top-left corner.
+    c.text(l as i64, 4, title, BLACK, 2);
     let ystep = yt.get(1).map_or(1.0, |v| v - yt[0]);
     for v in &yt {
         let (_, py) = axes.px(xr.0, *v);
@@ -851,6 +852,23 @@ mod tests {
         let (x, y) = axes.px(0.5, 0.5);
         assert_eq!(c.get(x as i64, y as i64 + 2), Some(COLORS[0]));
         assert_eq!(c.get(x as i64, y as i64 - 2), Some(WHITE));
+    }
+
+    #[test]
+    fn title_and_y_label_do_not_overlap() {
+        let curve = Curve {
+            label: "a".into(),
+            points: vec![(0.0, 1.0, None), (1.0, 2.0, None)],
+        };
+        let c = line_chart("TITLE", "x", "EPISODIC RETURN", &[curve], (400, 300));
+        let dark = |rows: std::ops::RangeInclusive<i64>| {
+            rows.flat_map(|y| (0..200).map(move |x| (x, y)))
+                .filter(|&(x, y)| c.get(x, y) == Some(BLACK))
+                .count()
+        };
+        assert!(dark(4..=17) > 0, "the title is drawn");
+        assert!(dark(22..=28) > 0, "the y label is drawn");
+        assert_eq!(dark(19..=21), 0, "a clear row band between them");
     }
 
     #[test]
