@@ -1,17 +1,18 @@
 # Quickstart, the README's main job: the built-in library's handshake_00 (its first 4 s,
 # the reach and the start of the shake) retargeted with Harmanoid, then two H1 robots learn
-# to track it with PPO and a shared actor, on 2 cores in about 5 minutes.
+# to track it with PPO and a shared actor, on 2 cores in about 9 minutes.
 # interplay train experiments/quickstart.yaml
 #
 # The recipe's choices (init_std 0.3, fixed lr 1e-4, no entropy bonus, joint-limit weight -1,
-# 32 envs x 300 iterations) were measured on the scripted pair; experiments/scripted.yaml
-# explains each one and is the same recipe without retargeting.
-# Measured (2026-12-15, release, 2 cores, 5.0 min): the training return (curriculum-free,
-# mean of the first / last tenth of the iterations) rises 465 -> 599, the mean episode from
-# 69 to 89 of 200 steps. The robots still fall before the clip ends: the deterministic
-# eval's success stays 0.0 (E_g-MPJPE 214 -> 203 mm, E_MPJPE 71 -> 95 mm), because holding
-# a human pose on HOVER's weak ankles (kp 20) takes active balance that this budget does
-# not teach.
+# 32 envs) were measured on the scripted pair; experiments/scripted.yaml explains each one
+# and is the same recipe without retargeting (at 300 iterations).
+# Measured (2026-12-15, release, 2 cores, 9.3 min): the training return (curriculum-free,
+# mean of the first / last tenth of the iterations) rises 437 -> 742, the mean episode from
+# 64 to 114 of 200 steps (at 300 iterations: 465 -> 599, 69 -> 89 steps, 5.0 min). One
+# robot of the pair still falls before the clip ends: the deterministic eval's success stays
+# 0.0 (robot success 0.5; E_g-MPJPE 214 -> 192 mm, E_MPJPE 71 -> 82 mm), because holding a
+# human pose on HOVER's weak ankles (kp 20) takes active balance that this budget does not
+# fully teach.
 extends: base.yaml
 name: quickstart
 description: PPO with a shared actor on the retargeted handshake_00; a small budget.
@@ -32,6 +33,6 @@ algo:
   network:
     init_std: 0.3
 run:
-  iterations: 300
+  iterations: 550
   n_envs: 32
   eval_episodes: 4

@@ -37,3 +37,5 @@ data:
   max_frames: null
 env:
   clips: {clip: reach_hands}
+run:
+  iterations: 300
