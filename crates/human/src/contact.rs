@@ -17,7 +17,7 @@
 //! results do not depend on the thread count.
 
 use crate::error::{HumanError, Result};
-use crate::face_bvh::FaceBvh;
+use crate::face_bvh::{FaceBvh, max, min};
 use crate::tri_dist::{closest_point_triangle, segment_hits_triangle, segment_segment_dist2};
 use nalgebra::Vector3;
 use rayon::prelude::*;
@@ -501,18 +501,6 @@ fn triangles_intersect_pruned(a: &[V3; 3], b: &[V3; 3], da: &[f64; 3], db: &[f64
     };
     (0..3).any(|i| reaches(da, i) && segment_hits_triangle(&a[i], &a[(i + 1) % 3], b))
         || (0..3).any(|i| reaches(db, i) && segment_hits_triangle(&b[i], &b[(i + 1) % 3], a))
-}
-
-/// `a.min(b)` for numbers that are never NaN (one `minsd`).
-#[inline]
-fn min(a: f64, b: f64) -> f64 {
-    if a < b { a } else { b }
-}
-
-/// `a.max(b)` for numbers that are never NaN.
-#[inline]
-fn max(a: f64, b: f64) -> f64 {
-    if a > b { a } else { b }
 }
 
 /// Vertex count and finiteness: a wrong count would index out of bounds, a NaN would

@@ -94,13 +94,13 @@ impl Box3 {
 /// one `minsd`, where `f64::min`'s NaN rule costs a compare and a blend more. This runs for
 /// every face of both meshes every frame.
 #[inline]
-fn min(a: f64, b: f64) -> f64 {
+pub(crate) fn min(a: f64, b: f64) -> f64 {
     if a < b { a } else { b }
 }
 
 /// `a.max(b)` for numbers that are never NaN (see [`min`]).
 #[inline]
-fn max(a: f64, b: f64) -> f64 {
+pub(crate) fn max(a: f64, b: f64) -> f64 {
     if a > b { a } else { b }
 }
 
