@@ -22,6 +22,9 @@ robot:
   # keypoints). Give both or neither.
   urdf: null
   config: null
+  # Per-joint changes of the robot config's default position and PD gains, by joint name:
+  # `left_ankle_joint: {kp: 40.0, kd: 2.0}`; keys not given keep the robot's values.
+  joints: {}
 
 # Where the reference motions come from.
 data:
@@ -71,6 +74,10 @@ retarget:
       smooth_size: 5     # Gaussian smoothing kernel in frames (odd; 1 disables)
       smooth_sigma: 0.75 # its σ in frames
       ground: true       # ground each robot on its lowest collision point at frame 0
+      # Weight of the foot-level term: keeps each foot's sole parallel to the ground (0: PHC,
+      # feet left to the keypoints; on H1 the toe keypoints then tip the toes 25° down and
+      # the grounded robot stands on its toe edge). Presets that train use 1.0.
+      foot_level: 0.0
     # The interaction constraint of phc_ic.
     ic:
       weight: 0.5        # relative to the mean keypoint distance (m)
@@ -115,6 +122,12 @@ env:
   clips: all
   # Episode time limit (s); episodes also end (truncated) at the clip end.
   episode_s: 10.0
+  # PD target = offset + action_scale × action (action_scale is the robot config's).
+  action:
+    # default:   the robot config's default joint pose (HOVER, BeyondMimic; the paper's).
+    # reference: the reference joint pose of the frame the step is judged against (PHC's
+    #            residual action: a zero action already tracks the reference joints).
+    offset: default
   # Observation groups: lists of terms, `NAME` or {term: NAME, noise: U(±noise)}.
   # Terms: base_ang_vel, base_lin_vel, projected_gravity, joint_pos_rel, joint_vel,
   # last_action, ref_joint_pos, ref_joint_vel, ref_anchor_pos_b, ref_anchor_ori_b,

@@ -125,6 +125,35 @@ impl Default for ContactConfig {
     }
 }
 
+/// What a zero action holds: the PD target is `offset + action_scale × action`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ActionOffset {
+    /// The robot config's default joint pose (HOVER, BeyondMimic; the paper's setting).
+    #[default]
+    Default,
+    /// The reference joint pose of the frame the step is judged against (PHC's residual
+    /// action): a zero action already tracks the reference joints, so the policy learns
+    /// corrections for balance and contact instead of the whole pose.
+    Reference,
+}
+
+/// How policy actions become PD targets.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ActionConfig {
+    /// What a zero action holds (`default` or `reference`).
+    pub offset: ActionOffset,
+}
+
+impl ActionConfig {
+    /// True for the paper's setting (kept out of serialized definitions, so the frozen
+    /// benchmark tasks written before this key existed keep their hashes).
+    pub fn is_default(&self) -> bool {
+        *self == ActionConfig::default()
+    }
+}
+
 /// The full env configuration.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -135,6 +164,9 @@ pub struct EnvConfig {
     pub clips: ClipSelection,
     /// Episode time limit (s); 10 (BeyondMimic). Episodes also end (truncated) at the clip end.
     pub episode_s: f64,
+    /// Action parameterisation.
+    #[serde(skip_serializing_if = "ActionConfig::is_default")]
+    pub action: ActionConfig,
     /// Observation groups.
     pub observations: ObservationsConfig,
     /// Reward terms by instance name (`null` disables).
@@ -225,6 +257,7 @@ impl Default for EnvConfig {
             task: TASK_INTERACTION_TRACKING.into(),
             clips: ClipSelection::All,
             episode_s: 10.0,
+            action: ActionConfig::default(),
             observations: ObservationsConfig::default(),
             rewards: default_rewards(),
             rewards_scale_by_dt: false,

@@ -13,7 +13,7 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
 use interplay_core::env::{
-    EnvError, EnvSpec, INFO_LENGTH, INFO_RETURN, INFO_RETURN_UNSCALED, INFO_TERM_PREFIX,
+    EnvError, EnvSpec, INFO_FELL, INFO_LENGTH, INFO_RETURN, INFO_RETURN_UNSCALED, INFO_TERM_PREFIX,
     StepOutput, VecMultiAgentEnv, agent_names, check_actions,
 };
 use interplay_core::spaces::BoxSpace;
@@ -21,7 +21,7 @@ use interplay_robot::{KeypointSet, Robot};
 use interplay_sim::{Backend, RapierScene, RobotSpawn, RobotState, SceneSpec};
 
 use crate::bodies::BodySets;
-use crate::config::{ClipSelection, EnvConfig};
+use crate::config::{ActionOffset, ClipSelection, EnvConfig};
 use crate::context::{AgentStep, JointLimits, StepContext};
 use crate::curriculum::{Curriculum, CurriculumStats};
 use crate::error::{EnvsError, Result};
@@ -322,6 +322,11 @@ impl InteractionEnv {
         self.shared.tracks.get(clip)
     }
 
+    /// The control period (s): one env step.
+    pub fn control_dt(&self) -> f64 {
+        self.shared.dt
+    }
+
     /// The robot both agents use.
     pub fn robot(&self) -> &Robot {
         &self.shared.robot
@@ -359,11 +364,10 @@ impl InteractionEnv {
             .zip(actions.par_chunks(2 * j))
             .try_for_each(|(s, act)| {
                 for a in 0..2 {
-                    let v: Vec<f64> = act[a * j..(a + 1) * j]
-                        .iter()
-                        .map(|x| f64::from(*x))
-                        .collect();
-                    s.scene.set_action(a, &v).map_err(backend)?;
+                    for (d, x) in s.action[a].iter_mut().zip(&act[a * j..(a + 1) * j]) {
+                        *d = f64::from(*x);
+                    }
+                    s.apply_action(&sh, a)?;
                 }
                 let ok = s.scene.step().is_ok();
                 s.frame += 1;
@@ -428,6 +432,8 @@ impl InteractionEnv {
                 for (name, sums) in names.iter().zip(&f.term_sums) {
                     out.episode_info.push(name, sums[a] as f32);
                 }
+                out.episode_info
+                    .push(INFO_FELL, f32::from(u8::from(f.reasons[a].is_some())));
                 for r in TerminationReason::ALL {
                     out.episode_info.push(
                         &format!("termination/{}", r.name()),
@@ -672,6 +678,25 @@ impl Slot {
         Ok(())
     }
 
+    /// Sets agent `a`'s PD targets from its current action: `offset + action_scale × action`,
+    /// the offset being the default pose or this step's reference joints (`env.action`).
+    fn apply_action(&mut self, sh: &Shared, a: usize) -> std::result::Result<(), EnvError> {
+        match sh.cfg.action.offset {
+            ActionOffset::Default => self.scene.set_action(a, &self.action[a]),
+            ActionOffset::Reference => {
+                let reference = &sh.tracks[self.clip].frames[a][self.frame].q;
+                let scale = sh.robot.config.action_scale;
+                let targets: Vec<f64> = reference
+                    .iter()
+                    .zip(&self.action[a])
+                    .map(|(q, x)| q + scale * x)
+                    .collect();
+                self.scene.set_targets(a, &targets)
+            }
+        }
+        .map_err(backend)
+    }
+
     fn agent_step<'a>(&'a self, sh: &'a Shared, a: usize, frame: usize) -> AgentStep<'a> {
         let track = &sh.tracks[self.clip];
         AgentStep {
@@ -789,7 +814,7 @@ impl Slot {
             for (d, s) in self.action[a].iter_mut().zip(&actions[a * j..(a + 1) * j]) {
                 *d = f64::from(*s);
             }
-            self.scene.set_action(a, &self.action[a]).map_err(backend)?;
+            self.apply_action(sh, a)?;
         }
         let tp = std::time::Instant::now();
         let healthy = self.scene.step().is_ok() && self.scene.health().is_healthy();
@@ -890,6 +915,7 @@ impl Slot {
         let mut record = self.record.take();
         if let Some(r) = record.as_mut() {
             r.terminated = [reasons[0].is_some(), reasons[1].is_some()];
+            r.reasons = reasons;
         }
         self.finished = Some(Finished {
             returns: self.returns,

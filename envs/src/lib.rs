@@ -51,5 +51,5 @@ pub mod terminations;
 pub use config::{ClipSelection, EnvConfig};
 pub use env::InteractionEnv;
 pub use error::{EnvsError, Result};
-pub use metrics::{EpisodeRecord, EvalReport, EvalSummary};
+pub use metrics::{AgentOutcome, EpisodeOutcome, EpisodeRecord, EvalReport, EvalSummary};
 pub use reference::{BodyFrame, ReferenceMotion, ReferencePair, ReferenceTrack};

@@ -16,7 +16,7 @@
 use std::collections::BTreeMap;
 
 use nalgebra::Vector3;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::reference::BodyFrame;
 
@@ -116,6 +116,9 @@ pub struct EpisodeRecord {
     pub ref_contact: [Vec<Vec<bool>>; 2],
     /// Whether each robot terminated (failed).
     pub terminated: [bool; 2],
+    /// Why each robot terminated (`None`: it reached the clip end or the time limit); it
+    /// terminated at its last recorded frame.
+    pub reasons: [Option<crate::terminations::TerminationReason>; 2],
 }
 
 impl EpisodeRecord {
@@ -150,6 +153,46 @@ impl EpisodeRecord {
     pub fn success(&self) -> bool {
         !self.terminated[0] && !self.terminated[1]
     }
+
+    /// How the episode ended for each robot, with control period `dt` (s).
+    pub fn outcome(&self, dt: f64) -> EpisodeOutcome {
+        let agents = (0..2)
+            .map(|a| {
+                // The reset frame is recorded too: n frames are n − 1 steps.
+                let steps = self.pred[a].len().saturating_sub(1);
+                AgentOutcome {
+                    termination: self.reasons[a].map(|r| r.name().to_owned()),
+                    steps,
+                    seconds: steps as f64 * dt,
+                }
+            })
+            .collect();
+        EpisodeOutcome {
+            clip: self.clip.clone(),
+            agents,
+        }
+    }
+}
+
+/// How one robot's episode ended.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AgentOutcome {
+    /// The termination that ended it (`anchor_height`, ...); `None`: it reached the clip end
+    /// or the time limit.
+    pub termination: Option<String>,
+    /// Control steps taken.
+    pub steps: usize,
+    /// Simulated time (s) at the end.
+    pub seconds: f64,
+}
+
+/// How one evaluated episode ended, per robot (the evaluation's diagnostics).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeOutcome {
+    /// Clip name.
+    pub clip: String,
+    /// One entry per agent.
+    pub agents: Vec<AgentOutcome>,
 }
 
 /// Aggregated metrics of a set of episodes.

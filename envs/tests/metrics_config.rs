@@ -146,3 +146,17 @@ sim: {decimation: 4}
     );
     EnvConfig::default().validate().expect("defaults are valid");
 }
+
+#[test]
+fn episode_outcome_names_the_termination_and_when() {
+    use interplay_envs::terminations::TerminationReason;
+    let mut r = record("hug", 0.01, [true, false], false);
+    r.reasons = [Some(TerminationReason::AnchorHeight), None];
+    let o = r.outcome(0.02);
+    assert_eq!(o.clip, "c");
+    // 4 recorded frames (the reset frame included) are 3 control steps.
+    assert_eq!(o.agents[0].termination.as_deref(), Some("anchor_height"));
+    assert_eq!(o.agents[0].steps, 3);
+    assert!((o.agents[0].seconds - 0.06).abs() < 1e-12);
+    assert_eq!(o.agents[1].termination, None);
+}

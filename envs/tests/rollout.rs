@@ -268,3 +268,79 @@ fn unscaled_return_ignores_curriculum_scales() {
         "scaled return moved: {ret2} vs {ret1}"
     );
 }
+
+#[test]
+fn action_offset_sets_targets_around_the_default_pose_or_the_reference() {
+    use interplay_envs::config::{ActionConfig, ActionOffset};
+    let robot = Robot::h1();
+    let scale = robot.config.action_scale;
+    for offset in [ActionOffset::Default, ActionOffset::Reference] {
+        let cfg = EnvConfig {
+            action: ActionConfig { offset },
+            reset: interplay_envs::sampling::ResetConfig {
+                sampling: PhaseSampling::Start,
+                ..Default::default()
+            },
+            ..short_cfg()
+        };
+        let mut e = env(1, &cfg);
+        let spec = e.spec().clone();
+        let j = spec.act_dim();
+        let mut out = StepOutput::new(&spec);
+        e.reset(0, &mut out).expect("reset");
+        let (clip, frame) = e.phase(0).expect("phase");
+        let reference: Vec<Vec<f64>> = (0..2)
+            .map(|a| e.track(clip).expect("track").frames[a][frame].q.clone())
+            .collect();
+        let actions: Vec<f32> = (0..2 * j).map(|i| 0.1 * (i % 7) as f32 - 0.3).collect();
+        e.step(&actions, &mut out).expect("step");
+        for a in 0..2 {
+            let targets = e
+                .scene_mut(0)
+                .expect("scene")
+                .targets(a)
+                .expect("targets")
+                .to_vec();
+            for (k, t) in targets.iter().enumerate() {
+                let base = match offset {
+                    ActionOffset::Default => robot.default_q()[k],
+                    ActionOffset::Reference => reference[a][k],
+                };
+                let want = base + scale * f64::from(actions[a * j + k]);
+                assert!(
+                    (t - want).abs() < 1e-6,
+                    "{offset:?} agent {a} joint {k}: {t} vs {want}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn fall_fraction_is_logged_per_agent_episode() {
+    use interplay_core::env::INFO_FELL;
+    let mut e = env(1, &short_cfg());
+    let spec = e.spec().clone();
+    let mut out = StepOutput::new(&spec);
+    e.reset(1, &mut out).expect("reset");
+    let zeros = vec![0.0; 2 * spec.act_dim()];
+    // An episode that reaches its time limit: nobody fell.
+    let mut fell = Vec::new();
+    while fell.is_empty() {
+        e.step(&zeros, &mut out).expect("step");
+        fell.extend_from_slice(out.episode_info.get(INFO_FELL));
+    }
+    assert_eq!(fell, [0.0, 0.0], "a time-limit episode logs no fall");
+    // Knock robot 0 over: one fall, its partner cut off.
+    let f = e.sim_frame(0, 0).expect("frame").clone();
+    let pose = Isometry3::from_parts(
+        Translation3::new(f.root().translation.x - 0.5, 0.0, 0.3),
+        UnitQuaternion::from_axis_angle(&Vector3::y_axis(), std::f64::consts::FRAC_PI_2),
+    );
+    let scene = e.scene_mut(0).expect("scene");
+    scene
+        .set_robot_state(0, &RobotState::at_rest(pose, f.q.clone()))
+        .expect("state");
+    e.step(&zeros, &mut out).expect("step");
+    assert_eq!(out.episode_info.get(INFO_FELL), [1.0, 0.0]);
+}

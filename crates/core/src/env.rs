@@ -51,6 +51,9 @@ pub const INFO_RETURN: &str = "episode/return";
 pub const INFO_RETURN_UNSCALED: &str = "episode/return_unscaled";
 /// Standard `episode_info` key: the episode's length in control steps.
 pub const INFO_LENGTH: &str = "episode/length";
+/// Episode-info key: 1 if the agent's episode ended in a termination (a fall or another
+/// failure), 0 if it reached the clip end or the time limit; its mean is the fall fraction.
+pub const INFO_FELL: &str = "episode/fell";
 /// Prefix of per-reward-term episode sums in `episode_info`: `episode_reward/<term>`.
 pub const INFO_TERM_PREFIX: &str = "episode_reward/";
 

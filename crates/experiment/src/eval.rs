@@ -11,7 +11,7 @@ use std::time::Instant;
 
 use crate::learner::Learner;
 use interplay_core::env::{StepOutput, VecMultiAgentEnv};
-use interplay_envs::{EvalReport, EvalSummary, InteractionEnv};
+use interplay_envs::{EpisodeOutcome, EvalReport, EvalSummary, InteractionEnv};
 use interplay_render::{
     Camera, GifPalette, GifWriter, RenderOptions, Renderer, RobotLook, Scene, palette,
 };
@@ -66,6 +66,8 @@ pub struct VideoRecorder {
 pub struct Evaluation {
     /// Metrics overall and per category.
     pub report: EvalReport,
+    /// How each episode ended, per robot (terminations and when).
+    pub outcomes: Vec<EpisodeOutcome>,
     /// The GIFs written (one per clip whose first episode ran in env 0).
     pub videos: Vec<PathBuf>,
     /// Wall time of the whole evaluation (s).
@@ -143,8 +145,10 @@ pub fn evaluate(
     }
     env.set_recording(false);
     records.truncate(episodes);
+    let dt = env.control_dt();
     Ok(Evaluation {
         report: EvalReport::from_records(&records),
+        outcomes: records.iter().map(|r| r.outcome(dt)).collect(),
         videos,
         seconds: start.elapsed().as_secs_f64(),
         video_seconds,
@@ -248,8 +252,9 @@ pub fn summary_metrics(prefix: &str, s: &EvalSummary) -> Vec<(String, f64)> {
         .collect()
 }
 
-/// `eval.json`: the initial and final summaries, per category, and the videos written.
-pub fn eval_json(initial: Option<&EvalReport>, last: &Evaluation, base: &Path) -> Value {
+/// `eval.json`: the initial and final summaries, per category, how every final episode
+/// ended (`episodes`, and `initial_episodes` when known), and the videos written.
+pub fn eval_json(initial: Option<&InitialEval>, last: &Evaluation, base: &Path) -> Value {
     let videos: Vec<String> = last
         .videos
         .iter()
@@ -258,12 +263,24 @@ pub fn eval_json(initial: Option<&EvalReport>, last: &Evaluation, base: &Path) -
     let mut v = serde_json::json!({
         "final": last.report.all,
         "per_category": last.report.per_category,
+        "episodes": last.outcomes,
         "videos": videos,
         "seconds": last.seconds,
         "video_seconds": last.video_seconds,
     });
     if let (Some(i), Some(obj)) = (initial, v.as_object_mut()) {
-        obj.insert("initial".into(), serde_json::json!(i.all));
+        obj.insert("initial".into(), serde_json::json!(i.report.all));
+        obj.insert("initial_episodes".into(), serde_json::json!(i.outcomes));
     }
     v
+}
+
+/// The evaluation of the untrained policy (iteration 0), as `eval_initial.json` keeps it.
+#[derive(Debug, Clone)]
+pub struct InitialEval {
+    /// Its metrics.
+    pub report: EvalReport,
+    /// How each of its episodes ended (empty when read from a run written before outcomes
+    /// were recorded).
+    pub outcomes: Vec<EpisodeOutcome>,
 }

@@ -96,8 +96,23 @@ impl LoadedExperiment {
         Ok(())
     }
 
-    /// Loads the robot the experiment names (built-in, or URDF + robot config files).
+    /// Loads the robot the experiment names (built-in, or URDF + robot config files), with
+    /// `robot.joints`' changes applied.
     pub fn robot(&self) -> Result<Robot, ExperimentError> {
+        let mut robot = self.base_robot()?;
+        for (name, change) in &self.experiment.robot.joints {
+            robot = robot.with_joint_overrides([(name, change)]).map_err(|e| {
+                let message = match e {
+                    interplay_robot::RobotError::ConfigInvalid { message, .. } => message,
+                    other => other.to_string(),
+                };
+                self.invalid(&format!("robot.joints.{name}"), message)
+            })?;
+        }
+        Ok(robot)
+    }
+
+    fn base_robot(&self) -> Result<Robot, ExperimentError> {
         let section = &self.experiment.robot;
         match (&section.urdf, &section.config) {
             (None, None) => match section.name.as_str() {

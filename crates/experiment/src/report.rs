@@ -582,11 +582,17 @@ mod tests {
             "final": {"success_rate": 1.0, "g_mpjpe_mm": 159.0, "contact_f1": 0.04},
             "per_category": {"handshake": {"episodes": 4, "success_rate": 1.0}},
             "videos": ["videos/handshake_00.gif"],
+            "initial_episodes": [{"clip": "handshake_00", "agents": [
+                {"termination": "anchor_height", "steps": 83, "seconds": 1.66},
+                {"termination": null, "steps": 83, "seconds": 1.66}]}],
+            "episodes": [{"clip": "handshake_00", "agents": [
+                {"termination": null, "steps": 199, "seconds": 3.98},
+                {"termination": null, "steps": 199, "seconds": 3.98}]}],
         });
         std::fs::write(dir.path().join("eval.json"), eval.to_string()).expect("eval");
         // 20 rows: returns 1..=20; the first and last tenth are rows 1-2 and 19-20.
         let rows: String = (1..=20)
-            .map(|i| format!("{{\"iteration\":{i},\"charts/global_step\":{},\"charts/episodic_return\":{i}}}\n", i * 10))
+            .map(|i| format!("{{\"iteration\":{i},\"charts/global_step\":{},\"charts/episodic_return\":{i},\"env/episode/fell\":{}}}\n", i * 10, 1.0 / i as f64))
             .collect();
         std::fs::write(dir.path().join("metrics.jsonl"), rows).expect("metrics");
         let r = write_run_report(dir.path(), "qs").expect("report");
@@ -600,6 +606,18 @@ mod tests {
         );
         assert!(t.contains("| handshake | 4 | 1.000 |"), "{t}");
         assert!(t.contains("[videos/handshake_00.gif]"), "{t}");
+        // Before: agent 0 fell, its partner was cut off; after: both went through.
+        assert!(
+            t.contains("| 0 | handshake_00 | **anchor_height** at 1.66 s | cut off at 1.66 s |"),
+            "{t}"
+        );
+        assert!(
+            t.contains("| 0 | handshake_00 | through (3.98 s) | through (3.98 s) |"),
+            "{t}"
+        );
+        assert_eq!(read_series(dir.path(), "env/episode/fell")[3], (4, 0.25));
+        let diag = std::fs::read(dir.path().join("diagnostics.png")).expect("diagnostics");
+        assert_eq!(&diag[1..4], b"PNG");
         assert_eq!(std::fs::read_to_string(&r.markdown).expect("md"), *t);
         let png = std::fs::read(&r.curves).expect("png");
         assert_eq!(&png[1..4], b"PNG");
@@ -690,7 +708,14 @@ pub fn write_run_report(run_dir: &Path, title: &str) -> std::io::Result<RunRepor
         }
         md.push('\n');
     }
+    for (section, label) in [
+        ("initial_episodes", "before training"),
+        ("episodes", "after training"),
+    ] {
+        md.push_str(&terminations_table(&eval[section], label));
+    }
     md.push_str("\n![episodic return](curves.png)\n");
+    md.push_str("\n![falls and curriculum per iteration](diagnostics.png)\n");
     let videos: Vec<&str> = eval["videos"]
         .as_array()
         .into_iter()
@@ -716,6 +741,9 @@ pub fn write_run_report(run_dir: &Path, title: &str) -> std::io::Result<RunRepor
         (720, 420),
     );
     chart.save_png(&curves).map_err(std::io::Error::other)?;
+    diagnostics_chart(run_dir, title)
+        .save_png(&run_dir.join("diagnostics.png"))
+        .map_err(std::io::Error::other)?;
     let markdown = run_dir.join("report.md");
     interplay_core::io::write_atomic(&markdown, &md)?;
     Ok(RunReport {
@@ -723,6 +751,80 @@ pub fn write_run_report(run_dir: &Path, title: &str) -> std::io::Result<RunRepor
         curves,
         text: md,
     })
+}
+
+/// How each evaluated episode ended per robot, as a Markdown table ("" without episodes).
+fn terminations_table(episodes: &Value, label: &str) -> String {
+    let Some(list) = episodes.as_array().filter(|l| !l.is_empty()) else {
+        return String::new();
+    };
+    let agents = list
+        .iter()
+        .filter_map(|e| e["agents"].as_array().map(Vec::len))
+        .max()
+        .unwrap_or(0);
+    let mut md = format!("\nHow each evaluation episode ended, {label}:\n\n| episode | clip |");
+    md.push_str(
+        &(0..agents)
+            .map(|a| format!(" humanoid_{a} |"))
+            .collect::<String>(),
+    );
+    md.push_str(&format!("\n|---|---|{}\n", "---|".repeat(agents)));
+    for (i, e) in list.iter().enumerate() {
+        md.push_str(&format!("| {i} | {} |", e["clip"].as_str().unwrap_or("?")));
+        let agents = e["agents"].as_array().map(Vec::as_slice).unwrap_or(&[]);
+        // A robot whose partner terminated is cut off, not through the clip.
+        let partner_failed = agents.iter().any(|a| a["termination"].is_string());
+        for a in agents {
+            let t = a["seconds"].as_f64().unwrap_or(f64::NAN);
+            match a["termination"].as_str() {
+                Some(reason) => md.push_str(&format!(" **{reason}** at {t:.2} s |")),
+                None if partner_failed => md.push_str(&format!(" cut off at {t:.2} s |")),
+                None => md.push_str(&format!(" through ({t:.2} s) |")),
+            }
+        }
+        md.push('\n');
+    }
+    md
+}
+
+/// `(iteration, value)` of one metric in `metrics.jsonl`, for the rows that logged it.
+pub fn read_series(run_dir: &Path, key: &str) -> Vec<(u64, f64)> {
+    let Ok(text) = std::fs::read_to_string(run_dir.join("metrics.jsonl")) else {
+        return Vec::new();
+    };
+    text.lines()
+        .filter_map(|l| serde_json::from_str::<Value>(l).ok())
+        .filter_map(|v| Some((v.get("iteration")?.as_f64()? as u64, v.get(key)?.as_f64()?)))
+        .collect()
+}
+
+/// The training diagnostics per iteration: the fraction of agent-episodes that ended in a
+/// termination (falls), and the curriculum's tracking and interaction scales.
+fn diagnostics_chart(run_dir: &Path, title: &str) -> crate::plot::Canvas {
+    let series = [
+        ("env/episode/fell", "fall fraction"),
+        ("curriculum/tracking_scale", "tracking scale"),
+        ("curriculum/interaction_scale", "interaction scale"),
+    ];
+    let curves: Vec<crate::plot::Curve> = series
+        .iter()
+        .map(|(key, label)| crate::plot::Curve {
+            label: (*label).into(),
+            points: read_series(run_dir, key)
+                .into_iter()
+                .map(|(it, v)| (it as f64, v, None))
+                .collect(),
+        })
+        .filter(|c| !c.points.is_empty())
+        .collect();
+    crate::plot::line_chart(
+        &format!("{title}: falls and curriculum"),
+        "iteration",
+        "fraction / scale",
+        &curves,
+        (720, 420),
+    )
 }
 
 /// Mean training return over the first and the last tenth (at least one row) of a curve.

@@ -1,8 +1,10 @@
 //! The typed experiment schema. Every key is documented in `experiments/base.yaml`.
 
+use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use interplay_retarget::{Method, RetargetParams};
+use interplay_robot::JointOverride;
 use serde::{Deserialize, Serialize};
 
 /// One experiment: data → retargeting → env → algorithm → run.
@@ -86,6 +88,10 @@ pub struct RobotSection {
     /// The robot config (gains, default pose, keypoints) that goes with `urdf`.
     #[serde(default)]
     pub config: Option<PathBuf>,
+    /// Per-joint changes of the robot config's default position and PD gains, by joint name
+    /// (e.g. stiffer ankles); empty keeps the robot's own values.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub joints: BTreeMap<String, JointOverride>,
 }
 
 impl Default for RobotSection {
@@ -94,6 +100,7 @@ impl Default for RobotSection {
             name: default_robot(),
             urdf: None,
             config: None,
+            joints: BTreeMap::new(),
         }
     }
 }

@@ -21,7 +21,9 @@ use serde_json::{Value, json};
 
 use crate::LoadedExperiment;
 pub use crate::data::{build_env, references};
-use crate::eval::{Evaluation, VideoOptions, VideoRecorder, eval_json, summary_metrics};
+use crate::eval::{
+    Evaluation, InitialEval, VideoOptions, VideoRecorder, eval_json, summary_metrics,
+};
 use crate::learner::{Learner, LearnerInit, learner_kind};
 use crate::run::{Runner, RunnerError};
 
@@ -64,13 +66,6 @@ pub fn train_experiment_with(
         checkpoint_every: run.checkpoint_every,
         progress: settings.progress,
     };
-    let before = initial_eval(
-        learner.as_ref(),
-        &mut eval_env,
-        run_dir,
-        seed,
-        run.eval_episodes,
-    )?;
     let videos = |sub: Option<String>| {
         run.eval_video.then(|| VideoRecorder {
             dir: sub.map_or_else(
@@ -80,6 +75,14 @@ pub fn train_experiment_with(
             options: VideoOptions::default(),
         })
     };
+    let before = initial_eval(
+        learner.as_ref(),
+        &mut eval_env,
+        run_dir,
+        seed,
+        run.eval_episodes,
+        videos(Some("initial".into())).as_ref(),
+    )?;
     let every = run.eval_every;
     let mut hook = |p: &(dyn Learner + 'static), it: u64, m: &mut interplay_algos::ppo::Metrics| {
         if every == 0 || !it.is_multiple_of(every) || it >= run.iterations {
@@ -111,7 +114,7 @@ pub fn train_experiment_with(
         "env_steps": learner.env_steps(),
         "final_episodic_return": last.get("charts/episodic_return"),
         "eval": after.report.all,
-        "eval_initial": before.all,
+        "eval_initial": before.report.all,
         "videos": after.videos.len(),
         "report": report.markdown,
     }))
@@ -191,27 +194,39 @@ fn load_learner(
     Ok((loaded.learner, loaded.env_schedule))
 }
 
-/// The evaluation before training; a resumed run reuses the one its first start wrote.
+/// The evaluation before training (with its videos under `videos/initial/`, so the untrained
+/// policy's rollout can be watched); a resumed run reuses the one its first start wrote.
 fn initial_eval(
     learner: &dyn Learner,
     env: &mut InteractionEnv,
     run_dir: &Path,
     seed: u64,
     episodes: usize,
-) -> Result<EvalReport, RunnerError> {
+    videos: Option<&VideoRecorder>,
+) -> Result<InitialEval, RunnerError> {
     let path = run_dir.join("eval_initial.json");
     if learner.iteration() > 0
         && let Ok(text) = std::fs::read_to_string(&path)
-        && let Ok(report) = serde_json::from_str::<StoredReport>(&text)
+        && let Ok(stored) = serde_json::from_str::<StoredReport>(&text)
     {
-        return Ok(report.into_report());
+        return Ok(InitialEval {
+            outcomes: stored.episodes.clone(),
+            report: stored.into_report(),
+        });
     }
-    let report = evaluate(learner, env, seed, episodes)?;
+    let ev = crate::eval::evaluate(learner, env, seed, episodes, videos)?;
     write_json(
         &path,
-        &json!({"all": report.all, "per_category": report.per_category}),
+        &json!({
+            "all": ev.report.all,
+            "per_category": ev.report.per_category,
+            "episodes": ev.outcomes,
+        }),
     )?;
-    Ok(report)
+    Ok(InitialEval {
+        report: ev.report,
+        outcomes: ev.outcomes,
+    })
 }
 
 /// `eval_initial.json` read back.
@@ -219,6 +234,8 @@ fn initial_eval(
 struct StoredReport {
     all: StoredSummary,
     per_category: std::collections::BTreeMap<String, StoredSummary>,
+    #[serde(default)]
+    episodes: Vec<interplay_envs::EpisodeOutcome>,
 }
 
 #[derive(serde::Deserialize)]

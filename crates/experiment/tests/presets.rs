@@ -183,3 +183,58 @@ fn table3_dry_run_lists_rows_times_seeds() {
         "harmanoid/critic_input=centralized__seed0"
     );
 }
+
+#[test]
+fn robot_joints_change_gains_and_name_the_key_and_line_when_wrong() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("gains.yaml");
+    std::fs::write(
+        &file,
+        "name: gains\nrobot:\n  joints:\n    left_ankle_joint: {kp: 40.0, kd: 2.0}\n    right_knee_joint: {default_pos: 0.3}\n",
+    )
+    .unwrap();
+    let robot = load(&file, &[]).unwrap().robot().unwrap();
+    let h1 = interplay_robot::Robot::h1();
+    let ankle = &robot.config.joints["left_ankle_joint"];
+    assert_eq!((ankle.kp, ankle.kd), (40.0, 2.0));
+    let knee = &robot.config.joints["right_knee_joint"];
+    let h1_knee = &h1.config.joints["right_knee_joint"];
+    assert_eq!(
+        (knee.default_pos, knee.kp),
+        (0.3, h1_knee.kp),
+        "only the keys given change"
+    );
+    let k = robot.model.dof_index("right_knee_joint").unwrap();
+    assert_eq!(
+        robot.default_q()[k],
+        0.3,
+        "the resolved default pose follows"
+    );
+    assert_eq!(
+        robot.config.joints["right_ankle_joint"],
+        h1.config.joints["right_ankle_joint"]
+    );
+
+    std::fs::write(
+        &file,
+        "name: gains\nrobot:\n  joints:\n    left_ankle_jont: {kp: 40.0}\n",
+    )
+    .unwrap();
+    let err = load(&file, &[]).unwrap().robot().unwrap_err().to_string();
+    assert!(err.contains("gains.yaml:4"), "{err}");
+    assert!(err.contains("robot.joints.left_ankle_jont"), "{err}");
+    assert!(err.contains("no actuated joint"), "{err}");
+    std::fs::write(
+        &file,
+        "name: gains\nrobot:\n  joints:\n    left_ankle_joint: {kp: -1.0}\n",
+    )
+    .unwrap();
+    let err = load(&file, &[]).unwrap().robot().unwrap_err().to_string();
+    assert!(err.contains("kp must be finite and >= 0"), "{err}");
+    std::fs::write(
+        &file,
+        "name: gains\nrobot:\n  joints:\n    left_ankle_joint: {kq: 1.0}\n",
+    )
+    .unwrap();
+    assert!(load(&file, &[]).is_err(), "unknown keys are errors");
+}

@@ -212,15 +212,17 @@ mod tests {
         let problems = [pa, pb];
         let mut g: Vec<Vec<f64>> = xs.iter().map(|x| vec![0.0; x.len()]).collect();
         let mut scratch = g.clone();
-        loss_grad(&problems, Some(&term), &xs, 0.01, &mut g).expect("grad");
+        loss_grad(&problems, Some(&term), &xs, (0.01, 0.0), &mut g).expect("grad");
         let h = 1e-6;
         for r in 0..2 {
             for i in 0..xs[r].len() {
                 let (mut xp, mut xm) = (xs.clone(), xs.clone());
                 xp[r][i] += h;
                 xm[r][i] -= h;
-                let lp = loss_grad(&problems, Some(&term), &xp, 0.01, &mut scratch).expect("loss");
-                let lm = loss_grad(&problems, Some(&term), &xm, 0.01, &mut scratch).expect("loss");
+                let lp = loss_grad(&problems, Some(&term), &xp, (0.01, 0.0), &mut scratch)
+                    .expect("loss");
+                let lm = loss_grad(&problems, Some(&term), &xm, (0.01, 0.0), &mut scratch)
+                    .expect("loss");
                 let fd = (lp - lm) / (2.0 * h);
                 assert!(
                     (fd - g[r][i]).abs() < 1e-6,

@@ -44,6 +44,17 @@ pub struct MotionFitParams {
     pub smooth_sigma: f64,
     /// Ground each robot on its lowest collision point at frame 0.
     pub ground: bool,
+    /// Weight of the foot-level term: keeps every foot link's x–y plane (the sole) parallel
+    /// to the ground, `mean_{t,f} (Δz_x² + Δz_y²) / a²` over points `a` = 0.1 m ahead of and
+    /// beside each foot origin. 0 (PHC) leaves the feet to the keypoints, which on H1 tip
+    /// the toes 25° down to reach SMPL's toe joints, so the grounded robot stands on its toe
+    /// edge and no PD stance can balance there.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub foot_level: f64,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 impl Default for MotionFitParams {
@@ -55,6 +66,7 @@ impl Default for MotionFitParams {
             smooth_size: 5,
             smooth_sigma: 0.75,
             ground: true,
+            foot_level: 0.0,
         }
     }
 }
@@ -69,6 +81,12 @@ impl MotionFitParams {
             return Err(RetargetError::param(
                 format!("{key}.smooth_size"),
                 "must be odd",
+            ));
+        }
+        if !(self.foot_level.is_finite() && self.foot_level >= 0.0) {
+            return Err(RetargetError::param(
+                format!("{key}.foot_level"),
+                "must be finite and >= 0",
             ));
         }
         if !(self.smooth_sigma > 0.0 && self.dof_reg >= 0.0) {
@@ -322,12 +340,65 @@ impl<'a> FitProblem<'a> {
     }
 }
 
+/// Distance of the foot-level points from the foot origin (m).
+const FOOT_LEVEL_ARM: f64 = 0.1;
+
+/// `problem` with three keypoints per foot link appended after the fitted ones (origin,
+/// origin + a·x, origin + a·y in the foot frame): their FK and Jacobians then come with the
+/// fitted keypoints', and the keypoint term ignores them (it stops at the targets' count).
+fn with_foot_points<'a>(problem: &FitProblem<'a>) -> FitProblem<'a> {
+    let model = &problem.robot.model;
+    let mut keypoints = problem.keypoints.clone();
+    for foot in &problem.robot.config.feet {
+        let Some(link) = model.link_index(foot) else {
+            continue;
+        };
+        for (i, offset) in [V3::zeros(), V3::x(), V3::y()].into_iter().enumerate() {
+            keypoints.points.push(interplay_robot::Keypoint {
+                name: format!("{foot}#level{i}"),
+                link,
+                offset: offset * FOOT_LEVEL_ARM,
+            });
+        }
+    }
+    FitProblem {
+        robot: problem.robot,
+        keypoints,
+        targets: problem.targets.clone(),
+    }
+}
+
+/// The foot-level term over the points [`with_foot_points`] appended from index `first`:
+/// its value, and `∂L/∂p` added to `gp`.
+fn foot_level_term(evals: &[FrameEval], first: usize, weight: f64, gp: &mut [Vec<V3>]) -> f64 {
+    let feet = evals.first().map_or(0, |e| (e.points.len() - first) / 3);
+    if feet == 0 || weight == 0.0 {
+        return 0.0;
+    }
+    let n = (evals.len() * feet) as f64;
+    let a2 = FOOT_LEVEL_ARM * FOOT_LEVEL_ARM;
+    let mut loss = 0.0;
+    for (e, g) in evals.iter().zip(gp.iter_mut()) {
+        for f in 0..feet {
+            let o = first + 3 * f;
+            for side in [o + 1, o + 2] {
+                let dz = e.points[side].z - e.points[o].z;
+                loss += weight * dz * dz / (a2 * n);
+                let d = 2.0 * weight * dz / (a2 * n);
+                g[side].z += d;
+                g[o].z -= d;
+            }
+        }
+    }
+    loss
+}
+
 /// Total loss and gradients of one or two robots (two with an optional interaction term).
 pub(crate) fn loss_grad(
     problems: &[FitProblem<'_>],
     ic: Option<&IcTerm>,
     xs: &[Vec<f64>],
-    dof_reg: f64,
+    (dof_reg, foot_level): (f64, f64),
     grads: &mut [Vec<f64>],
 ) -> Result<f64> {
     let evals: Vec<Vec<FrameEval>> = problems
@@ -342,6 +413,8 @@ pub(crate) fn loss_grad(
     let mut loss = 0.0;
     for ((p, e), gp) in problems.iter().zip(&evals).zip(gps.iter_mut()) {
         loss += p.keypoint_term(e, gp);
+        let fitted = p.targets.points.first().map_or(0, Vec::len);
+        loss += foot_level_term(e, fitted, foot_level, gp);
     }
     if let (Some(ic), [e0, e1]) = (ic, evals.as_slice()) {
         let (g0, g1) = gps.split_at_mut(1);
@@ -366,13 +439,26 @@ pub fn fit_motions(
     clip: &str,
 ) -> Result<(Vec<RobotMotion>, f64)> {
     params.validate("motion_fit")?;
+    let leveled: Vec<FitProblem<'_>>;
+    let problems = if params.foot_level > 0.0 {
+        leveled = problems.iter().map(with_foot_points).collect();
+        &leveled[..]
+    } else {
+        problems
+    };
     let kernel = gaussian_kernel(params.smooth_size, params.smooth_sigma);
     let mut xs: Vec<Vec<f64>> = problems.iter().map(FitProblem::initial).collect();
     let mut grads: Vec<Vec<f64>> = xs.iter().map(|x| vec![0.0; x.len()]).collect();
     let mut adams: Vec<Adam> = xs.iter().map(|x| Adam::new(x.len(), params.lr)).collect();
     let mut loss = f64::NAN;
     for _ in 0..params.iterations {
-        loss = loss_grad(problems, ic, &xs, params.dof_reg, &mut grads)?;
+        loss = loss_grad(
+            problems,
+            ic,
+            &xs,
+            (params.dof_reg, params.foot_level),
+            &mut grads,
+        )?;
         if !loss.is_finite() {
             return Err(RetargetError::NonFinite {
                 clip: clip.into(),
@@ -475,23 +561,118 @@ pub(crate) mod tests {
         let robot = Robot::h1();
         let (p, _) = fk_problem(&robot, 3, V3::zeros(), 0.0);
         let x = perturbed(&p.initial(), 0.5);
-        let problems = [p];
-        let mut g = vec![vec![0.0; x.len()]];
-        loss_grad(&problems, None, std::slice::from_ref(&x), 0.01, &mut g).expect("grad");
-        let h = 1e-6;
-        let mut scratch = vec![vec![0.0; x.len()]];
-        for i in 0..x.len() {
-            let (mut xp, mut xm) = (x.clone(), x.clone());
-            xp[i] += h;
-            xm[i] -= h;
-            let lp = loss_grad(&problems, None, &[xp], 0.01, &mut scratch).expect("loss");
-            let lm = loss_grad(&problems, None, &[xm], 0.01, &mut scratch).expect("loss");
-            let fd = (lp - lm) / (2.0 * h);
-            assert!(
-                (fd - g[0][i]).abs() < 1e-6,
-                "param {i}: fd {fd} vs {}",
-                g[0][i]
-            );
+        // Without and with the foot-level term (its points appended as the fit does).
+        for (problem, weights) in [
+            (fk_problem(&robot, 3, V3::zeros(), 0.0).0, (0.01, 0.0)),
+            (with_foot_points(&p), (0.01, 0.7)),
+        ] {
+            let problems = [problem];
+            let mut g = vec![vec![0.0; x.len()]];
+            let l = loss_grad(&problems, None, std::slice::from_ref(&x), weights, &mut g);
+            l.expect("grad");
+            let h = 1e-6;
+            let mut scratch = vec![vec![0.0; x.len()]];
+            for i in 0..x.len() {
+                let (mut xp, mut xm) = (x.clone(), x.clone());
+                xp[i] += h;
+                xm[i] -= h;
+                let lp = loss_grad(&problems, None, &[xp], weights, &mut scratch).expect("loss");
+                let lm = loss_grad(&problems, None, &[xm], weights, &mut scratch).expect("loss");
+                let fd = (lp - lm) / (2.0 * h);
+                assert!(
+                    (fd - g[0][i]).abs() < 1e-6,
+                    "{weights:?} param {i}: fd {fd} vs {}",
+                    g[0][i]
+                );
+            }
         }
+    }
+
+    /// Foot tilt (degrees) of every foot link over a motion: the angle between the link's z
+    /// axis and the world's.
+    fn foot_tilts(robot: &Robot, m: &RobotMotion) -> Vec<f64> {
+        let dof = robot.model.dof();
+        let feet: Vec<usize> = robot
+            .config
+            .feet
+            .iter()
+            .filter_map(|f| robot.model.link_index(f))
+            .collect();
+        (0..m.frames())
+            .flat_map(|t| {
+                let poses = robot.model.fk(&m.root(t), m.q_at(t, dof)).expect("fk");
+                feet.iter()
+                    .map(|&f| {
+                        (poses[f].rotation * V3::z())
+                            .z
+                            .clamp(-1.0, 1.0)
+                            .acos()
+                            .to_degrees()
+                    })
+                    .collect::<Vec<_>>()
+            })
+            .collect()
+    }
+
+    #[test]
+    fn foot_level_term_flattens_feet_the_keypoints_tip() {
+        // Targets from robot FK of a pose with both ankles pitched 0.4 rad (23°): the keypoints
+        // alone reproduce the tilt; with the foot-level term the fitted feet end up level
+        // (the same FK targets are reached elsewhere, e.g. by the knees and hips).
+        let robot = Robot::h1();
+        let dof = robot.model.dof();
+        let frames = 2;
+        let mut q = vec![0.0; frames * dof];
+        for t in 0..frames {
+            for name in ["left_ankle_joint", "right_ankle_joint"] {
+                let j = robot.model.dof_index(name).expect("ankle");
+                q[t * dof + j] = 0.4;
+            }
+        }
+        let truth = RobotMotion {
+            root_pos: vec![V3::new(0.0, 0.0, 1.0); frames],
+            root_rot: vec![UnitQuaternion::identity(); frames],
+            q,
+        };
+        let keypoints = KeypointSet {
+            points: robot
+                .config
+                .smpl_correspondence
+                .iter()
+                .filter_map(|(k, _)| robot.keypoints().index(k))
+                .map(|k| robot.keypoints().points[k].clone())
+                .collect(),
+        };
+        let points = (0..frames)
+            .map(|t| {
+                let poses = robot
+                    .model
+                    .fk(&truth.root(t), truth.q_at(t, dof))
+                    .expect("fk");
+                keypoints.positions(&poses).expect("points")
+            })
+            .collect();
+        let targets = FitTargets {
+            points,
+            pelvis: truth.root_pos.clone(),
+            root_rot: truth.root_rot.clone(),
+        };
+        let fit = |foot_level: f64| {
+            let p = FitProblem::new(&robot, keypoints.clone(), targets.clone()).expect("problem");
+            let params = MotionFitParams {
+                ground: false,
+                foot_level,
+                ..Default::default()
+            };
+            let (m, _) = fit_motions(std::slice::from_ref(&p), None, &params, "t").expect("fit");
+            foot_tilts(&robot, &m[0])
+        };
+        let plain = fit(0.0);
+        let level = fit(1.0);
+        assert!(
+            plain.iter().all(|t| *t > 15.0),
+            "keypoints alone: {plain:?}"
+        );
+        assert!(level.iter().all(|t| *t < 3.0), "with foot_level: {level:?}");
     }
 }

@@ -33,6 +33,22 @@ pub struct JointConfig {
     pub kd: f64,
 }
 
+/// A partial change of one joint's [`JointConfig`] (an experiment's `robot.joints.<name>`):
+/// the keys given replace the robot config's values, the others stay.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointOverride {
+    /// Default (nominal) joint position (rad or m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub default_pos: Option<f64>,
+    /// Proportional gain (N·m/rad).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kp: Option<f64>,
+    /// Derivative gain (N·m·s/rad).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kd: Option<f64>,
+}
+
 /// A point fixed in a parent link's frame (e.g. a hand at elbow + (0.3, 0, 0)).
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -22,7 +22,8 @@ mod robot;
 mod urdf;
 
 pub use config::{
-    ExtendedKeypoint, H1_CONFIG_YAML, JointConfig, ResolvedConfig, RobotConfig, SMPL_JOINT_NAMES,
+    ExtendedKeypoint, H1_CONFIG_YAML, JointConfig, JointOverride, ResolvedConfig, RobotConfig,
+    SMPL_JOINT_NAMES,
 };
 pub use error::{Result, RobotError};
 pub use kinematics::{Keypoint, KeypointSet, ROOT_DOF, perturb_root};
