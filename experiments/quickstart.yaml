@@ -20,10 +20,19 @@ data:
   source: library
   clips: [handshake_00]
   max_frames: 120
+retarget:
+  params:
+    # Level soles: PHC's toe keypoints otherwise tip H1's feet 25° toes-down and the
+    # grounded robot stands on its toe edge (docs/retargeting.md).
+    motion_fit: {foot_level: 1.0}
 env:
   episode_s: 4.0
+  # Residual actions around the reference joints: a zero action already tracks them.
+  action: {offset: reference}
   reset:
-    sampling: start
+    # Reference-state initialisation at BeyondMimic's adaptive failure bins, so the end of
+    # the clip is trained too (base.yaml's default; `start` left it almost untrained).
+    sampling: adaptive
   rewards:
     joint_limits: {weight: -1.0}
 algo:
