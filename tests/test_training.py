@@ -22,6 +22,13 @@ def test_train_then_eval(tmp_path):
     assert out["summary"]["iterations"] == 2
     assert (run / "eval.json").is_file() and (run / "metrics.jsonl").is_file()
     assert len((run / "metrics.jsonl").read_text().splitlines()) == 2
+    # A TensorBoard event file with the CleanRL names, one scalar row per iteration.
+    from interplay import tensorboard
+
+    assert out["tensorboard"].parent == run
+    scalars = tensorboard.read_scalars(out["tensorboard"])
+    assert len(scalars["losses/approx_kl"]) == 2 and len(scalars["charts/SPS"]) == 2
+    assert scalars["charts/episodic_return"], "logged in the iterations where an episode ended"
     report = interplay.eval(run, episodes=1)
     assert report["iteration"] == 2 and report["episodes"] == 1
     assert report["checkpoint"].endswith("iter_000002.safetensors")

@@ -7,6 +7,9 @@ the PettingZoo env, the numpy ``VecEnv``, and the training / grid entry points.
 - :func:`parallel_env` / :func:`env` / :func:`make`: the PettingZoo env (registered as
   ``interplay/InteractionTrack-H1-v0`` for ``pettingzoo.make``);
 - :func:`train`, :func:`eval`, :func:`grid`: runs, evaluation, grids (local or Ray Tune);
+- :func:`presets`, :func:`tasks`: the experiment presets and benchmark tasks bundled with the
+  package (usable by name without a checkout); :func:`asset_path`, :func:`cache_dir`,
+  :func:`data_dir`: bundled robot files and the user locations of caches and runs;
 - errors: :class:`InterplayError` and its subclasses :class:`ConfigError`,
   :class:`EnvError`, :class:`TrainError`, :class:`RenderError`.
 """
@@ -21,7 +24,16 @@ from interplay._core import (
     cli_main,
     version,
 )
-from interplay._paths import DEFAULT_PRESET, override_strings, resolve_experiment
+from interplay._paths import (
+    DEFAULT_PRESET,
+    asset_path,
+    cache_dir,
+    data_dir,
+    override_strings,
+    presets,
+    resolve_experiment,
+    tasks,
+)
 from interplay.benchmark import evaluate
 from interplay.training import eval, grid, grid_cells, train
 from interplay.vec_env import VecEnv
@@ -72,6 +84,9 @@ __all__ = [
     "TrainError",
     "VecEnv",
     "__version__",
+    "asset_path",
+    "cache_dir",
+    "data_dir",
     "cli_main",
     "env",
     "eval",
@@ -81,7 +96,9 @@ __all__ = [
     "make",
     "override_strings",
     "parallel_env",
+    "presets",
     "resolve_experiment",
+    "tasks",
     "train",
     "version",
 ]

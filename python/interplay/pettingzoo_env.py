@@ -14,7 +14,7 @@ from pettingzoo import ParallelEnv
 from pettingzoo.utils.conversions import parallel_to_aec
 
 from interplay._paths import PathLike
-from interplay.vec_env import VecEnv
+from interplay.vec_env import DEFAULT_ACTION_CLIP, DEFAULT_OBS_CLIP, VecEnv
 
 #: The id under which the env is registered with ``pettingzoo.register``.
 ENV_ID = "interplay/InteractionTrack-H1-v0"
@@ -27,13 +27,34 @@ def _box(low: np.ndarray, high: np.ndarray) -> gymnasium.spaces.Box:
 class InteractionTrackEnv(ParallelEnv):
     """Two H1 robots tracking a two-person interaction (one scene of :class:`interplay.VecEnv`).
 
-    Observations are the ``policy`` group (float32, ``observation_space(agent)``), actions
-    one PD target offset per joint (``action_space(agent)``), ``state()`` the global state of
-    a centralized critic (``state_space``). An agent that terminates is removed from
-    ``agents`` after the step that reports it; the partner goes on until it terminates too
-    or the episode is truncated (``env.episode_s``, or ``max_cycles`` steps if given).
-    Infos are empty dicts, except on the step an episode ends: ``{"episode": {key: value}}``
-    with the agent's return, length and per-term reward sums.
+    Observations are the ``policy`` group (float32, ``observation_space(agent)``, clipped to
+    ``+-obs_clip``), actions one PD target offset per joint (``action_space(agent)``,
+    ``+-action_clip``; see :data:`interplay.vec_env.DEFAULT_ACTION_CLIP` and
+    :data:`~interplay.vec_env.DEFAULT_OBS_CLIP`), ``state()`` the global state of a
+    centralized critic (``state_space``).
+
+    **Episode-end rule.** The two robots' episode always ends in the same step, with the same
+    flag for both, and ``agents`` becomes ``[]`` on that step:
+
+    - a robot falls (a termination of either robot, or a failed physics health check): both
+      are ``terminated``. The task is the *interaction*; once one partner is down it cannot go
+      on, and the standing robot's return ends there too, which is the cooperative signal a
+      shared-reward pair should learn from (it keeps its partner up);
+    - the time limit (``env.episode_s``), the clip's end, or ``max_cycles`` steps: both are
+      ``truncated``.
+
+    So ``all(terminations.values()) or all(truncations.values())`` holds whenever ``agents``
+    becomes empty, which is how RLlib's ``ParallelPettingZooEnv`` ends an episode; SuperSuit,
+    SB3 and TorchRL see a fixed agent count. ``infos[agent]["fell"]`` says which robot(s)
+    actually fell. (The Rust :class:`~interplay.VecEnv` and native learner keep their own
+    flags: the partner of a fallen robot is ``truncated`` there and bootstrapped.)
+
+    Infos are dicts; on the step an episode ends they hold ``"fell"`` and ``"episode"``
+    (``{key: value}``: the agent's return, length and per-term reward sums).
+
+    ``pickle.dumps(env)`` / ``copy.deepcopy(env)`` rebuild the env from its resolved config,
+    with the same seed and episode counter: a copy's next ``reset()`` starts the episode the
+    original's next ``reset()`` would (episodes in flight are not carried over).
     """
 
     metadata = {
@@ -50,16 +71,22 @@ class InteractionTrackEnv(ParallelEnv):
         max_cycles: Optional[int] = None,
         overrides: Union[Mapping[str, Any], Sequence[str], None] = None,
         render_size: Sequence[int] = (320, 240),
+        action_clip: float = DEFAULT_ACTION_CLIP,
+        obs_clip: float = DEFAULT_OBS_CLIP,
         **kw_overrides: Any,
     ) -> None:
         super().__init__()
-        self._vec = VecEnv(1, preset_or_yaml, overrides, **kw_overrides)
+        vec = VecEnv(1, preset_or_yaml, overrides, action_clip=action_clip, obs_clip=obs_clip, **kw_overrides)
+        self._setup(vec, render_mode, max_cycles, render_size)
+
+    def _setup(self, vec: VecEnv, render_mode, max_cycles, render_size) -> None:
+        self._vec = vec
         self.render_mode = render_mode
         self.max_cycles = max_cycles
         self.render_size = (int(render_size[0]), int(render_size[1]))
         self.possible_agents = list(self._vec.agent_names)
         self.agents: list = []
-        self.metadata = dict(self.metadata, render_fps=round(1.0 / self._vec.control_dt))
+        self.metadata = dict(type(self).metadata, render_fps=round(1.0 / self._vec.control_dt))
         self._obs_spaces = {a: _box(*self._vec.bounds("policy")) for a in self.possible_agents}
         self._act_spaces = {a: _box(*self._vec.bounds("action")) for a in self.possible_agents}
         self.state_space = _box(*self._vec.bounds("state"))
@@ -69,6 +96,20 @@ class InteractionTrackEnv(ParallelEnv):
         self._steps = 0
         self._seed: Optional[int] = None
         self._episodes = 0
+
+    def __getstate__(self) -> Dict[str, Any]:
+        return {
+            "vec": self._vec,
+            "render_mode": self.render_mode,
+            "max_cycles": self.max_cycles,
+            "render_size": self.render_size,
+            "seed": self._seed,
+            "episodes": self._episodes,
+        }
+
+    def __setstate__(self, state: Dict[str, Any]) -> None:
+        self._setup(state["vec"], state["render_mode"], state["max_cycles"], state["render_size"])
+        self._seed, self._episodes = state["seed"], state["episodes"]
 
     def observation_space(self, agent: str) -> gymnasium.spaces.Box:
         return self._obs_spaces[agent]
@@ -107,21 +148,22 @@ class InteractionTrackEnv(ParallelEnv):
         self._steps += 1
         cut = self.max_cycles is not None and self._steps >= self.max_cycles
         done_env = bool(out["episode_done"][0])
+        fell = [bool(out["terminated"][0, i]) for i in range(len(self.possible_agents))]
+        # The episode-end rule (class docstring): both robots end together, with one flag.
+        term = done_env and any(fell)
+        trunc = (done_env or cut) and not term
+        source = out["final_policy_obs"] if done_env else out["policy_obs"]
         obs, rewards, terms, truncs, infos = {}, {}, {}, {}, {}
         for agent in self.agents:
             i = self._index[agent]
-            term = bool(out["terminated"][0, i])
-            trunc = (bool(out["truncated"][0, i]) or cut) and not term
-            finished = term or trunc
-            source = out["final_policy_obs"] if (finished and (done_env or term)) else out["policy_obs"]
             obs[agent] = source[0, i].copy()
             rewards[agent] = float(out["rewards"][0, i])
             terms[agent], truncs[agent] = term, trunc
-            infos[agent] = {}
+            infos[agent] = {"fell": fell[i]} if (term or trunc) else {}
         self._state = (out["final_state"] if done_env else out["state"])[0].copy()
-        if done_env or cut:
+        if done_env:
             self._add_episode_infos(out, infos, done_env)
-        self.agents = [a for a in self.agents if not (terms[a] or truncs[a])]
+        self.agents = [] if (term or trunc) else list(self.agents)
         return obs, rewards, terms, truncs, infos
 
     def _add_episode_infos(self, out: dict, infos: dict, done_env: bool) -> None:

@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Union
 
 from interplay import _core
-from interplay._paths import PathLike, override_strings, resolve_experiment
+from interplay._paths import PathLike, location_overrides, override_strings, resolve_experiment
 
 Overrides = Union[Mapping[str, Any], Sequence[str], None]
 
@@ -18,13 +18,20 @@ def train(
     run_id: Optional[str] = None,
     **kw_overrides: Any,
 ) -> Dict[str, Any]:
-    """Trains an experiment (preset name or YAML path) into
-    ``<run.output_dir>/<name>/<run_id>`` (default ``seed<first seed>``), evaluates the final
+    """Trains an experiment (preset name, task id or YAML path) into
+    ``<run.output_dir>/<name>/<run_id>`` (default ``seed<first seed>``; a bundled preset's
+    ``run.output_dir`` is ``interplay.data_dir() / "runs"``), evaluates the final
     policy, and returns ``{"run_dir": Path, "summary": {...}}``. The GIL is released while
-    training; ``run.threads`` sizes the thread pool."""
+    training; ``run.threads`` sizes the thread pool. The run directory also gets a TensorBoard
+    event file (``out["tensorboard"]``, see :mod:`interplay.tensorboard`)."""
     path = resolve_experiment(config)
-    out = json.loads(_core.train(str(path), override_strings(overrides, **kw_overrides), run_id))
+    sets = location_overrides(path) + override_strings(overrides, **kw_overrides)
+    out = json.loads(_core.train(str(path), sets, run_id))
     out["run_dir"] = Path(out["run_dir"])
+    from interplay import tensorboard
+
+    # TensorBoard event file beside metrics.jsonl (`tensorboard --logdir <output_dir>`).
+    out["tensorboard"] = tensorboard.write_events(out["run_dir"])
     return out
 
 

@@ -2,12 +2,26 @@
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any, Dict, Mapping, Optional, Sequence, Union
 
 import numpy as np
 
 from interplay import _core
-from interplay._paths import PathLike, override_strings, resolve_experiment
+from interplay._paths import PathLike, location_overrides, override_strings, resolve_experiment
+
+#: Default ``action_clip``: actions are clipped to ``[-10, 10]`` before they reach the Rust env.
+#: With H1's ``action_scale`` 0.25 that is a PD target offset of +-2.5 rad from the default
+#: pose, about the full range of every H1 joint; larger actions only push the target past the
+#: joint limit.
+DEFAULT_ACTION_CLIP = 10.0
+#: Default ``obs_clip``: observations are clipped to ``[-100, 100]`` (legged_gym's
+#: ``clip_observations``). Raw terms stay far inside it in normal motion (joint velocities in
+#: rad/s, contact forces in units of 100 N); it bounds the Box and guards against a diverging
+#: scene. The native learner's own clip of *normalized* observations is ``algo.obs_clip``.
+DEFAULT_OBS_CLIP = 100.0
+
+_OBS_KEYS = ("policy_obs", "critic_obs", "state", "final_policy_obs", "final_critic_obs", "final_state")
 
 
 class VecEnv:
@@ -34,6 +48,16 @@ class VecEnv:
 
     A scene whose episode ended (``episode_done``) is reset automatically: its ``policy_obs``
     row is the first observation of the next episode and ``final_*`` hold the last one.
+
+    Flags are the Rust learner's (``interplay_core::env``): when a robot falls it is
+    ``terminated`` and its partner ``truncated`` (bootstrapped), and the scene's episode ends.
+    The PettingZoo env maps this to its own rule (both ``terminated``; see
+    :class:`interplay.pettingzoo_env.InteractionTrackEnv`).
+
+    Actions are clipped to ``+-action_clip`` and every observation array to ``+-obs_clip``
+    (:data:`DEFAULT_ACTION_CLIP`, :data:`DEFAULT_OBS_CLIP`); :meth:`bounds` reports those
+    bounds. ``pickle`` and ``copy.deepcopy`` rebuild the env from its resolved config; reset
+    a copy before stepping it.
     """
 
     def __init__(
@@ -42,25 +66,71 @@ class VecEnv:
         preset_or_yaml: Optional[PathLike] = None,
         overrides: Union[Mapping[str, Any], Sequence[str], None] = None,
         eval: bool = False,
+        action_clip: float = DEFAULT_ACTION_CLIP,
+        obs_clip: float = DEFAULT_OBS_CLIP,
         **kw_overrides: Any,
     ) -> None:
         self.path = resolve_experiment(preset_or_yaml)
-        self._env = _core.VecEnv(str(self.path), int(n_envs), override_strings(overrides, **kw_overrides), eval)
-        self.n_envs: int = self._env.n_envs
-        self.n_agents: int = self._env.n_agents
-        self.agent_names: list = self._env.agent_names
-        self.act_dim: int = self._env.act_dim
-        self.policy_dim: int = self._env.policy_dim
-        self.critic_dim: int = self._env.critic_dim
-        self.state_dim: int = self._env.state_dim
-        self.control_dt: float = self._env.control_dt
-        self.max_episode_steps: int = self._env.max_episode_steps
-        self.reward_terms: list = self._env.reward_terms
+        sets = location_overrides(self.path) + override_strings(overrides, **kw_overrides)
+        core = _core.VecEnv(str(self.path), int(n_envs), sets, eval)
+        self._setup(core, eval, action_clip, obs_clip)
+
+    def _setup(self, core: Any, eval: bool, action_clip: float, obs_clip: float) -> None:
+        action_clip, obs_clip = float(action_clip), float(obs_clip)
+        if not (np.isfinite(action_clip) and action_clip > 0 and np.isfinite(obs_clip) and obs_clip > 0):
+            raise ValueError(
+                f"action_clip ({action_clip}) and obs_clip ({obs_clip}) must be finite and positive"
+            )
+        self._env = core
+        self.eval = bool(eval)
+        self.action_clip = action_clip
+        self.obs_clip = obs_clip
+        self.n_envs: int = core.n_envs
+        self.n_agents: int = core.n_agents
+        self.agent_names: list = core.agent_names
+        self.act_dim: int = core.act_dim
+        self.policy_dim: int = core.policy_dim
+        self.critic_dim: int = core.critic_dim
+        self.state_dim: int = core.state_dim
+        self.control_dt: float = core.control_dt
+        self.max_episode_steps: int = core.max_episode_steps
+        self.reward_terms: list = core.reward_terms
         self._action_shape = (self.n_envs, self.n_agents, self.act_dim)
 
+    # Pickling / deepcopy: the env is rebuilt from its resolved config (relative paths made
+    # absolute), scene count, protocol, clips and curriculum state. Episodes in flight are not
+    # carried over: reset the copy before stepping it.
+    def __getstate__(self) -> Dict[str, Any]:
+        return {
+            "config": self._env.portable_config(),
+            "source": str(self.path),
+            "n_envs": self.n_envs,
+            "eval": self.eval,
+            "action_clip": self.action_clip,
+            "obs_clip": self.obs_clip,
+            "schedule": list(self._env.schedule_state()),
+        }
+
+    def __setstate__(self, state: Dict[str, Any]) -> None:
+        core = _core.VecEnv.from_config_yaml(
+            state["config"], state["n_envs"], state["eval"], f"pickled config of {state['source']}"
+        )
+        core.set_schedule_state(state["schedule"])
+        self.path = Path(state["source"])
+        self._setup(core, state["eval"], state["action_clip"], state["obs_clip"])
+
     def bounds(self, space: str):
-        """``(low, high)`` float32 arrays of ``action``, ``policy``, ``critic`` or ``state``."""
-        return self._env.bounds(space)
+        """``(low, high)`` float32 arrays of ``action`` (``+-action_clip``), ``policy``,
+        ``critic`` or ``state`` (``+-obs_clip``)."""
+        low, high = self._env.bounds(space)
+        clip = self.action_clip if space == "action" else self.obs_clip
+        return np.clip(low, -clip, clip).astype(np.float32), np.clip(high, -clip, clip).astype(np.float32)
+
+    def _clip_outputs(self, out: Dict[str, Any]) -> Dict[str, Any]:
+        c = np.float32(self.obs_clip)
+        for key in _OBS_KEYS:
+            np.clip(out[key], -c, c, out=out[key])
+        return out
 
     def observation_layout(self) -> Dict[str, list]:
         """``{"policy": [(term, dim), ...], "critic": [...], "state": [...]}`` in order."""
@@ -68,14 +138,17 @@ class VecEnv:
 
     def reset(self, seed: int = 0) -> Dict[str, Any]:
         """Resets every scene (scene ``e`` seeded from ``(seed, e)``)."""
-        return self._env.reset(int(seed))
+        return self._clip_outputs(self._env.reset(int(seed)))
 
     def step(self, actions: np.ndarray) -> Dict[str, Any]:
-        """Steps every scene with ``actions`` of shape ``(n_envs, n_agents, act_dim)``."""
-        a = np.ascontiguousarray(actions, dtype=np.float32)
+        """Steps every scene with ``actions`` of shape ``(n_envs, n_agents, act_dim)``, clipped
+        to ``+-action_clip`` (a NaN action stays NaN: the Rust env rejects it, naming the env
+        and agent)."""
+        a = np.array(actions, dtype=np.float32)  # a copy: clipped in place below
         if a.shape != self._action_shape and a.size == int(np.prod(self._action_shape)):
             a = a.reshape(self._action_shape)  # e.g. flat (n_envs * n_agents, act_dim)
-        return self._env.step(a)
+        np.clip(a, -self.action_clip, self.action_clip, out=a)
+        return self._clip_outputs(self._env.step(np.ascontiguousarray(a)))
 
     def render(self, env: int = 0, width: int = 320, height: int = 240) -> np.ndarray:
         """An RGB ``uint8`` frame ``(height, width, 3)`` of scene ``env``."""

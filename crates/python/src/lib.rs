@@ -4,9 +4,11 @@
 //!   stepping;
 //! - [`train`]: whole runs, evaluation, grids, and a per-iteration `Trainer`;
 //! - `cli_main(argv)`: the `interplay` command line (the console script);
+//! - [`bundle`]: the experiment YAMLs and robot assets embedded at build time;
 //! - [`errors`]: `InterplayError` and its subclasses, carrying the Rust messages.
 
 mod benchmark;
+mod bundle;
 mod errors;
 mod render;
 mod train;
@@ -41,6 +43,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(train::evaluate_run, m)?)?;
     m.add_function(wrap_pyfunction!(train::grid_local, m)?)?;
     m.add_function(wrap_pyfunction!(train::grid_cells, m)?)?;
+    m.add_function(wrap_pyfunction!(bundle::bundled_files, m)?)?;
+    m.add_function(wrap_pyfunction!(bundle::bundle_hash, m)?)?;
     m.add_class::<vecenv::VecEnv>()?;
     m.add_class::<benchmark::ProtocolRun>()?;
     m.add_function(wrap_pyfunction!(benchmark::benchmark_tasks, m)?)?;

@@ -5,6 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
+use interplay_core::config::{Config, Override};
 use interplay_core::env::{StepOutput, VecMultiAgentEnv};
 use interplay_core::spaces::BoxSpace;
 use interplay_envs::InteractionEnv;
@@ -23,6 +24,29 @@ type Bounds<'py> = (Bound<'py, PyArray1<f32>>, Bound<'py, PyArray1<f32>>);
 struct Inner {
     env: InteractionEnv,
     out: StepOutput,
+    /// This env's own rayon pool and the process that made it (see [`Inner::pool`]).
+    pool: (u32, rayon::ThreadPool),
+}
+
+/// A rayon pool for one env (`RAYON_NUM_THREADS` or every core).
+fn new_pool() -> PyResult<rayon::ThreadPool> {
+    rayon::ThreadPoolBuilder::new()
+        .build()
+        .map_err(|e| errors::env(format!("cannot start the env's thread pool: {e}")))
+}
+
+impl Inner {
+    /// The env's rayon pool, rebuilt in a forked child (`multiprocessing` with `fork`, as
+    /// SuperSuit's and Gymnasium's process vector envs use it): a child inherits the pool but
+    /// not its threads, and work sent to it would never run. The stale pool is leaked, not
+    /// dropped (its threads do not exist in this process).
+    fn pool(&mut self) -> PyResult<&rayon::ThreadPool> {
+        if self.pool.0 != std::process::id() {
+            let fresh = (std::process::id(), new_pool()?);
+            std::mem::forget(std::mem::replace(&mut self.pool, fresh));
+        }
+        Ok(&self.pool.1)
+    }
 }
 
 /// A vectorized two-agent env built from an experiment file.
@@ -41,7 +65,50 @@ impl VecEnv {
     fn inner(&mut self) -> &mut Inner {
         self.inner.get_mut().unwrap_or_else(|p| p.into_inner())
     }
+
+    /// Builds the scenes of a loaded experiment (GIL released).
+    fn build(py: Python<'_>, exp: LoadedExperiment, n_envs: usize, eval: bool) -> PyResult<Self> {
+        // Never rayon's global pool: a forked child could not use it (see `Inner::pool`).
+        let pool = new_pool()?;
+        let (env, model) = py
+            .detach(|| {
+                pool.install(|| -> Result<_, String> {
+                    let robot = exp.robot().map_err(|e| e.to_string())?;
+                    let env = interplay_experiment::data::build_env(&exp, n_envs, eval)
+                        .map_err(|e| e.to_string())?;
+                    Ok((env, robot.model))
+                })
+            })
+            .map_err(errors::config)?;
+        let out = StepOutput::new(env.spec());
+        let layout = env.observation_layout();
+        let control_dt = exp.experiment.env.sim.control_dt();
+        let max_episode_steps =
+            ((exp.experiment.env.episode_s / control_dt).round() as usize).max(1);
+        Ok(VecEnv {
+            inner: Mutex::new(Inner {
+                env,
+                out,
+                pool: (std::process::id(), pool),
+            }),
+            exp,
+            model,
+            layout,
+            control_dt,
+            max_episode_steps,
+        })
+    }
 }
+
+/// The config keys that hold paths (resolved against the file that set them).
+const PATH_KEYS: [&str; 6] = [
+    "robot.urdf",
+    "robot.config",
+    "data.path",
+    "data.body",
+    "retarget.cache_dir",
+    "run.output_dir",
+];
 
 /// Loads an experiment file with `--set` overrides, mapping errors to `ConfigError`.
 pub fn load_experiment(path: &Path, overrides: &[String]) -> PyResult<LoadedExperiment> {
@@ -63,27 +130,60 @@ impl VecEnv {
         eval: bool,
     ) -> PyResult<Self> {
         let exp = load_experiment(&path, &overrides)?;
-        let (env, model) = py
-            .detach(|| -> Result<_, String> {
-                let robot = exp.robot().map_err(|e| e.to_string())?;
-                let env = interplay_experiment::data::build_env(&exp, n_envs, eval)
-                    .map_err(|e| e.to_string())?;
-                Ok((env, robot.model))
-            })
-            .map_err(errors::config)?;
-        let out = StepOutput::new(env.spec());
-        let layout = env.observation_layout();
-        let control_dt = exp.experiment.env.sim.control_dt();
-        let max_episode_steps =
-            ((exp.experiment.env.episode_s / control_dt).round() as usize).max(1);
-        Ok(VecEnv {
-            inner: Mutex::new(Inner { env, out }),
-            exp,
-            model,
-            layout,
-            control_dt,
-            max_episode_steps,
-        })
+        Self::build(py, exp, n_envs, eval)
+    }
+
+    /// Builds `n_envs` scenes from a resolved config given as YAML text, as
+    /// [`VecEnv::portable_config`] writes it (how a pickled env is rebuilt); `name` appears in
+    /// error messages.
+    #[staticmethod]
+    #[pyo3(signature = (text, n_envs = 1, eval = false, name = "<resolved config>".to_string()))]
+    fn from_config_yaml(
+        py: Python<'_>,
+        text: &str,
+        n_envs: usize,
+        eval: bool,
+        name: String,
+    ) -> PyResult<Self> {
+        let config = Config::from_yaml_str(text, name).map_err(errors::config)?;
+        let exp = interplay_experiment::from_config(config).map_err(errors::config)?;
+        Self::build(py, exp, n_envs, eval)
+    }
+
+    /// The resolved config as YAML with every relative path (`robot.urdf`, `robot.config`,
+    /// `data.path`, `data.body`, `retarget.cache_dir`, `run.output_dir`) made absolute, so it
+    /// rebuilds the same env anywhere on this machine ([`VecEnv::from_config_yaml`]).
+    fn portable_config(&self) -> PyResult<String> {
+        let mut config = self.exp.config.clone();
+        for key in PATH_KEYS {
+            let pointer = format!("/{}", key.replace('.', "/"));
+            let Some(text) = config.value().pointer(&pointer).and_then(|v| v.as_str()) else {
+                continue;
+            };
+            if (key == "data.body" && text == "builtin") || Path::new(text).is_absolute() {
+                continue;
+            }
+            let resolved = self.exp.resolve(key, Path::new(text));
+            let resolved = std::path::absolute(&resolved).unwrap_or(resolved);
+            let quoted =
+                serde_json::to_string(&resolved.to_string_lossy()).map_err(errors::config)?;
+            let o = Override::parse(&format!("{key}={quoted}")).map_err(errors::config)?;
+            config.apply(&o);
+        }
+        Ok(config.to_yaml())
+    }
+
+    /// The env's schedule state (curriculum scales), as a checkpoint stores it.
+    fn schedule_state(&mut self) -> Vec<f64> {
+        self.inner().env.schedule_state()
+    }
+
+    /// Restores a state from [`VecEnv::schedule_state`].
+    fn set_schedule_state(&mut self, state: Vec<f64>) -> PyResult<()> {
+        self.inner()
+            .env
+            .set_schedule_state(&state)
+            .map_err(errors::env)
     }
 
     /// Number of scenes.
@@ -195,7 +295,9 @@ impl VecEnv {
     /// Resets every scene from `seed` (scene `e` from `(seed, e)`); returns the output dict.
     fn reset<'py>(&mut self, py: Python<'py>, seed: u64) -> PyResult<Bound<'py, PyDict>> {
         let inner = self.inner();
-        py.detach(|| inner.env.reset(seed, &mut inner.out))
+        inner.pool()?;
+        let Inner { env, out, pool } = inner;
+        py.detach(|| pool.1.install(|| env.reset(seed, out)))
             .map_err(errors::env)?;
         outputs(py, inner)
     }
@@ -220,7 +322,9 @@ impl VecEnv {
         let slice = actions
             .as_slice()
             .map_err(|_| errors::env("actions: the array must be C-contiguous"))?;
-        py.detach(|| inner.env.step(slice, &mut inner.out))
+        inner.pool()?;
+        let Inner { env, out, pool } = inner;
+        py.detach(|| pool.1.install(|| env.step(slice, out)))
             .map_err(errors::env)?;
         outputs(py, inner)
     }
@@ -249,12 +353,16 @@ impl VecEnv {
         let inner = self.inner();
         let spec = inner.env.spec();
         let actions = vec![0.0f32; spec.n_envs * spec.n_agents() * spec.act_dim()];
+        inner.pool()?;
+        let Inner { env, out, pool } = inner;
         py.detach(|| {
-            let start = std::time::Instant::now();
-            for _ in 0..steps {
-                inner.env.step(&actions, &mut inner.out)?;
-            }
-            Ok(start.elapsed().as_secs_f64())
+            pool.1.install(|| {
+                let start = std::time::Instant::now();
+                for _ in 0..steps {
+                    env.step(&actions, out)?;
+                }
+                Ok(start.elapsed().as_secs_f64())
+            })
         })
         .map_err(|e: interplay_core::env::EnvError| errors::env(e))
     }
