@@ -1,24 +1,27 @@
 """Parameter-shared PPO (Stable-Baselines3) on the interplay PettingZoo env via SuperSuit.
 
-Install (CPU torch is large, ~5 GB with the default wheels):
+Install (torch is large: ~5 GB with the default PyPI wheels):
 
-    pip install "interplay[pettingzoo]" supersuit==3.11.0 stable-baselines3==2.9.2
+    pip install interplay supersuit==3.11.0 stable-baselines3==2.9.2    # or: pip install <checkout>
 
-Run from the repository root (the preset is found under experiments/):
+Run from anywhere (presets are bundled with the package):
 
-    python examples/sb3_ppo.py --timesteps 20000
+    python sb3_ppo.py --timesteps 20000
 
-Each robot is one slot of the SB3 VecEnv (IPPO with a shared policy, no centralized critic).
-`black_death_v3` keeps a robot that fell in the batch with zero observations until its
-partner's episode ends too (SuperSuit requires a fixed agent count). Do not pass `seed=` to
-the SB3 model with SuperSuit vec envs (`ConcatVecEnv` has no `seed`); the env is seeded on
-reset instead.
+Each robot is one slot of the SB3 VecEnv (IPPO with a shared policy, no centralized critic);
+``--copies`` env copies run in ``--cpus`` worker processes (SuperSuit's ``ProcConcatVec``: each
+worker gets a pickled copy of the env). Both robots' episode ends in the same step (one flag
+for both), so SuperSuit needs no ``black_death`` wrapper. Do not pass ``seed=`` to the SB3
+model with SuperSuit vec envs (``ConcatVecEnv`` has no ``seed``); the env is seeded on reset.
 """
 
 import argparse
+import time
 
+import numpy as np
 import supersuit as ss
 from stable_baselines3 import PPO
+from stable_baselines3.common.vec_env import VecMonitor
 
 import interplay
 
@@ -28,17 +31,31 @@ def main() -> None:
     p.add_argument("--preset", default="quickstart")
     p.add_argument("--timesteps", type=int, default=20_000)
     p.add_argument("--copies", type=int, default=2, help="env copies concatenated (x2 robots each)")
-    p.add_argument("--out", default="runs/sb3_ppo")
+    p.add_argument("--cpus", type=int, default=2, help="worker processes (0: all in this process)")
+    p.add_argument("--n-steps", type=int, default=256)
+    p.add_argument("--out", default=None, help="save the model here (.zip)")
     args = p.parse_args()
 
     env = interplay.parallel_env(args.preset)
-    env = ss.black_death_v3(env)
     vec = ss.pettingzoo_env_to_vec_env_v1(env)
-    vec = ss.concat_vec_envs_v1(vec, args.copies, num_cpus=0, base_class="stable_baselines3")
-    model = PPO("MlpPolicy", vec, n_steps=256, batch_size=256, n_epochs=5, learning_rate=3e-4, verbose=1)
+    vec = ss.concat_vec_envs_v1(vec, args.copies, num_cpus=args.cpus, base_class="stable_baselines3")
+    vec = VecMonitor(vec)
+    model = PPO("MlpPolicy", vec, n_steps=args.n_steps, batch_size=256, n_epochs=5, learning_rate=3e-4, verbose=0)
+    start = time.time()
     model.learn(total_timesteps=args.timesteps)
-    model.save(args.out)
-    print(f"saved {args.out}.zip")
+    returns = [e["r"] for e in model.ep_info_buffer]
+    lengths = [e["l"] for e in model.ep_info_buffer]
+    sps = model.num_timesteps / (time.time() - start)
+    print(
+        f"RESULT sb3+supersuit: {model.num_timesteps} agent-steps in {args.copies * 2} slots "
+        f"({args.cpus} worker processes), mean episode return {np.mean(returns) if returns else float('nan'):.2f} "
+        f"over the last {len(returns)} episodes (length {np.mean(lengths) if lengths else float('nan'):.1f}), "
+        f"{sps:.0f} agent-steps/s"
+    )
+    if args.out:
+        model.save(args.out)
+        print(f"saved {args.out}")
+    vec.close()
 
 
 if __name__ == "__main__":

@@ -2,20 +2,22 @@
 
 Install (torch is ~5 GB with the default wheels):
 
-    pip install "interplay[pettingzoo]" torchrl==0.14.1
+    pip install interplay torchrl==0.14.1    # or: pip install <checkout>
 
-Run from the repository root:
+Run from anywhere (presets are bundled with the package):
 
-    python examples/torchrl_mappo.py --iterations 10
+    python torchrl_mappo.py --iterations 10
 
 TorchRL's `PettingZooWrapper` groups `humanoid_0` and `humanoid_1` into one group `humanoid`
 (shared parameters) with per-group reward/done/terminated keys. The critic is MAPPO's
 centralized `MultiAgentMLP(centralised=True)` over both robots' observations (`--ippo`: a local
 critic); `return_state=True` also exposes `env.state()` as the `state` key. The actor's
-TanhNormal keeps actions in [-1, 1] (PD target offsets in the env's action scale).
+TanhNormal keeps actions in [-1, 1] (PD target offsets of +-0.25 rad), well inside the
+env's +-10 action Box. `check_env_specs` passes: observations are clipped to their Box.
 """
 
 import argparse
+import time
 
 import torch
 from tensordict.nn import NormalParamExtractor, TensorDictModule
@@ -38,7 +40,7 @@ def main() -> None:
     p = argparse.ArgumentParser()
     p.add_argument("--preset", default="quickstart")
     p.add_argument("--iterations", type=int, default=10)
-    p.add_argument("--frames", type=int, default=2000, help="frames per iteration")
+    p.add_argument("--frames", type=int, default=1000, help="frames per iteration")
     p.add_argument("--ippo", action="store_true", help="local critic (IPPO) instead of MAPPO")
     args = p.parse_args()
 
@@ -77,6 +79,7 @@ def main() -> None:
     loss.make_value_estimator(ValueEstimators.GAE, gamma=0.99, lmbda=0.95)
     optim = torch.optim.Adam(loss.parameters(), lr=3e-4)
 
+    start, mean = time.time(), float("nan")
     for i, batch in enumerate(collector):
         with torch.no_grad():
             loss.value_estimator(batch, params=loss.critic_network_params, target_params=loss.target_critic_network_params)
@@ -89,7 +92,12 @@ def main() -> None:
             optim.step()
         collector.update_policy_weights_()
         ret = batch.get(("next", "humanoid", "episode_reward"))[batch.get(("next", "humanoid", "done"))]
-        print(f"iteration {i}: mean episode reward {ret.mean().item() if ret.numel() else float('nan'):.3f}")
+        mean = ret.mean().item() if ret.numel() else float("nan")
+        print(f"iteration {i}: mean episode reward {mean:.3f} ({ret.numel()} agent-episodes ended)")
+    print(
+        f"RESULT torchrl {'ippo' if args.ippo else 'mappo'}: {args.iterations} iterations x {args.frames} frames "
+        f"in {time.time() - start:.0f} s, last mean episode reward per robot {mean:.2f}"
+    )
 
 
 if __name__ == "__main__":

@@ -1,0 +1,82 @@
+#!/usr/bin/env bash
+# Third-party MARL clients on the interplay env, as a new user runs them: installs torch and
+# the clients into a separate venv (.venv-clients), installs interplay from this checkout
+# (a release build of the wheel), then runs every example in examples/ for a few iterations
+# from a temporary directory outside the checkout with INTERPLAY_ROOT unset, and prints one
+# RESULT line per client. NOT part of CI: torch alone is ~5 GB with the default PyPI wheels
+# (CUDA libraries included; PyPI has no CPU-only build).
+#
+#   scripts/clients.sh               # install what is missing, then run every client
+#   CLIENTS="sb3 cleanrl" scripts/clients.sh
+#   INTERPLAY_WHEEL=target/wheels/interplay-*.whl scripts/clients.sh   # reuse a built wheel
+set -uo pipefail
+cd "$(dirname "$0")/.."
+repo="$PWD"
+venv="${CLIENTS_VENV:-$repo/.venv-clients}"
+py="$venv/bin/python"
+clients="${CLIENTS:-sb3 rllib torchrl cleanrl tensorboard}"
+
+if [ ! -x "$py" ]; then
+  python3 -m venv "$venv"
+  "$py" -m pip install --quiet --upgrade pip
+fi
+echo "== client packages (into $venv) =="
+"$py" -m pip install --quiet torch "stable-baselines3==2.9.2" "supersuit==3.11.0" "pettingzoo==1.27.0" \
+  "torchrl==0.14.1" "ray[rllib]" tensorboard || { echo "pip install of the clients failed"; exit 1; }
+echo "== interplay (release wheel) =="
+if [ -n "${INTERPLAY_WHEEL:-}" ]; then
+  "$py" -m pip install --quiet --force-reinstall --no-deps $INTERPLAY_WHEEL || exit 1
+else
+  "$py" -m pip install --quiet --force-reinstall --no-deps "$repo" || exit 1
+fi
+
+work="$(mktemp -d)"
+cp "$repo"/examples/*.py "$work"/
+cd "$work" || exit 1
+unset INTERPLAY_ROOT
+export RAY_AUTH_MODE=disabled
+status=0
+results=()
+run() {  # name, command...
+  local name="$1"
+  shift
+  echo "== $name: $* =="
+  local log="$work/$name.log"
+  local t0=$SECONDS
+  if "$@" > "$log" 2>&1; then
+    local line
+    line="$(grep '^RESULT' "$log" | tail -1)"
+    results+=("${line:-RESULT $name: ran, printed no figure} [$((SECONDS - t0)) s]")
+    tail -n 4 "$log"
+  else
+    status=1
+    results+=("FAILED $name (exit $?), see $log [$((SECONDS - t0)) s]")
+    tail -n 25 "$log"
+  fi
+}
+for c in $clients; do
+  case "$c" in
+    sb3) run sb3 "$py" sb3_ppo.py --timesteps 2048 --copies 2 --cpus 2 --n-steps 256 ;;
+    rllib) run rllib "$py" rllib_ppo.py --iterations 2 --batch 1000 --runners 1 ;;
+    torchrl) run torchrl "$py" torchrl_mappo.py --iterations 3 --frames 500 ;;
+    cleanrl) run cleanrl "$py" cleanrl_ppo.py --iterations 3 --n-envs 8 --n-steps 64 ;;
+    tensorboard)
+      run tensorboard "$py" - <<'EOF'
+import interplay, tempfile
+from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+out = interplay.train("scripted", ["run.iterations=2", "run.n_envs=2", "algo.n_steps=16", "run.eval_episodes=1",
+                                   f"run.output_dir={tempfile.mkdtemp()}"], run_id="tb")
+acc = EventAccumulator(str(out["run_dir"]))
+acc.Reload()
+tags = acc.Tags()["scalars"]
+ret = [e.value for e in acc.Scalars("charts/episodic_return")]
+print(f"RESULT tensorboard: EventAccumulator read {len(tags)} scalar tags from {out['tensorboard'].name}; "
+      f"charts/episodic_return {ret}")
+EOF
+      ;;
+    *) echo "unknown client $c (sb3 rllib torchrl cleanrl tensorboard)"; status=1 ;;
+  esac
+done
+echo "== summary =="
+printf '%s\n' "${results[@]}"
+exit "$status"
