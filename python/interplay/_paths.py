@@ -1,7 +1,7 @@
 """Finding experiment files and choosing where runs and caches go.
 
 A preset is found in a checkout (``$INTERPLAY_ROOT``, the current directory and its parents,
-the package's own location and its parents) or, without a checkout, in the bundle: the
+the repository of an editable install) or, without a checkout, in the bundle: the
 ``experiments/`` YAMLs and ``assets/robots/`` files embedded in the native module at build time,
 written out once to ``<cache>/bundle-<version>-<hash>/`` so that ``extends:`` and other relative
 paths inside them resolve inside the bundle.
@@ -111,13 +111,19 @@ def tasks() -> List[str]:
 
 
 def _checkout_roots() -> Iterable[Path]:
-    """Directories that may hold an ``experiments/`` folder, in search order."""
+    """Directories that may hold an ``experiments/`` folder, in search order:
+    ``$INTERPLAY_ROOT``, the current directory and its parents, then the repository of an
+    editable install (``<repo>/python/interplay``). An installed package (in site-packages) is
+    never taken for a checkout, even when its venv lies inside one."""
     env = os.environ.get("INTERPLAY_ROOT")
     if env:
         yield Path(env)
-    for start in (Path.cwd(), Path(__file__).resolve().parent):
-        yield start
-        yield from start.parents
+    cwd = Path.cwd()
+    yield cwd
+    yield from cwd.parents
+    package = Path(__file__).resolve().parent
+    if package.parent.name == "python" and (package.parents[1] / "pyproject.toml").is_file():
+        yield package.parents[1]
 
 
 def _candidates(name: str, dirs: Sequence[str]) -> List[Path]:
@@ -157,8 +163,8 @@ def resolve_experiment(preset_or_yaml: Optional[PathLike] = None) -> Path:
     A path to an existing file is returned as is. A name ``NAME`` is looked up as
     ``experiments/NAME.yaml``, ``experiments/presets/NAME.yaml`` and
     ``experiments/tasks/NAME.yaml`` (``ablations/NAME`` as ``experiments/ablations/NAME.yaml``)
-    in a checkout (``$INTERPLAY_ROOT``, the current directory and its parents, the package's
-    location and its parents), then in the files bundled with the package.
+    in a checkout (``$INTERPLAY_ROOT``, the current directory and its parents, the repository
+    of an editable install), then in the files bundled with the package.
     """
     target = DEFAULT_PRESET if preset_or_yaml is None else os.fspath(preset_or_yaml)
     path = Path(target).expanduser()
