@@ -62,7 +62,11 @@ def main() -> None:
     p.add_argument("--gamma", type=float, default=0.99)
     p.add_argument("--lam", type=float, default=0.95)
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--torch-threads", type=int, default=1, help="torch intra-op threads (see the docstring)")
     args = p.parse_args()
+    # torch's OpenMP threads spin-wait between ops on the cores the Rust env steps on: on
+    # 2 cores the CleanRL loop ran at 20 scene-steps/s with torch's default, 336 with 1 thread.
+    torch.set_num_threads(args.torch_threads)
     torch.manual_seed(args.seed)
 
     env = interplay.VecEnv(args.n_envs, args.preset)

@@ -12,7 +12,9 @@ Both robots map to one shared policy (parameter sharing, like the native learner
 actor). ``ParallelPettingZooEnv`` ends an episode when every agent is terminated or every
 agent is truncated; interplay's rule gives both robots the same flag in the same step, so an
 episode with a fall ends cleanly. The env is created in each Ray env-runner process from the
-registered creator (``num_env_runners`` workers).
+registered creator (``num_env_runners`` workers). Actions are sent raw and clipped to the
+env's Box (``normalize_actions=False``): RLlib's default would rescale the policy's unit-scale
+output to the full +-10 Box.
 """
 
 import argparse
@@ -47,7 +49,9 @@ def main() -> None:
     register_env("interplay", make_env)
     config = (
         PPOConfig()
-        .environment("interplay", env_config={"preset": args.preset})
+        # Raw actions clipped to the Box (as SB3 does). RLlib's default, normalize_actions=True,
+        # would map the policy's unit-scale output onto the whole +-10 Box: wild PD targets.
+        .environment("interplay", env_config={"preset": args.preset}, normalize_actions=False, clip_actions=True)
         .env_runners(num_env_runners=args.runners)
         .multi_agent(policies={"shared"}, policy_mapping_fn=lambda agent_id, episode, **kw: "shared")
         .rl_module(rl_module_spec=MultiRLModuleSpec(rl_module_specs={"shared": RLModuleSpec()}))

@@ -42,7 +42,11 @@ def main() -> None:
     p.add_argument("--iterations", type=int, default=10)
     p.add_argument("--frames", type=int, default=1000, help="frames per iteration")
     p.add_argument("--ippo", action="store_true", help="local critic (IPPO) instead of MAPPO")
+    p.add_argument("--torch-threads", type=int, default=1, help="torch intra-op threads (see the docstring)")
     args = p.parse_args()
+    # torch's OpenMP threads spin-wait between ops on the cores the Rust env steps on: on
+    # 2 cores the CleanRL loop ran at 20 scene-steps/s with torch's default, 336 with 1 thread.
+    torch.set_num_threads(args.torch_threads)
 
     env = make_env(args.preset)
     check_env_specs(env)

@@ -43,14 +43,16 @@ run() {  # name, command...
   echo "== $name: $* =="
   local log="$work/$name.log"
   local t0=$SECONDS
-  if "$@" > "$log" 2>&1; then
+  "$@" > "$log" 2>&1
+  local rc=$?
+  if [ "$rc" -eq 0 ]; then
     local line
     line="$(grep '^RESULT' "$log" | tail -1)"
     results+=("${line:-RESULT $name: ran, printed no figure} [$((SECONDS - t0)) s]")
     tail -n 4 "$log"
   else
     status=1
-    results+=("FAILED $name (exit $?), see $log [$((SECONDS - t0)) s]")
+    results+=("FAILED $name (exit $rc), see $log [$((SECONDS - t0)) s]")
     tail -n 25 "$log"
   fi
 }
@@ -69,9 +71,9 @@ out = interplay.train("scripted", ["run.iterations=2", "run.n_envs=2", "algo.n_s
 acc = EventAccumulator(str(out["run_dir"]))
 acc.Reload()
 tags = acc.Tags()["scalars"]
-ret = [e.value for e in acc.Scalars("charts/episodic_return")]
+kl = [(e.step, round(e.value, 5)) for e in acc.Scalars("losses/approx_kl")]
 print(f"RESULT tensorboard: EventAccumulator read {len(tags)} scalar tags from {out['tensorboard'].name}; "
-      f"charts/episodic_return {ret}")
+      f"losses/approx_kl (step, value) {kl}")
 EOF
       ;;
     *) echo "unknown client $c (sb3 rllib torchrl cleanrl tensorboard)"; status=1 ;;
