@@ -11,7 +11,9 @@ Run from anywhere (presets are bundled with the package):
 TorchRL's `PettingZooWrapper` groups `humanoid_0` and `humanoid_1` into one group `humanoid`
 (shared parameters) with per-group reward/done/terminated keys. The critic is MAPPO's
 centralized `MultiAgentMLP(centralised=True)` over both robots' observations (`--ippo`: a local
-critic); `return_state=True` also exposes `env.state()` as the `state` key. The actor's
+critic); `return_state=True` also exposes `env.state()` as the `state` key. `--native N` uses
+`interplay.torchrl_env.InteractionTrackTorchEnv` instead: N scenes batched in one Rust call,
+same keys (`("humanoid", "observation")`, ...). The actor's
 TanhNormal keeps actions in [-1, 1] (PD target offsets of +-0.25 rad), well inside the
 env's +-10 action Box. `check_env_specs` passes: observations are clipped to their Box.
 """
@@ -31,8 +33,13 @@ from torchrl.objectives import ClipPPOLoss, ValueEstimators
 import interplay
 
 
-def make_env(preset: str) -> TransformedEnv:
-    env = PettingZooWrapper(env=interplay.parallel_env(preset), return_state=True, use_mask=True, seed=0)
+def make_env(preset: str, native: int = 0) -> TransformedEnv:
+    if native:  # every scene in one Rust call (interplay.torchrl_env), batch [native]
+        from interplay.torchrl_env import InteractionTrackTorchEnv
+
+        env = InteractionTrackTorchEnv(native, preset, seed=0)
+    else:
+        env = PettingZooWrapper(env=interplay.parallel_env(preset), return_state=True, use_mask=True, seed=0)
     return TransformedEnv(env, RewardSum(in_keys=[env.reward_key], out_keys=[("humanoid", "episode_reward")]))
 
 
@@ -42,13 +49,14 @@ def main() -> None:
     p.add_argument("--iterations", type=int, default=10)
     p.add_argument("--frames", type=int, default=1000, help="frames per iteration")
     p.add_argument("--ippo", action="store_true", help="local critic (IPPO) instead of MAPPO")
+    p.add_argument("--native", type=int, default=0, metavar="N", help="N scenes in interplay's batched TorchRL env instead of PettingZooWrapper")
     p.add_argument("--torch-threads", type=int, default=1, help="torch intra-op threads (see the docstring)")
     args = p.parse_args()
     # torch's OpenMP threads spin-wait between ops on the cores the Rust env steps on: on
     # 2 cores the CleanRL loop ran at 20 scene-steps/s with torch's default, 336 with 1 thread.
     torch.set_num_threads(args.torch_threads)
 
-    env = make_env(args.preset)
+    env = make_env(args.preset, args.native)
     check_env_specs(env)
     spec = env.full_action_spec["humanoid", "action"]
     n_agents, act_dim = spec.shape[-2], spec.shape[-1]
@@ -99,7 +107,8 @@ def main() -> None:
         mean = ret.mean().item() if ret.numel() else float("nan")
         print(f"iteration {i}: mean episode reward {mean:.3f} ({ret.numel()} agent-episodes ended)")
     print(
-        f"RESULT torchrl {'ippo' if args.ippo else 'mappo'}: {args.iterations} iterations x {args.frames} frames "
+        f"RESULT torchrl {'ippo' if args.ippo else 'mappo'}{f' (native env, {args.native} scenes)' if args.native else ''}: "
+        f"{args.iterations} iterations x {args.frames} frames "
         f"in {time.time() - start:.0f} s, last mean episode reward per robot {mean:.2f}"
     )
 

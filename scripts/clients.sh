@@ -14,7 +14,7 @@ cd "$(dirname "$0")/.."
 repo="$PWD"
 venv="${CLIENTS_VENV:-$repo/.venv-clients}"
 py="$venv/bin/python"
-clients="${CLIENTS:-sb3 rllib torchrl cleanrl tensorboard}"
+clients="${CLIENTS:-sb3 rllib torchrl torchrl-native cleanrl tensorboard}"
 
 if [ ! -x "$py" ]; then
   python3 -m venv "$venv"
@@ -61,6 +61,7 @@ for c in $clients; do
     sb3) run sb3 "$py" sb3_ppo.py --timesteps 2048 --copies 2 --cpus 2 --n-steps 256 ;;
     rllib) run rllib "$py" rllib_ppo.py --iterations 2 --batch 1000 --runners 1 ;;
     torchrl) run torchrl "$py" torchrl_mappo.py --iterations 3 --frames 500 ;;
+    torchrl-native) run torchrl-native "$py" torchrl_mappo.py --iterations 3 --frames 2000 --native 8 ;;
     cleanrl) run cleanrl "$py" cleanrl_ppo.py --iterations 3 --n-envs 8 --n-steps 64 ;;
     tensorboard)
       run tensorboard "$py" - <<'EOF'
@@ -76,7 +77,7 @@ print(f"RESULT tensorboard: EventAccumulator read {len(tags)} scalar tags from {
       f"losses/approx_kl (step, value) {kl}")
 EOF
       ;;
-    *) echo "unknown client $c (sb3 rllib torchrl cleanrl tensorboard)"; status=1 ;;
+    *) echo "unknown client $c (sb3 rllib torchrl torchrl-native cleanrl tensorboard)"; status=1 ;;
   esac
 done
 echo "== summary =="
