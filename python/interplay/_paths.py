@@ -65,8 +65,14 @@ def bundle_root() -> Path:
     root = cache_dir() / f"bundle-{core.__version__}-{core.bundle_hash()}"
     if (root / ".complete").is_file():
         return root
-    root.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=".bundle-", dir=root.parent))
+    try:
+        root.parent.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=".bundle-", dir=root.parent))
+    except OSError as e:
+        raise OSError(
+            f"cannot write the bundled presets to {root.parent} ({e}); set INTERPLAY_CACHE_DIR "
+            "to a writable directory"
+        ) from e
     try:
         for rel, text in core.bundled_files():
             dest = tmp / rel
