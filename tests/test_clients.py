@@ -286,3 +286,16 @@ def test_tensorboard_events_from_metrics_jsonl(tmp_path):
     assert parsed["charts/episodic_return"] == [(100, 1.5), (200, 2.5)]
     assert tb.write_events(tmp_path) == path  # rewritten in place, not duplicated
     assert len(list(tmp_path.glob("events.out.tfevents.*"))) == 1
+
+
+def test_console_script_takes_preset_names(tmp_path, monkeypatch):
+    from interplay import cli
+
+    monkeypatch.setenv("INTERPLAY_CACHE_DIR", str(tmp_path / "cache"))
+    monkeypatch.setenv("INTERPLAY_DATA_DIR", str(tmp_path / "data"))
+    monkeypatch.setattr(_paths, "_checkout_roots", lambda: iter(()))  # as if installed
+    args = cli._resolve_names(["train", "scripted", "--set", "run.iterations=1"])
+    assert args[1] == str(_paths.bundle_root() / "experiments/scripted.yaml")
+    assert args[2] == "--set" and "run.output_dir=" in args[3] and args[-1] == "run.iterations=1"
+    assert cli.main(["config", "check", "Handshake-H1-v0"]) == 0
+    assert cli._resolve_names(["eval", "scripted"]) == ["eval", "scripted"]  # a run dir, not a preset
