@@ -52,7 +52,8 @@ def main() -> None:
         # Raw actions clipped to the Box (as SB3 does). RLlib's default, normalize_actions=True,
         # would map the policy's unit-scale output onto the whole +-10 Box: wild PD targets.
         .environment("interplay", env_config={"preset": args.preset}, normalize_actions=False, clip_actions=True)
-        .env_runners(num_env_runners=args.runners)
+        # A generous sample timeout: on a busy machine RLlib's default returns no samples.
+        .env_runners(num_env_runners=args.runners, sample_timeout_s=600)
         .multi_agent(policies={"shared"}, policy_mapping_fn=lambda agent_id, episode, **kw: "shared")
         .rl_module(rl_module_spec=MultiRLModuleSpec(rl_module_specs={"shared": RLModuleSpec()}))
         .training(train_batch_size_per_learner=args.batch, minibatch_size=250, num_epochs=2, lr=3e-4)
@@ -75,6 +76,8 @@ def main() -> None:
     )
     algo.stop()
     ray.shutdown()
+    if ret != ret:  # NaN: no episode finished, nothing was learned from
+        raise SystemExit("no episode finished (episode_return_mean is NaN)")
 
 
 if __name__ == "__main__":
