@@ -8,10 +8,23 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::SimError;
 
+/// Which physics backend simulates a scene.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BackendKind {
+    /// rapier3d's reduced-coordinate multibodies (the reference).
+    #[default]
+    Rapier,
+    /// Our tree-sparse articulated dynamics with rapier's collision pipeline.
+    Articulated,
+}
+
 /// Configuration of one scene.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SimConfig {
+    /// Physics backend (`rapier` | `articulated`).
+    pub backend: BackendKind,
     /// Physics time step (s).
     pub dt: f64,
     /// Physics steps per control step.
@@ -91,6 +104,7 @@ pub struct HealthLimits {
 impl Default for SimConfig {
     fn default() -> Self {
         SimConfig {
+            backend: BackendKind::Rapier,
             dt: 0.005,
             decimation: 4,
             gravity: [0.0, 0.0, -9.81],

@@ -69,3 +69,150 @@ impl ContactReport {
         out
     }
 }
+
+/// Sums contact forces and joint torques over the physics steps of a control step; shared by
+/// both backends so that both report in exactly the same way.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Accumulator {
+    steps: usize,
+    report: ContactReport,
+    torques: Vec<Vec<f64>>,
+    feet: Vec<Vec<usize>>,
+}
+
+impl Accumulator {
+    /// A zero report shaped for robots with these link counts and foot links.
+    pub(crate) fn empty_report(links: &[usize], feet: &[Vec<usize>]) -> ContactReport {
+        ContactReport {
+            ground: links.iter().map(|&n| vec![Vector3::zeros(); n]).collect(),
+            from_robots: links.iter().map(|&n| vec![Vector3::zeros(); n]).collect(),
+            pairs: Vec::new(),
+            feet: feet
+                .iter()
+                .map(|f| vec![Vector3::zeros(); f.len()])
+                .collect(),
+        }
+    }
+
+    /// Starts a control step for robots with these link counts, foot links and joint counts.
+    pub(crate) fn begin(&mut self, links: &[usize], feet: &[Vec<usize>], joints: &[usize]) {
+        self.steps = 0;
+        self.report = Self::empty_report(links, feet);
+        self.feet = feet.to_vec();
+        self.torques = joints.iter().map(|&n| vec![0.0; n]).collect();
+    }
+
+    /// Counts one physics step.
+    pub(crate) fn end_physics_step(&mut self) {
+        self.steps += 1;
+    }
+
+    /// Adds one physics step's torques of robot `r`.
+    pub(crate) fn add_torques(&mut self, r: usize, torques: &[f64]) {
+        if let Some(acc) = self.torques.get_mut(r) {
+            for (a, t) in acc.iter_mut().zip(torques) {
+                *a += t;
+            }
+        }
+    }
+
+    /// Adds the force between two colliders' owners (`None`: the ground); `force2` acts on
+    /// owner 2, owner 1 receives its negative; `magnitude` is the summed normal force.
+    pub(crate) fn add_pair(
+        &mut self,
+        o1: Option<(usize, usize)>,
+        o2: Option<(usize, usize)>,
+        force2: Vector3<f64>,
+        magnitude: f64,
+    ) {
+        match (o1, o2) {
+            (None, Some((robot, link))) => self.add_ground(robot, link, force2),
+            (Some((robot, link)), None) => self.add_ground(robot, link, -force2),
+            (Some(a), Some(b)) => self.add_link_pair(a, b, force2, magnitude),
+            (None, None) => {}
+        }
+    }
+
+    fn add_ground(&mut self, robot: usize, link: usize, f: Vector3<f64>) {
+        if let Some(slot) = self
+            .report
+            .ground
+            .get_mut(robot)
+            .and_then(|l| l.get_mut(link))
+        {
+            *slot += f;
+        }
+        if let Some(feet) = self.feet.get(robot) {
+            for (i, _) in feet.iter().enumerate().filter(|(_, l)| **l == link) {
+                self.report.feet[robot][i] += f;
+            }
+        }
+    }
+
+    fn add_link_pair(
+        &mut self,
+        a: (usize, usize),
+        b: (usize, usize),
+        force_on_b: Vector3<f64>,
+        magnitude: f64,
+    ) {
+        // Canonical order a < b; the stored force is the one on `a`.
+        let (a, b, force_on_a) = if a <= b {
+            (a, b, -force_on_b)
+        } else {
+            (b, a, force_on_b)
+        };
+        if a.0 != b.0 {
+            self.report.from_robots[a.0][a.1] += force_on_a;
+            self.report.from_robots[b.0][b.1] -= force_on_a;
+        }
+        let pairs = &mut self.report.pairs;
+        let key = |p: &LinkPairContact| (p.robot_a, p.link_a, p.robot_b, p.link_b);
+        if let Some(p) = pairs.iter_mut().find(|p| key(p) == (a.0, a.1, b.0, b.1)) {
+            p.force_on_a += force_on_a;
+            p.normal_magnitude += magnitude;
+        } else {
+            pairs.push(LinkPairContact {
+                robot_a: a.0,
+                link_a: a.1,
+                robot_b: b.0,
+                link_b: b.1,
+                force_on_a,
+                normal_magnitude: magnitude,
+            });
+        }
+    }
+
+    /// Averages over the steps; writes the report into `out` and the mean torques of robot r
+    /// into `torques[r]`.
+    pub(crate) fn finish<'a>(
+        &mut self,
+        torques: impl Iterator<Item = &'a mut Vec<f64>>,
+        out: &mut ContactReport,
+    ) {
+        let inv = if self.steps == 0 {
+            0.0
+        } else {
+            1.0 / self.steps as f64
+        };
+        let scale = |v: &mut Vec<Vec<Vector3<f64>>>| {
+            v.iter_mut().flatten().for_each(|f| *f *= inv);
+        };
+        scale(&mut self.report.ground);
+        scale(&mut self.report.from_robots);
+        scale(&mut self.report.feet);
+        for p in &mut self.report.pairs {
+            p.force_on_a *= inv;
+            p.normal_magnitude *= inv;
+        }
+        self.report
+            .pairs
+            .sort_by_key(|p| (p.robot_a, p.link_a, p.robot_b, p.link_b));
+        std::mem::swap(out, &mut self.report);
+        for (slot, acc) in torques.zip(&self.torques) {
+            for (t, a) in slot.iter_mut().zip(acc) {
+                *t = a * inv;
+            }
+        }
+    }
+}

@@ -14,6 +14,7 @@
 //! stored i, j, k, w in memory; files use w, x, y, z). Default dt 0.005 s, decimation 4.
 
 pub mod actuation;
+pub mod articulated;
 pub mod backend;
 pub mod batch;
 pub mod bench;
@@ -23,17 +24,20 @@ pub mod error;
 pub mod health;
 pub mod rapier;
 mod robot_adapter;
+pub mod scene;
 pub mod scenes;
 pub mod spec;
 pub mod state;
 
 pub use actuation::{Actuation, ActuationTables};
+pub use articulated::{ArticulatedScene, ArticulatedSnapshot};
 pub use backend::{Backend, RobotSpawn, SceneSpec};
 pub use batch::SceneBatch;
-pub use config::{GroundConfig, HealthLimits, SimConfig, SolverConfig};
+pub use config::{BackendKind, GroundConfig, HealthLimits, SimConfig, SolverConfig};
 pub use contacts::{ContactReport, LinkPairContact};
 pub use error::SimError;
 pub use health::{Health, HealthIssue};
 pub use rapier::{RapierScene, RapierSnapshot};
+pub use scene::{Scene, SceneSnapshot};
 pub use spec::{ArticulationSpec, JointSpec, LinkSpec, ShapeKind, ShapeSpec};
 pub use state::{LinkState, RobotState};

@@ -68,7 +68,7 @@ pub(crate) fn add_ground(world: &mut PhysicsWorld, cfg: &SimConfig) {
 
 /// Collision groups of robot `r`: its own bit; collides with the ground, the other robots and,
 /// with self-collision on, itself (other robots only with `robot_collision`).
-fn robot_groups(r: usize, cfg: &SimConfig) -> InteractionGroups {
+pub(crate) fn robot_groups(r: usize, cfg: &SimConfig) -> InteractionGroups {
     let own = Group::from_bits_retain(1 << r);
     let mut filter = if cfg.robot_collision {
         Group::ALL
@@ -186,6 +186,13 @@ fn revolute(
 
 /// A collider for one primitive; rapier cylinders are along y, ours along z.
 fn collider_for(shape: &ShapeSpec, shift: &Isometry3<f64>) -> ColliderBuilder {
+    let (builder, pose) = shape_builder(shape);
+    builder.position(pose_to_rapier(&(shift * pose)))
+}
+
+/// A collider builder for one primitive and the pose of the rapier shape frame in the link
+/// frame (the shape's origin, turned for cylinders: rapier's are along y, ours along z).
+pub(crate) fn shape_builder(shape: &ShapeSpec) -> (ColliderBuilder, Isometry3<f64>) {
     let (builder, extra) = match &shape.kind {
         ShapeKind::Sphere { radius } => (ColliderBuilder::ball(*radius as f32), None),
         ShapeKind::Capsule { radius, length } => (
@@ -205,11 +212,11 @@ fn collider_for(shape: &ShapeSpec, shift: &Isometry3<f64>) -> ColliderBuilder {
             None,
         ),
     };
-    let mut pose = shift * shape.origin;
+    let mut pose = shape.origin;
     if let Some(rot) = extra {
         pose.rotation *= rot;
     }
-    builder.position(pose_to_rapier(&pose))
+    (builder, pose)
 }
 
 fn mat_to_rapier(m: &nalgebra::Matrix3<f64>) -> Matrix {

@@ -5,8 +5,8 @@
 //! motor constraints), so the constraint solver only handles contacts and joint limits; see
 //! [`crate::actuation`]. Sleeping is disabled on every body.
 
-mod build;
-mod convert;
+pub(crate) mod build;
+pub(crate) mod convert;
 mod drive;
 mod hooks;
 mod sense;
