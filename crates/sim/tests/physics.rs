@@ -1,4 +1,5 @@
-//! Physical checks of the rapier backend: PD sag, standing, pressing hands, velocity semantics.
+//! Physical checks of both backends (rapier and articulated): PD sag, standing, pressing hands,
+//! velocity semantics, collision filtering. Every test runs on each backend.
 #![allow(clippy::unwrap_used)]
 
 use std::collections::BTreeMap;
@@ -7,6 +8,15 @@ use std::sync::Arc;
 use interplay_sim::scenes::{self, H1Scene};
 use interplay_sim::*;
 use nalgebra::{Isometry3, Matrix3, Vector3};
+
+const BACKENDS: [BackendKind; 2] = [BackendKind::Rapier, BackendKind::Articulated];
+
+/// A scene of `spec` on backend `kind`.
+fn build(spec: &SceneSpec, kind: BackendKind) -> Scene {
+    let mut spec = spec.clone();
+    spec.config.backend = kind;
+    Scene::new(&spec).unwrap()
+}
 
 /// A fixed base with one 1 kg arm (COM 0.5 m along +x) on a y hinge.
 fn pendulum(kp: f64) -> SceneSpec {
@@ -55,8 +65,11 @@ fn pendulum(kp: f64) -> SceneSpec {
 
 #[test]
 fn pd_joint_sags_by_gravity_torque_over_kp() {
-    for kp in [100.0, 400.0] {
-        let mut scene = RapierScene::new(&pendulum(kp)).unwrap();
+    for (kp, kind) in [100.0, 400.0]
+        .into_iter()
+        .flat_map(|k| BACKENDS.map(|b| (k, b)))
+    {
+        let mut scene = build(&pendulum(kp), kind);
         for _ in 0..100 {
             scene.step().unwrap();
         }
@@ -66,10 +79,13 @@ fn pd_joint_sags_by_gravity_torque_over_kp() {
         let q = s.joint_pos[0];
         assert!(
             (q - expected).abs() < 0.05 * expected,
-            "kp {kp}: sag {q}, expected {expected}"
+            "{kind:?} kp {kp}: sag {q}, expected {expected}"
         );
         let tau = scene.applied_torques(0).unwrap()[0];
-        assert!((tau + 4.905).abs() < 0.05 * 4.905, "applied torque {tau}");
+        assert!(
+            (tau + 4.905).abs() < 0.05 * 4.905,
+            "{kind:?}: applied torque {tau}"
+        );
     }
 }
 
@@ -79,28 +95,33 @@ fn saturated_joint_applies_exactly_the_effort_limit() {
     let mut act = (*spec.robots[0].actuation).clone();
     act.effort = vec![2.0];
     spec.robots[0].actuation = Arc::new(act);
-    let mut scene = RapierScene::new(&spec).unwrap();
-    for _ in 0..20 {
-        scene.physics_step().unwrap();
+    for kind in BACKENDS {
+        let mut scene = build(&spec, kind);
+        for _ in 0..20 {
+            scene.physics_step().unwrap();
+        }
+        // After a few steps of sagging the PD law asks for more than 2 N m.
+        assert_eq!(scene.applied_torques(0).unwrap()[0], -2.0, "{kind:?}");
+        // 2 N m cannot hold 4.9 N m: the arm falls.
+        for _ in 0..25 {
+            scene.step().unwrap();
+        }
+        assert!(scene.robot_state(0).unwrap().joint_pos[0] > 0.5, "{kind:?}");
     }
-    // After a few steps of sagging the PD law asks for more than 2 N m.
-    assert_eq!(scene.applied_torques(0).unwrap()[0], -2.0);
-    // 2 N m cannot hold 4.9 N m: the arm falls.
-    for _ in 0..25 {
-        scene.step().unwrap();
-    }
-    assert!(scene.robot_state(0).unwrap().joint_pos[0] > 0.5);
 }
 
 #[test]
 fn joint_limits_stop_a_joint_driven_past_them() {
-    for limits in [true, false] {
+    for (limits, kind) in [true, false]
+        .into_iter()
+        .flat_map(|l| BACKENDS.map(|b| (l, b)))
+    {
         let mut spec = pendulum(100.0);
         spec.config.joint_limits = limits;
         let mut model = (*spec.robots[0].model).clone();
         model.joints[0].upper = 0.3;
         spec.robots[0].model = Arc::new(model);
-        let mut scene = RapierScene::new(&spec).unwrap();
+        let mut scene = build(&spec, kind);
         // The PD pushes ~30 N m into the limit (rapier's limit constraint is slightly soft).
         scene.set_targets(0, &[0.6]).unwrap();
         let mut max_q = f64::MIN;
@@ -109,11 +130,11 @@ fn joint_limits_stop_a_joint_driven_past_them() {
             max_q = max_q.max(scene.robot_state(0).unwrap().joint_pos[0]);
         }
         if limits {
-            assert!(max_q < 0.3 + 0.03, "limit overshoot: {max_q}");
+            assert!(max_q < 0.3 + 0.03, "{kind:?}: limit overshoot: {max_q}");
         } else {
             assert!(
                 max_q > 0.55,
-                "without limits the joint reaches its target: {max_q}"
+                "{kind:?}: without limits the joint reaches its target: {max_q}"
             );
         }
     }
@@ -148,24 +169,26 @@ fn standing_h1() -> SceneSpec {
 #[test]
 fn h1_stands_2s_and_feet_carry_its_weight() {
     let spec = standing_h1();
-    let mut scene = RapierScene::new(&spec).unwrap();
-    let z0 = scene.robot_state(0).unwrap().root_pose.translation.z;
-    let mut feet_z = Vec::new();
-    for _ in 0..100 {
-        scene.step().unwrap();
-        feet_z.push(scene.contacts().feet[0].iter().map(|f| f.z).sum::<f64>());
+    for kind in BACKENDS {
+        let mut scene = build(&spec, kind);
+        let z0 = scene.robot_state(0).unwrap().root_pose.translation.z;
+        let mut feet_z = Vec::new();
+        for _ in 0..100 {
+            scene.step().unwrap();
+            feet_z.push(scene.contacts().feet[0].iter().map(|f| f.z).sum::<f64>());
+        }
+        let s = scene.robot_state(0).unwrap();
+        let dz = s.root_pose.translation.z - z0;
+        assert!(dz.abs() < 0.03, "{kind:?}: pelvis moved {dz} m");
+        let weight = scene.model(0).unwrap().total_mass() * 9.81;
+        let mean: f64 = feet_z[75..].iter().sum::<f64>() / 25.0;
+        assert!(
+            (mean - weight).abs() < 0.05 * weight,
+            "{kind:?}: feet carry {mean} N, weight {weight} N"
+        );
+        let ground = scene.contacts().total_ground_force(0);
+        assert!((ground.z - weight).abs() < 0.05 * weight);
     }
-    let s = scene.robot_state(0).unwrap();
-    let dz = s.root_pose.translation.z - z0;
-    assert!(dz.abs() < 0.03, "pelvis moved {dz} m");
-    let weight = scene.model(0).unwrap().total_mass() * 9.81;
-    let mean: f64 = feet_z[75..].iter().sum::<f64>() / 25.0;
-    assert!(
-        (mean - weight).abs() < 0.05 * weight,
-        "feet carry {mean} N, weight {weight} N"
-    );
-    let ground = scene.contacts().total_ground_force(0);
-    assert!((ground.z - weight).abs() < 0.05 * weight);
 }
 
 #[test]
@@ -183,40 +206,43 @@ fn pressing_hands_forces_are_equal_and_opposite_and_balanced_by_the_feet() {
         scenes::spawn_standing(&model, &act, -0.36, 0.0),
         scenes::spawn_standing(&model, &act, 0.36, std::f64::consts::PI),
     ];
-    let mut scene = RapierScene::new(&spec).unwrap();
-    let (mut on0, mut on1, mut ground0) = (Vector3::zeros(), Vector3::zeros(), Vector3::zeros());
-    for i in 0..100 {
-        scene.step().unwrap();
-        if i >= 75 {
-            let c = scene.contacts();
-            on0 += c.from_robots[0].iter().sum::<Vector3<f64>>();
-            on1 += c.from_robots[1].iter().sum::<Vector3<f64>>();
-            ground0 += c.total_ground_force(0);
+    for kind in BACKENDS {
+        let mut scene = build(&spec, kind);
+        let (mut on0, mut on1, mut ground0) =
+            (Vector3::zeros(), Vector3::zeros(), Vector3::zeros());
+        for i in 0..100 {
+            scene.step().unwrap();
+            if i >= 75 {
+                let c = scene.contacts();
+                on0 += c.from_robots[0].iter().sum::<Vector3<f64>>();
+                on1 += c.from_robots[1].iter().sum::<Vector3<f64>>();
+                ground0 += c.total_ground_force(0);
+            }
         }
-    }
-    let c = scene.contacts();
-    assert!(!c.touches_of(0).is_empty(), "the robots do not touch");
-    assert!(on0.norm() > 1.0, "pressing force too small: {on0:?}");
-    assert!(
-        (on0 + on1).norm() < 1e-9 * on0.norm().max(1.0),
-        "{on0:?} vs {on1:?}"
-    );
-    // Quasi-static: ground + other robot = weight (friction signs included).
-    let weight = Vector3::new(0.0, 0.0, model.total_mass() * 9.81);
-    let residual = (ground0 + on0) / 25.0 - weight;
-    assert!(
-        residual.x.abs() < 1.0,
-        "x: ground {} vs push {}",
-        ground0.x,
-        on0.x
-    );
-    assert!(
-        residual.norm() < 0.02 * weight.z,
-        "force balance residual {residual:?}"
-    );
-    for (own, other, _, f) in c.touches_of(1) {
-        assert_eq!(other, 0);
-        assert!(f.norm() >= 0.0 && own < model.links.len());
+        let c = scene.contacts();
+        assert!(!c.touches_of(0).is_empty(), "the robots do not touch");
+        assert!(on0.norm() > 1.0, "pressing force too small: {on0:?}");
+        assert!(
+            (on0 + on1).norm() < 1e-9 * on0.norm().max(1.0),
+            "{on0:?} vs {on1:?}"
+        );
+        // Quasi-static: ground + other robot = weight (friction signs included).
+        let weight = Vector3::new(0.0, 0.0, model.total_mass() * 9.81);
+        let residual = (ground0 + on0) / 25.0 - weight;
+        assert!(
+            residual.x.abs() < 1.0,
+            "x: ground {} vs push {}",
+            ground0.x,
+            on0.x
+        );
+        assert!(
+            residual.norm() < 0.02 * weight.z,
+            "force balance residual {residual:?}"
+        );
+        for (own, other, _, f) in c.touches_of(1) {
+            assert_eq!(other, 0);
+            assert!(f.norm() >= 0.0 && own < model.links.len());
+        }
     }
 }
 
@@ -224,33 +250,35 @@ fn pressing_hands_forces_are_equal_and_opposite_and_balanced_by_the_feet() {
 fn link_velocities_match_finite_differences_of_poses() {
     let mut spec = standing_h1();
     spec.config.ground.enabled = false;
-    let mut scene = RapierScene::new(&spec).unwrap();
-    let mut s = scene.robot_state(0).unwrap();
-    s.root_linvel = Vector3::new(0.3, -0.2, 0.1);
-    s.root_angvel = Vector3::new(0.4, 0.5, -0.6);
-    s.joint_vel
-        .iter_mut()
-        .enumerate()
-        .for_each(|(i, v)| *v = 0.1 * (i as f64 - 9.0));
-    scene.set_robot_state(0, &s).unwrap();
-    let back = scene.robot_state(0).unwrap();
-    assert!((back.root_linvel - s.root_linvel).norm() < 1e-5);
-    assert!((back.root_angvel - s.root_angvel).norm() < 1e-5);
-    for (a, b) in back.joint_vel.iter().zip(&s.joint_vel) {
-        assert!((a - b).abs() < 1e-6);
-    }
-    let before = scene.link_states(0).unwrap();
-    scene.physics_step().unwrap();
-    let after = scene.link_states(0).unwrap();
-    let dt = scene.config().dt;
-    for (l, (a, b)) in before.iter().zip(&after).enumerate() {
-        let fd = (b.pose.translation.vector - a.pose.translation.vector) / dt;
-        // Semi-implicit Euler: positions advance with the end-of-step velocity.
-        assert!(
-            (fd - b.linvel).norm() < 0.01,
-            "link {l}: fd {fd:?} vs {:?}",
-            b.linvel
-        );
+    for kind in BACKENDS {
+        let mut scene = build(&spec, kind);
+        let mut s = scene.robot_state(0).unwrap();
+        s.root_linvel = Vector3::new(0.3, -0.2, 0.1);
+        s.root_angvel = Vector3::new(0.4, 0.5, -0.6);
+        s.joint_vel
+            .iter_mut()
+            .enumerate()
+            .for_each(|(i, v)| *v = 0.1 * (i as f64 - 9.0));
+        scene.set_robot_state(0, &s).unwrap();
+        let back = scene.robot_state(0).unwrap();
+        assert!((back.root_linvel - s.root_linvel).norm() < 1e-5);
+        assert!((back.root_angvel - s.root_angvel).norm() < 1e-5);
+        for (a, b) in back.joint_vel.iter().zip(&s.joint_vel) {
+            assert!((a - b).abs() < 1e-6);
+        }
+        let before = scene.link_states(0).unwrap();
+        scene.physics_step().unwrap();
+        let after = scene.link_states(0).unwrap();
+        let dt = scene.config().dt;
+        for (l, (a, b)) in before.iter().zip(&after).enumerate() {
+            let fd = (b.pose.translation.vector - a.pose.translation.vector) / dt;
+            // Semi-implicit Euler: positions advance with the end-of-step velocity.
+            assert!(
+                (fd - b.linvel).norm() < 0.01,
+                "link {l}: fd {fd:?} vs {:?}",
+                b.linvel
+            );
+        }
     }
 }
 
@@ -265,8 +293,12 @@ fn self_collision_is_off_by_default_and_reported_when_on() {
     let act = Arc::new(scenes::h1_actuation(&model, pose, true).unwrap());
     let mut spawn = scenes::spawn_standing(&model, &act, 0.0, 0.0);
     spawn.fixed_base = true;
-    for self_collision in [false, true] {
+    for (self_collision, backend) in [false, true]
+        .into_iter()
+        .flat_map(|c| BACKENDS.map(|b| (c, b)))
+    {
         let config = SimConfig {
+            backend,
             self_collision,
             ..Default::default()
         };
@@ -274,7 +306,7 @@ fn self_collision_is_off_by_default_and_reported_when_on() {
             config,
             robots: vec![spawn.clone()],
         };
-        let mut scene = RapierScene::new(&spec).unwrap();
+        let mut scene = Scene::new(&spec).unwrap();
         let mut self_pairs = 0;
         for _ in 0..25 {
             scene.step().unwrap();
@@ -288,30 +320,33 @@ fn self_collision_is_off_by_default_and_reported_when_on() {
         assert_eq!(
             self_pairs > 0,
             self_collision,
-            "self-collision {self_collision}"
+            "{backend:?}: self-collision {self_collision}"
         );
     }
 }
 
 #[test]
 fn robots_pass_through_each_other_without_robot_collision() {
-    let touching = |robot_collision: bool| {
+    let touching = |robot_collision: bool, backend: BackendKind| {
         let config = SimConfig {
+            backend,
             robot_collision,
             ..SimConfig::default()
         };
         let spec = scenes::h1_scene(H1Scene::TwoTouching, config).unwrap();
-        let mut scene = RapierScene::new(&spec).unwrap();
+        let mut scene = Scene::new(&spec).unwrap();
         (0..20).for_each(|_| scene.step().unwrap());
         let c = scene.contacts();
         (c.touches_of(0).len(), c.total_ground_force(0).z)
     };
-    let (with, _) = touching(true);
-    let (without, ground) = touching(false);
-    assert!(with > 0, "the default scene touches");
-    assert_eq!(without, 0);
-    assert!(
-        ground > 100.0,
-        "the ground still carries the robot: {ground} N"
-    );
+    for kind in BACKENDS {
+        let (with, _) = touching(true, kind);
+        let (without, ground) = touching(false, kind);
+        assert!(with > 0, "{kind:?}: the default scene touches");
+        assert_eq!(without, 0, "{kind:?}");
+        assert!(
+            ground > 100.0,
+            "{kind:?}: the ground still carries the robot: {ground} N"
+        );
+    }
 }

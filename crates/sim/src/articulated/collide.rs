@@ -93,14 +93,15 @@ impl CollisionWorld {
             }
             shapes.push(own);
         }
-        // Links joined by a joint never collide (the rapier backend disables joint contacts).
+        // As on rapier bodies: the shapes of one link never collide with each other, and links
+        // joined by a joint never collide (the rapier backend disables joint contacts).
         let models: Vec<ArticulationSpec> = spec
             .robots
             .iter()
             .map(|s| {
                 let mut m = (*s.model).clone();
-                let pairs = m.joints.iter().map(|j| (j.parent, j.child));
-                let pairs: Vec<_> = pairs.collect();
+                let mut pairs: Vec<_> = m.joints.iter().map(|j| (j.parent, j.child)).collect();
+                pairs.extend((0..m.links.len()).map(|l| (l, l)));
                 m.contact_excludes.extend(pairs);
                 m
             })
