@@ -4,6 +4,7 @@
 
 use anyhow::{Context, bail};
 use clap::Args;
+use interplay_sim::BackendKind;
 use interplay_sim::bench::{BenchOptions, format_table, run_bench};
 use interplay_sim::scenes::H1Scene;
 
@@ -22,6 +23,9 @@ pub struct BenchSimOpts {
     /// Only this scene: one_h1, two_h1_apart or two_h1_touch.
     #[arg(long)]
     pub scene: Option<String>,
+    /// Only this backend: rapier or articulated (default: both, in the same run).
+    #[arg(long)]
+    pub backend: Option<String>,
     /// rapier substeps per physics step (default 1).
     #[arg(long)]
     pub substeps: Option<usize>,
@@ -49,6 +53,13 @@ pub fn bench_sim(opts: &BenchSimOpts) -> anyhow::Result<String> {
         if bench.scenes.is_empty() {
             bail!("unknown scene `{name}` (one_h1, two_h1_apart, two_h1_touch)");
         }
+    }
+    if let Some(name) = &opts.backend {
+        bench.backends = match name.as_str() {
+            "rapier" => vec![BackendKind::Rapier],
+            "articulated" => vec![BackendKind::Articulated],
+            _ => bail!("unknown backend `{name}` (rapier, articulated)"),
+        };
     }
     if let Some(v) = opts.substeps {
         bench.config.solver.substeps = v;

@@ -1,8 +1,10 @@
 //! Throughput of the standard H1 scenes (`cargo bench -p interplay-sim`).
 //!
 //! Environment overrides: `SIM_SECONDS` (per measurement), `SIM_BATCH`, `SIM_EPISODES`, `SIM_SUBSTEPS`,
-//! `SIM_PGS`, `SIM_LIMITS` (true/false), `SIM_RECYCLE`, `SIM_SCENE` (one_h1 | two_h1_apart | two_h1_touch), `SIM_JSON=true` (JSON lines).
+//! `SIM_PGS`, `SIM_LIMITS` (true/false), `SIM_RECYCLE`, `SIM_SCENE` (one_h1 | two_h1_apart | two_h1_touch), `SIM_BACKEND` (rapier |
+//! articulated; default both), `SIM_JSON=true` (JSON lines). `SIM_BATCH=0` skips the batch.
 
+use interplay_sim::BackendKind;
 use interplay_sim::bench::{BenchOptions, format_table, run_bench};
 use interplay_sim::scenes::H1Scene;
 
@@ -34,6 +36,11 @@ fn main() {
             .into_iter()
             .filter(|s| s.name() == name)
             .collect();
+    }
+    match std::env::var("SIM_BACKEND").as_deref() {
+        Ok("rapier") => opts.backends = vec![BackendKind::Rapier],
+        Ok("articulated") => opts.backends = vec![BackendKind::Articulated],
+        _ => {}
     }
     match run_bench(&opts) {
         Ok(results) if env::<bool>("SIM_JSON").unwrap_or(false) => {

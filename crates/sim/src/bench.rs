@@ -4,7 +4,8 @@
 //! Protocol (the same as the MuJoCo comparison): 1-s episodes (50 control steps of 4 physics
 //! steps) from the stand pose with constant PD targets, reset after each episode; wall-clock
 //! time over at least `seconds` per measurement. Single-thread numbers step one scene; the
-//! all-threads numbers step a batch of scenes with rayon.
+//! all-threads numbers step a batch of scenes with rayon. Each backend in
+//! [`BenchOptions::backends`] is measured in turn, in the same run.
 
 use std::time::Instant;
 
@@ -12,9 +13,9 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::backend::Backend;
-use crate::config::SimConfig;
+use crate::config::{BackendKind, SimConfig};
 use crate::error::SimError;
-use crate::rapier::RapierScene;
+use crate::scene::Scene;
 use crate::scenes::{H1Scene, h1_scene};
 
 /// What to measure.
@@ -22,6 +23,8 @@ use crate::scenes::{H1Scene, h1_scene};
 pub struct BenchOptions {
     /// Scenes to run.
     pub scenes: Vec<H1Scene>,
+    /// Backends to time (each overrides `config.backend`).
+    pub backends: Vec<BackendKind>,
     /// Minimum wall time per measurement (s).
     pub seconds: f64,
     /// Minimum number of 1-s episodes per measurement (fixed work when `seconds` is 0).
@@ -38,6 +41,7 @@ impl Default for BenchOptions {
     fn default() -> Self {
         BenchOptions {
             scenes: H1Scene::ALL.to_vec(),
+            backends: vec![BackendKind::Rapier, BackendKind::Articulated],
             seconds: 2.0,
             min_episodes: 1,
             batch: 16,
@@ -52,6 +56,8 @@ impl Default for BenchOptions {
 pub struct BenchResult {
     /// Scene name.
     pub scene: String,
+    /// Backend name (`rapier` | `articulated`).
+    pub backend: String,
     /// Threads used.
     pub threads: usize,
     /// Scenes stepped (1 or the batch size).
@@ -71,7 +77,7 @@ fn episode_len(cfg: &SimConfig) -> usize {
 
 /// Steps one scene in episodes until `seconds` have passed; returns control steps, elapsed
 /// time and the mean contact-pair count.
-fn run_scene(scene: &mut RapierScene, seconds: f64, min_episodes: usize) -> (usize, f64, f64) {
+fn run_scene(scene: &mut Scene, seconds: f64, min_episodes: usize) -> (usize, f64, f64) {
     let episode = episode_len(scene.config());
     let start = Instant::now();
     let (mut steps, mut pairs, mut episodes) = (0usize, 0usize, 0usize);
@@ -82,12 +88,7 @@ fn run_scene(scene: &mut RapierScene, seconds: f64, min_episodes: usize) -> (usi
             if scene.step().is_err() {
                 break;
             }
-            pairs += scene
-                .world()
-                .narrow_phase
-                .contact_pairs()
-                .filter(|p| p.has_any_active_contact())
-                .count();
+            pairs += touching_pairs(scene);
             steps += 1;
         }
     }
@@ -98,7 +99,28 @@ fn run_scene(scene: &mut RapierScene, seconds: f64, min_episodes: usize) -> (usi
     )
 }
 
-/// Runs the benchmark: each scene single-threaded, then a batch on all threads.
+/// Collider pairs in contact after the last physics step.
+fn touching_pairs(scene: &Scene) -> usize {
+    match scene {
+        Scene::Rapier(s) => s
+            .world()
+            .narrow_phase
+            .contact_pairs()
+            .filter(|p| p.has_any_active_contact())
+            .count(),
+        Scene::Articulated(s) => s.contact_pairs(),
+    }
+}
+
+fn backend_name(kind: BackendKind) -> &'static str {
+    match kind {
+        BackendKind::Rapier => "rapier",
+        BackendKind::Articulated => "articulated",
+    }
+}
+
+/// Runs the benchmark: for each scene and backend, one scene single-threaded, then a batch
+/// on all threads.
 pub fn run_bench(opts: &BenchOptions) -> Result<Vec<BenchResult>, SimError> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.threads.unwrap_or(0))
@@ -107,52 +129,74 @@ pub fn run_bench(opts: &BenchOptions) -> Result<Vec<BenchResult>, SimError> {
     let decimation = opts.config.decimation as f64;
     let mut out = Vec::new();
     for &kind in &opts.scenes {
-        let spec = h1_scene(kind, opts.config.clone())?;
-        let mut scene = RapierScene::new(&spec)?;
-        run_scene(&mut scene, 0.0, 1); // warm-up
-        let (steps, secs, pairs) = run_scene(&mut scene, opts.seconds, opts.min_episodes);
-        out.push(BenchResult {
-            scene: kind.name().to_string(),
-            threads: 1,
-            scenes: 1,
-            control_steps_per_s: steps as f64 / secs,
-            physics_steps_per_s: steps as f64 * decimation / secs,
-            mean_contact_pairs: pairs,
-        });
-        let mut batch = (0..opts.batch.max(1))
-            .map(|_| RapierScene::new(&spec))
-            .collect::<Result<Vec<_>, _>>()?;
-        let start = Instant::now();
-        let results: Vec<(usize, f64, f64)> = pool.install(|| {
-            batch
-                .par_iter_mut()
-                .map(|s| run_scene(s, opts.seconds, opts.min_episodes))
-                .collect()
-        });
-        let secs = start.elapsed().as_secs_f64();
-        let steps: usize = results.iter().map(|r| r.0).sum();
-        out.push(BenchResult {
-            scene: kind.name().to_string(),
-            threads: pool.current_num_threads(),
-            scenes: batch.len(),
-            control_steps_per_s: steps as f64 / secs,
-            physics_steps_per_s: steps as f64 * decimation / secs,
-            mean_contact_pairs: results[0].2,
-        });
+        for &backend in &opts.backends {
+            let mut config = opts.config.clone();
+            config.backend = backend;
+            out.extend(bench_one(opts, &pool, kind, config, decimation)?);
+        }
     }
+    Ok(out)
+}
+
+fn bench_one(
+    opts: &BenchOptions,
+    pool: &rayon::ThreadPool,
+    kind: H1Scene,
+    config: SimConfig,
+    decimation: f64,
+) -> Result<Vec<BenchResult>, SimError> {
+    let backend = backend_name(config.backend).to_string();
+    let spec = h1_scene(kind, config)?;
+    let mut scene = Scene::new(&spec)?;
+    run_scene(&mut scene, 0.0, 1); // warm-up
+    let (steps, secs, pairs) = run_scene(&mut scene, opts.seconds, opts.min_episodes);
+    let mut out = vec![BenchResult {
+        scene: kind.name().to_string(),
+        backend: backend.clone(),
+        threads: 1,
+        scenes: 1,
+        control_steps_per_s: steps as f64 / secs,
+        physics_steps_per_s: steps as f64 * decimation / secs,
+        mean_contact_pairs: pairs,
+    }];
+    if opts.batch == 0 {
+        return Ok(out);
+    }
+    let mut batch = (0..opts.batch)
+        .map(|_| Scene::new(&spec))
+        .collect::<Result<Vec<_>, _>>()?;
+    let start = Instant::now();
+    let results: Vec<(usize, f64, f64)> = pool.install(|| {
+        batch
+            .par_iter_mut()
+            .map(|s| run_scene(s, opts.seconds, opts.min_episodes))
+            .collect()
+    });
+    let secs = start.elapsed().as_secs_f64();
+    let steps: usize = results.iter().map(|r| r.0).sum();
+    out.push(BenchResult {
+        scene: kind.name().to_string(),
+        backend,
+        threads: pool.current_num_threads(),
+        scenes: batch.len(),
+        control_steps_per_s: steps as f64 / secs,
+        physics_steps_per_s: steps as f64 * decimation / secs,
+        mean_contact_pairs: results.first().map_or(0.0, |r| r.2),
+    });
     Ok(out)
 }
 
 /// A plain-text table of the results.
 pub fn format_table(results: &[BenchResult]) -> String {
     let mut s = format!(
-        "{:<14} {:>7} {:>6} {:>14} {:>14} {:>9}\n",
-        "scene", "threads", "scenes", "control/s", "physics/s", "contacts"
+        "{:<14} {:<12} {:>7} {:>6} {:>14} {:>14} {:>9}\n",
+        "scene", "backend", "threads", "scenes", "control/s", "physics/s", "contacts"
     );
     for r in results {
         s += &format!(
-            "{:<14} {:>7} {:>6} {:>14.0} {:>14.0} {:>9.1}\n",
+            "{:<14} {:<12} {:>7} {:>6} {:>14.0} {:>14.0} {:>9.1}\n",
             r.scene,
+            r.backend,
             r.threads,
             r.scenes,
             r.control_steps_per_s,

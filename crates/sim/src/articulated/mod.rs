@@ -26,7 +26,7 @@ mod tree;
 
 use std::sync::Arc;
 
-use nalgebra::Vector3;
+use nalgebra::{DMatrix, DVector, Vector3};
 use rapier3d::prelude::CollisionPipeline;
 
 use crate::actuation::implicit_torque;
@@ -113,6 +113,39 @@ impl ArticulatedScene {
     /// Contact points found by the last physics step.
     pub fn contact_points(&self) -> usize {
         self.points.len()
+    }
+
+    /// The joint-space mass matrix M(q) of robot `robot` at its current configuration, without
+    /// armature or PD terms. Generalized coordinates: for a floating base the world linear
+    /// velocity of the root link's origin and the world angular velocity, then the joints in
+    /// model order (a fixed base has the joints only).
+    pub fn mass_matrix(&self, robot: usize) -> Result<DMatrix<f64>, SimError> {
+        Ok(self.robot(robot)?.mass_matrix())
+    }
+
+    /// Inverse dynamics of robot `robot` at its current state: τ = M(q) q̈ + c(q, v) with the
+    /// scene's gravity (no PD, armature, damping or contact forces), in the coordinates of
+    /// [`Self::mass_matrix`].
+    pub fn inverse_dynamics(&self, robot: usize, qdd: &[f64]) -> Result<DVector<f64>, SimError> {
+        let rb = self.robot(robot)?;
+        check_vector("qdd", qdd, rb.tree.nv)?;
+        let g = Vector3::from(self.config.gravity);
+        Ok(DVector::from_vec(rb.inverse_dynamics(qdd, &g)))
+    }
+
+    /// Collider pairs with at least one contact point in the last physics step.
+    pub fn contact_pairs(&self) -> usize {
+        // Points are sorted by key, whose first two entries name the pair.
+        let mut n = 0;
+        let mut last = None;
+        for p in &self.points {
+            let pair = (p.key[0], p.key[1]);
+            if last != Some(pair) {
+                n += 1;
+                last = Some(pair);
+            }
+        }
+        n
     }
 
     fn solve_params(&self) -> SolveParams {

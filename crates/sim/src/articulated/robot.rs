@@ -182,3 +182,34 @@ impl Robot {
             .collect()
     }
 }
+
+impl Robot {
+    /// M(q) at the current configuration (no armature, no PD terms), dense.
+    pub(crate) fn mass_matrix(&self) -> nalgebra::DMatrix<f64> {
+        let mut kin = Kinematics::default();
+        kin.update(&self.tree, &self.root, &self.q);
+        let nv = self.tree.nv;
+        let mut m = vec![0.0; nv * nv];
+        crba(&self.tree, &kin, &mut Vec::new(), &mut m);
+        nalgebra::DMatrix::from_row_slice(nv, nv, &m)
+    }
+
+    /// τ = M(q) qdd + c(q, v) under gravity `g` (RNEA; no PD, armature, damping or contacts).
+    pub(crate) fn inverse_dynamics(&self, qdd: &[f64], g: &Vector3<f64>) -> Vec<f64> {
+        let mut kin = Kinematics::default();
+        kin.update(&self.tree, &self.root, &self.q);
+        kin.velocities(&self.tree, &self.v);
+        let mut tau = vec![0.0; self.tree.nv];
+        rnea(
+            &self.tree,
+            &kin,
+            &self.v,
+            Some(qdd),
+            g,
+            &mut Vec::new(),
+            &mut Vec::new(),
+            &mut tau,
+        );
+        tau
+    }
+}

@@ -220,6 +220,13 @@ impl RapierScene {
         self.steps
     }
 
+    /// rapier's joint-space mass matrix of robot `robot` (from the multibody's body Jacobians,
+    /// without armature) in the articulated backend's coordinates (see
+    /// `ArticulatedScene::mass_matrix`), for equivalence tests.
+    pub fn mass_matrix(&self, robot: usize) -> Result<nalgebra::DMatrix<f64>, SimError> {
+        state::mass_matrix(&self.world, self.slot(robot)?)
+    }
+
     /// The underlying rapier world (read-only), for diagnostics.
     pub fn world(&self) -> &PhysicsWorld {
         &self.world

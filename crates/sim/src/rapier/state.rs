@@ -139,3 +139,51 @@ pub(crate) fn set_robot_state(
     mb.forward_kinematics(bodies, false);
     Ok(())
 }
+
+/// rapier's joint-space mass matrix Σ_links Jᵀ diag(m, I_world) J, built from the multibody's
+/// own body Jacobians (f32) and each link's mass and inertia, then expressed in the articulated
+/// backend's coordinates (root origin velocity, world angular velocity, joints in model order):
+/// with u = T v the map from those to rapier's (root centre-of-mass velocity, ω, joint DoFs),
+/// M = Tᵀ M_rapier T. Armature is left out. rapier fills in the bodies' mass properties (and so
+/// the centre-of-mass points of its Jacobians) at the first step: call this after one.
+pub(crate) fn mass_matrix(
+    world: &PhysicsWorld,
+    slot: &RobotSlot,
+) -> Result<nalgebra::DMatrix<f64>, SimError> {
+    let mb = multibody(world, slot)?;
+    let n = mb.ndofs();
+    let mut mr = nalgebra::DMatrix::<f64>::zeros(n, n);
+    for (l, (&b, &id)) in slot.bodies.iter().zip(&slot.link_ids).enumerate() {
+        let rb = body(world, b)?;
+        let j = mb.body_jacobian(id).clone().cast::<f64>();
+        let link = &slot.model.links[l];
+        let rot = pose_from_rapier(rb.position())
+            .rotation
+            .to_rotation_matrix();
+        let inertia = rot.matrix() * link.inertia * rot.matrix().transpose();
+        let mut d = nalgebra::Matrix6::<f64>::zeros();
+        d.fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&(nalgebra::Matrix3::identity() * link.mass));
+        d.fixed_view_mut::<3, 3>(3, 3).copy_from(&inertia);
+        mr += j.transpose() * d * &j;
+    }
+    let nj = slot.joint_dofs.len();
+    let nroot = n - nj;
+    let mut t = nalgebra::DMatrix::<f64>::zeros(n, n);
+    if nroot == 6 {
+        let links = link_states(world, slot)?;
+        let root = body(world, slot.bodies[0])?;
+        let r = vec_from_rapier(root.center_of_mass()) - links[0].pose.translation.vector;
+        // v_com = v_origin + ω × r = v_origin − [r]× ω
+        for k in 0..3 {
+            t[(k, k)] = 1.0;
+            t[(3 + k, 3 + k)] = 1.0;
+        }
+        let rx = r.cross_matrix();
+        t.view_mut((0, 3), (3, 3)).copy_from(&(-rx));
+    }
+    for (j, &dof) in slot.joint_dofs.iter().enumerate() {
+        t[(dof, nroot + j)] = 1.0;
+    }
+    Ok(t.transpose() * mr * t)
+}
