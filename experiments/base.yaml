@@ -273,6 +273,9 @@ env:
       - head_link
   # Physics (rapier3d).
   sim:
+    # physics backend: rapier (rapier3d multibodies, the reference) | articulated (our
+    # tree-sparse dynamics with rapier's collision; ~5x faster, see benchmarks/README.md)
+    backend: rapier
     dt: 0.005                     # physics step (s), the paper's
     decimation: 4                 # physics steps per control step (50 Hz policy)
     gravity: [0.0, 0.0, -9.81]

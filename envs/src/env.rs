@@ -18,7 +18,7 @@ use interplay_core::env::{
 };
 use interplay_core::spaces::BoxSpace;
 use interplay_robot::{KeypointSet, Robot};
-use interplay_sim::{Backend, RapierScene, RobotSpawn, RobotState, SceneSpec};
+use interplay_sim::{Backend, RobotSpawn, RobotState, Scene, SceneSpec};
 
 use crate::bodies::BodySets;
 use crate::config::{ClipSelection, EnvConfig};
@@ -72,7 +72,7 @@ struct Finished {
 /// One env's scene and episode state.
 struct Slot {
     index: usize,
-    scene: RapierScene,
+    scene: Scene,
     rng: ChaCha8Rng,
     episodes: usize,
     clip: usize,
@@ -333,7 +333,7 @@ impl InteractionEnv {
     }
 
     /// Mutable access to env `e`'s scene (tests and scripted perturbations).
-    pub fn scene_mut(&mut self, e: usize) -> Option<&mut RapierScene> {
+    pub fn scene_mut(&mut self, e: usize) -> Option<&mut Scene> {
         self.slots.get_mut(e).map(|s| &mut s.scene)
     }
 
@@ -587,7 +587,7 @@ impl Slot {
                 }
             })
             .collect();
-        let scene = RapierScene::new(&SceneSpec {
+        let scene = Scene::new(&SceneSpec {
             config: sh.cfg.sim.clone(),
             robots,
         })?;

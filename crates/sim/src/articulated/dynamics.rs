@@ -36,41 +36,75 @@ pub(crate) fn crba(tree: &Tree, kin: &Kinematics, composite: &mut Vec<Inertia>, 
     }
 }
 
+/// The strict ancestors of every DoF, nearest first, flattened (what the factorization walks;
+/// a flat list avoids chasing `Option` parent links in the inner loops).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Ancestors {
+    off: Vec<usize>,
+    flat: Vec<usize>,
+}
+
+impl Ancestors {
+    pub(crate) fn new(parent: &[Option<usize>]) -> Ancestors {
+        let mut off = vec![0];
+        let mut flat = Vec::new();
+        for p in parent {
+            let mut j = *p;
+            while let Some(jj) = j {
+                flat.push(jj);
+                j = parent[jj];
+            }
+            off.push(flat.len());
+        }
+        Ancestors { off, flat }
+    }
+
+    /// Number of DoFs.
+    pub(crate) fn len(&self) -> usize {
+        self.off.len() - 1
+    }
+
+    /// The ancestors of DoF `i`, nearest first.
+    pub(crate) fn of(&self, i: usize) -> &[usize] {
+        &self.flat[self.off[i]..self.off[i + 1]]
+    }
+}
+
 /// In-place L^T D L factorization (M = Lᵀ D L, L unit lower triangular with the sparsity of
 /// the DoF tree): afterwards `m[k][k]` = D_k and `m[k][i]` = L_ki for i an ancestor of k.
 /// Returns false if a pivot is not positive (M not positive definite).
-pub(crate) fn ltdl(parent: &[Option<usize>], m: &mut [f64]) -> bool {
-    let nv = parent.len();
+pub(crate) fn ltdl(anc: &Ancestors, m: &mut [f64]) -> bool {
+    let nv = anc.len();
     for k in (0..nv).rev() {
         let d = m[k * nv + k];
         if !(d > 0.0 && d.is_finite()) {
             return false;
         }
-        let mut i = parent[k];
-        while let Some(ii) = i {
-            let a = m[k * nv + ii] / d;
-            let mut j = Some(ii);
-            while let Some(jj) = j {
-                m[ii * nv + jj] -= a * m[k * nv + jj];
-                j = parent[jj];
+        let ak = anc.of(k);
+        for (n, &i) in ak.iter().enumerate() {
+            let a = m[k * nv + i] / d;
+            // Row i over i itself and its ancestors, which are the rest of k's ancestor list.
+            for &j in &ak[n..] {
+                m[i * nv + j] -= a * m[k * nv + j];
             }
-            m[k * nv + ii] = a;
-            i = parent[ii];
+            m[k * nv + i] = a;
         }
     }
     true
 }
 
 /// Solves M x = b in place (`x` holds b on entry) with the factor from [`ltdl`].
-pub(crate) fn ltdl_solve(parent: &[Option<usize>], m: &[f64], x: &mut [f64]) {
-    let nv = parent.len();
-    // Lᵀ y = b
+pub(crate) fn ltdl_solve(anc: &Ancestors, m: &[f64], x: &mut [f64]) {
+    let nv = anc.len();
+    // Lᵀ y = b (a sparse b, e.g. a contact Jacobian, only touches its path to the root)
     for i in (0..nv).rev() {
         let xi = x[i];
-        let mut j = parent[i];
-        while let Some(jj) = j {
-            x[jj] -= m[i * nv + jj] * xi;
-            j = parent[jj];
+        if xi == 0.0 {
+            continue;
+        }
+        let row = &m[i * nv..(i + 1) * nv];
+        for &j in anc.of(i) {
+            x[j] -= row[j] * xi;
         }
     }
     // D z = y
@@ -79,11 +113,46 @@ pub(crate) fn ltdl_solve(parent: &[Option<usize>], m: &[f64], x: &mut [f64]) {
     }
     // L x = z
     for i in 0..nv {
+        let row = &m[i * nv..(i + 1) * nv];
         let mut acc = x[i];
-        let mut j = parent[i];
-        while let Some(jj) = j {
-            acc -= m[i * nv + jj] * x[jj];
-            j = parent[jj];
+        for &j in anc.of(i) {
+            acc -= row[j] * x[j];
+        }
+        x[i] = acc;
+    }
+}
+
+/// [`ltdl_solve`] for `K` right-hand sides at once (`x[i][c]`: entry i of column c); sharing
+/// the index walks between the columns is what makes the per-contact-point solves cheap.
+pub(crate) fn ltdl_solve_k<const K: usize>(anc: &Ancestors, m: &[f64], x: &mut [[f64; K]]) {
+    let nv = anc.len();
+    for i in (0..nv).rev() {
+        let xi = x[i];
+        if xi.iter().all(|v| *v == 0.0) {
+            continue;
+        }
+        let row = &m[i * nv..(i + 1) * nv];
+        for &j in anc.of(i) {
+            let l = row[j];
+            for c in 0..K {
+                x[j][c] -= l * xi[c];
+            }
+        }
+    }
+    for i in 0..nv {
+        let d = m[i * nv + i];
+        for c in 0..K {
+            x[i][c] /= d;
+        }
+    }
+    for i in 0..nv {
+        let row = &m[i * nv..(i + 1) * nv];
+        let mut acc = x[i];
+        for &j in anc.of(i) {
+            let l = row[j];
+            for c in 0..K {
+                acc[c] -= l * x[j][c];
+            }
         }
         x[i] = acc;
     }
@@ -178,13 +247,19 @@ mod tests {
         ]));
         let m = l.transpose() * &d * &l;
         let mut buf: Vec<f64> = (0..nv * nv).map(|i| m[(i / nv, i % nv)]).collect();
-        assert!(ltdl(&parent, &mut buf));
+        let anc = Ancestors::new(&parent);
+        assert!(ltdl(&anc, &mut buf));
         for i in 0..nv {
             assert!((buf[i * nv + i] - d[(i, i)]).abs() < 1e-12);
         }
         let b = nalgebra::DVector::from_vec(vec![1.0, -2.0, 0.5, 3.0, -1.0]);
         let mut x: Vec<f64> = b.iter().copied().collect();
-        ltdl_solve(&parent, &buf, &mut x);
+        ltdl_solve(&anc, &buf, &mut x);
+        let mut x3: Vec<[f64; 3]> = b.iter().map(|&v| [v, 2.0 * v, 0.0]).collect();
+        ltdl_solve_k(&anc, &buf, &mut x3);
+        for (a, c) in x.iter().zip(&x3) {
+            assert!((a - c[0]).abs() < 1e-14 && (2.0 * a - c[1]).abs() < 1e-13 && c[2] == 0.0);
+        }
         let r = &m * nalgebra::DVector::from_vec(x) - b;
         assert!(r.norm() < 1e-12, "residual {r}");
     }

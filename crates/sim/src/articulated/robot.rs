@@ -116,10 +116,10 @@ impl Robot {
             self.commands[j] = cmd;
             self.q0[j] = q;
         }
-        if !ltdl(&tree.dof_parent, &mut self.mass) {
+        if !ltdl(&tree.anc, &mut self.mass) {
             return false;
         }
-        ltdl_solve(&tree.dof_parent, &self.mass, &mut self.rhs);
+        ltdl_solve(&tree.anc, &self.mass, &mut self.rhs);
         for (v, a) in self.v.iter_mut().zip(&self.rhs) {
             *v += h * a;
         }

@@ -18,7 +18,7 @@
 use nalgebra::Vector3;
 
 use super::collide::ContactPoint;
-use super::dynamics::ltdl_solve;
+use super::dynamics::{ltdl_solve, ltdl_solve_k};
 use super::spatial::Force;
 use super::tree::{Kinematics, Tree};
 use crate::rapier::ColliderTag;
@@ -68,6 +68,8 @@ struct Side {
     /// J at `buf[off..off + nv]`, W at `buf[off + nv..off + 2 nv]`.
     off: usize,
     nv: usize,
+    /// The deepest DoF of J's support: J is zero outside `first` and its ancestors.
+    first: usize,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -111,6 +113,7 @@ pub(crate) struct PointImpulse {
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Solver {
     buf: Vec<f64>,
+    work: Vec<[f64; 3]>,
     rows: Vec<Row>,
     points: Vec<PointRows>,
     limits: Vec<(usize, f64)>,
@@ -140,32 +143,46 @@ fn tangents(n: &Vector3<f64>) -> [Vector3<f64>; 2] {
 }
 
 impl Solver {
-    fn side(
+    /// The three rows' sides of unit forces `dirs` at world point `p` on a robot link: their
+    /// Jacobians and responses, from one three-column sparse solve.
+    fn sides3(
         &mut self,
         bodies: &[Body<'_>],
         robot: usize,
         link: usize,
-        force: &Force,
-    ) -> Option<Side> {
+        p: &Vector3<f64>,
+        dirs: &[Vector3<f64>; 3],
+    ) -> Option<[Side; 3]> {
         let b = bodies.get(robot)?;
         let nv = b.tree.nv;
+        let first = (*b.tree.link_dof.get(link)?)?;
+        let forces = dirs.map(|d| Force::at_point(p, &d));
+        self.work.clear();
+        self.work.resize(nv, [0.0; 3]);
+        for &i in std::iter::once(&first).chain(b.tree.anc.of(first)) {
+            self.work[i] = forces.map(|f| b.kin.s[i].dot(&f));
+        }
         let off = self.buf.len();
-        self.buf.resize(off + 2 * nv, 0.0);
-        let mut d = *b.tree.link_dof.get(link)?;
-        let mut any = false;
-        while let Some(i) = d {
-            self.buf[off + i] = b.kin.s[i].dot(force);
-            any = true;
-            d = b.tree.dof_parent[i];
+        self.buf.resize(off + 6 * nv, 0.0);
+        for c in 0..3 {
+            let o = off + 2 * nv * c;
+            for i in 0..nv {
+                self.buf[o + i] = self.work[i][c];
+            }
         }
-        if !any {
-            self.buf.truncate(off);
-            return None;
+        ltdl_solve_k(&b.tree.anc, b.factor, &mut self.work);
+        for c in 0..3 {
+            let o = off + 2 * nv * c + nv;
+            for i in 0..nv {
+                self.buf[o + i] = self.work[i][c];
+            }
         }
-        let (j, w) = self.buf[off..off + 2 * nv].split_at_mut(nv);
-        w.copy_from_slice(j);
-        ltdl_solve(&b.tree.dof_parent, b.factor, w);
-        Some(Side { robot, off, nv })
+        Some([0, 1, 2].map(|c| Side {
+            robot,
+            off: off + 2 * nv * c,
+            nv,
+            first,
+        }))
     }
 
     fn push_row(
@@ -190,24 +207,29 @@ impl Solver {
         self.rows.len() - 1
     }
 
-    /// A row on a unit force `d` at world point `p`: +d on collider 2's link, −d on collider
-    /// 1's link.
+    /// The sides of a contact point's normal and tangent rows: +d on collider 2's link, −d on
+    /// collider 1's link.
     fn contact_sides(
         &mut self,
         bodies: &[Body<'_>],
         c: &ContactPoint,
-        d: &Vector3<f64>,
-    ) -> [Option<Side>; 2] {
-        let mut sides = [None, None];
+        dirs: &[Vector3<f64>; 3],
+    ) -> [[Option<Side>; 2]; 3] {
+        let mut sides = [[None; 2]; 3];
         let on = |t: ColliderTag| match t {
             ColliderTag::Link { robot, link } => Some((robot, link)),
             ColliderTag::Ground => None,
         };
-        if let Some((r, l)) = on(c.tag2) {
-            sides[0] = self.side(bodies, r, l, &Force::at_point(&c.point, d));
+        if let Some(s) = on(c.tag2).and_then(|(r, l)| self.sides3(bodies, r, l, &c.point, dirs)) {
+            for k in 0..3 {
+                sides[k][0] = Some(s[k]);
+            }
         }
-        if let Some((r, l)) = on(c.tag1) {
-            sides[1] = self.side(bodies, r, l, &Force::at_point(&c.point, &-d));
+        let neg = dirs.map(|d| -d);
+        if let Some(s) = on(c.tag1).and_then(|(r, l)| self.sides3(bodies, r, l, &c.point, &neg)) {
+            for k in 0..3 {
+                sides[k][1] = Some(s[k]);
+            }
         }
         sides
     }
@@ -231,13 +253,12 @@ impl Solver {
             let soft = if c.ground { p.ground } else { p.robot };
             let rhs_wo_bias = c.dist.max(0.0) * inv_h;
             let bias = (soft.erp_inv_dt * c.dist).clamp(-p.max_corrective_velocity, 0.0);
-            let sides = self.contact_sides(bodies, c, &c.normal);
-            let n = self.push_row(sides, rhs_wo_bias + bias, rhs_wo_bias, wn);
             let t = tangents(&c.normal);
+            let sides = self.contact_sides(bodies, c, &[c.normal, t[0], t[1]]);
+            let n = self.push_row(sides[0], rhs_wo_bias + bias, rhs_wo_bias, wn);
             let mut rows = [n, 0, 0];
             for k in 0..2 {
-                let sides = self.contact_sides(bodies, c, &t[k]);
-                rows[k + 1] = self.push_row(sides, 0.0, 0.0, wt.dot(&t[k]));
+                rows[k + 1] = self.push_row(sides[k + 1], 0.0, 0.0, wt.dot(&t[k]));
             }
             self.points.push(PointRows {
                 rows,
@@ -257,17 +278,14 @@ impl Solver {
             let sign = if l.upper { -1.0 } else { 1.0 };
             self.buf[off + dof] = sign;
             self.buf[off + nv + dof] = sign;
-            ltdl_solve(
-                &b.tree.dof_parent,
-                b.factor,
-                &mut self.buf[off + nv..off + 2 * nv],
-            );
+            ltdl_solve(&b.tree.anc, b.factor, &mut self.buf[off + nv..off + 2 * nv]);
             let rhs_wo_bias = l.dist.max(0.0) * inv_h;
             let bias = (p.limit.erp_inv_dt * l.dist).clamp(-p.max_corrective_velocity, 0.0);
             let side = Some(Side {
                 robot: l.robot,
                 off,
                 nv,
+                first: dof,
             });
             let row = self.push_row([side, None], rhs_wo_bias + bias, rhs_wo_bias, l.warm);
             self.limits.push((row, p.limit.cfm_factor));
@@ -278,11 +296,11 @@ impl Solver {
         let mut v = 0.0;
         for s in row.sides.iter().flatten() {
             let j = &self.buf[s.off..s.off + s.nv];
-            v += j
-                .iter()
-                .zip(bodies[s.robot].v.iter())
-                .map(|(a, b)| a * b)
-                .sum::<f64>();
+            let b = &bodies[s.robot];
+            v += j[s.first] * b.v[s.first];
+            for &i in b.tree.anc.of(s.first) {
+                v += j[i] * b.v[i];
+            }
         }
         v
     }

@@ -9,6 +9,7 @@
 
 use nalgebra::{Isometry3, Matrix3, UnitQuaternion, Vector3};
 
+use super::dynamics::Ancestors;
 use super::spatial::{Inertia, Motion};
 use crate::spec::ArticulationSpec;
 
@@ -21,6 +22,8 @@ pub(crate) struct Tree {
     pub(crate) nv: usize,
     /// Parent DoF of each DoF (`None` at the root of the DoF chain).
     pub(crate) dof_parent: Vec<Option<usize>>,
+    /// Strict ancestors of each DoF (flattened `dof_parent` chains).
+    pub(crate) anc: Ancestors,
     /// The link whose subtree each DoF moves (root DoFs: link 0).
     pub(crate) dof_link: Vec<usize>,
     /// The last DoF on the path from the root to each link (`None`: the link does not move).
@@ -59,6 +62,7 @@ impl Tree {
         Tree {
             nroot,
             nv,
+            anc: Ancestors::new(&dof_parent),
             dof_parent,
             dof_link,
             link_dof,
