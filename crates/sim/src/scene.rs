@@ -22,10 +22,10 @@ pub enum Scene {
 /// A snapshot of a [`Scene`].
 #[derive(Clone)]
 pub enum SceneSnapshot {
-    /// Of a rapier scene.
-    Rapier(RapierSnapshot),
+    /// Of a rapier scene (boxed, like the other: rapier's sets are large).
+    Rapier(Box<RapierSnapshot>),
     /// Of an articulated scene.
-    Articulated(ArticulatedSnapshot),
+    Articulated(Box<ArticulatedSnapshot>),
 }
 
 macro_rules! dispatch {
@@ -119,8 +119,8 @@ impl Backend for Scene {
 
     fn snapshot(&self) -> SceneSnapshot {
         match self {
-            Scene::Rapier(s) => SceneSnapshot::Rapier(s.snapshot()),
-            Scene::Articulated(s) => SceneSnapshot::Articulated(s.snapshot()),
+            Scene::Rapier(s) => SceneSnapshot::Rapier(Box::new(s.snapshot())),
+            Scene::Articulated(s) => SceneSnapshot::Articulated(Box::new(s.snapshot())),
         }
     }
 

@@ -1,7 +1,7 @@
 //! Equivalence of the articulated backend with independent numbers and with the rapier
 //! backend (the reference): mass matrix, inverse dynamics, contact-free PD trajectories and
 //! random-action episode statistics. Tolerances are stated at each assertion.
-#![allow(clippy::unwrap_used)]
+#![allow(clippy::unwrap_used, clippy::needless_range_loop)]
 
 use std::sync::Arc;
 
@@ -316,8 +316,10 @@ struct EpisodeStats {
 /// unhealthy step or the pelvis below 0.6 m.
 fn random_episodes(kind: BackendKind, stiff: bool, episodes: usize, steps: usize) -> EpisodeStats {
     let mut rng = ChaCha8Rng::seed_from_u64(15);
-    let mut config = SimConfig::default();
-    config.backend = kind;
+    let config = SimConfig {
+        backend: kind,
+        ..SimConfig::default()
+    };
     let model = scenes::h1_model().unwrap();
     let mut spec = scenes::h1_scene(H1Scene::TwoTouching, config).unwrap();
     if stiff {

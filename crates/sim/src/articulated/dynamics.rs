@@ -6,6 +6,9 @@
 //! ancestor-or-self DoF of i are touched: for a tree those are the only non-zeros of M and of
 //! its factor, so nothing fills in and the work is O(Σ depth²) instead of O(nv³).
 
+// Index loops mirror the textbook algorithms (and index several arrays at once).
+#![allow(clippy::needless_range_loop)]
+
 use nalgebra::Vector3;
 
 use super::spatial::{Force, Inertia, Motion};
@@ -158,21 +161,27 @@ pub(crate) fn ltdl_solve_k<const K: usize>(anc: &Ancestors, m: &[f64], x: &mut [
     }
 }
 
+/// Per-link workspaces of [`rnea`].
+#[derive(Clone, Debug, Default)]
+pub(crate) struct RneaWork {
+    acc: Vec<Motion>,
+    force: Vec<Force>,
+}
+
 /// Inverse dynamics by recursive Newton–Euler: the generalized force that produces `qdd` at
 /// velocity `v` under gravity `g`, with `kin.vel` already filled for `v`. With `qdd = None`
-/// this is the bias force c(q, v) (Coriolis, centrifugal, gravity). `acc` and `force` are
-/// per-link workspaces.
+/// this is the bias force c(q, v) (Coriolis, centrifugal, gravity).
 pub(crate) fn rnea(
     tree: &Tree,
     kin: &Kinematics,
     v: &[f64],
     qdd: Option<&[f64]>,
     g: &Vector3<f64>,
-    acc: &mut Vec<Motion>,
-    force: &mut Vec<Force>,
+    work: &mut RneaWork,
     tau: &mut [f64],
 ) {
     let n = tree.nlinks();
+    let RneaWork { acc, force } = work;
     acc.resize(n, Motion::ZERO);
     force.resize(n, Force::ZERO);
     let dd = |i: usize| qdd.map_or(0.0, |a| a[i]);

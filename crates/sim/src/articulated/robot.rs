@@ -4,8 +4,8 @@ use std::sync::Arc;
 
 use nalgebra::{Isometry3, Vector3};
 
-use super::dynamics::{crba, ltdl, ltdl_solve, rnea};
-use super::spatial::{Force, Inertia, Motion};
+use super::dynamics::{RneaWork, crba, ltdl, ltdl_solve, rnea};
+use super::spatial::Inertia;
 use super::tree::{Kinematics, Tree};
 use crate::actuation::{Actuation, PdCommand, pd_command};
 use crate::error::{SimError, check_vector};
@@ -38,8 +38,7 @@ pub(crate) struct Robot {
     pub(crate) mass: Vec<f64>,
     rhs: Vec<f64>,
     composite: Vec<Inertia>,
-    acc: Vec<Motion>,
-    force: Vec<Force>,
+    rnea: RneaWork,
 }
 
 impl Robot {
@@ -67,8 +66,7 @@ impl Robot {
             mass: vec![0.0; nv * nv],
             rhs: vec![0.0; nv],
             composite: Vec::new(),
-            acc: Vec::new(),
-            force: Vec::new(),
+            rnea: RneaWork::default(),
             tree,
         }
     }
@@ -92,8 +90,7 @@ impl Robot {
             &self.v,
             None,
             g,
-            &mut self.acc,
-            &mut self.force,
+            &mut self.rnea,
             &mut self.rhs,
         );
         self.rhs.iter_mut().for_each(|c| *c = -*c);
@@ -206,8 +203,7 @@ impl Robot {
             &self.v,
             Some(qdd),
             g,
-            &mut Vec::new(),
-            &mut Vec::new(),
+            &mut RneaWork::default(),
             &mut tau,
         );
         tau

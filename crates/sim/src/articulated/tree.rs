@@ -139,8 +139,8 @@ impl Kinematics {
     /// Spatial velocity of every link for generalized velocity `v` (after [`Self::update`]).
     pub(crate) fn velocities(&mut self, tree: &Tree, v: &[f64]) {
         let mut root = Motion::ZERO;
-        for k in 0..tree.nroot {
-            root = root.add(&self.s[k].scaled(v[k]));
+        for (s, vk) in self.s.iter().zip(v).take(tree.nroot) {
+            root = root.add(&s.scaled(*vk));
         }
         self.vel[0] = root;
         for (j, (parent, child, _, _)) in tree.joints.iter().enumerate() {
