@@ -1,12 +1,22 @@
-//! interplay-sim: physics scenes of robots in rapier3d.
+//! interplay-sim: physics scenes of robots, with two backends behind one trait.
 //!
 //! - [`ArticulationSpec`]: the simulator's validated view of a robot (links, inertials,
 //!   primitive collision shapes, revolute joints), built from an `interplay_robot::RobotModel`.
 //! - [`Actuation`]: per-joint PD gains, torque limits, default pose, action scale, armature and
 //!   damping; targets = default pose + action_scale × action.
-//! - [`Backend`]: a scene of N robots on a ground plane; [`RapierScene`] implements it with
-//!   rapier3d multibodies (reduced coordinates, floating base), implicit PD, per-link contact
-//!   sensing, health checks and bit-exact snapshots.
+//! - [`Backend`]: a scene of N robots on a ground plane, with implicit PD, per-link contact
+//!   sensing, health checks and bit-exact snapshots. [`Scene`] picks the implementation from
+//!   `SimConfig::backend` (`sim.backend` in an experiment YAML):
+//!   - [`RapierScene`] (`rapier`, the default and the reference): rapier3d multibodies
+//!     (reduced coordinates, floating base); rapier builds and LU-factorizes dense articulated
+//!     mass matrices every step.
+//!   - [`ArticulatedScene`] (`articulated`): our own tree-sparse dynamics ([`articulated`]):
+//!     CRBA mass matrix with a no-fill L^T D L factorization over the DoF tree, RNEA bias
+//!     forces, contacts/friction/limits as soft constraints solved in joint space by PGS;
+//!     collision detection stays rapier's (broad + narrow phase on the link shapes). Same PD
+//!     semantics, contact report, groups and snapshots; 3–4× faster (`benchmarks/README.md`).
+//!     It agrees with rapier's multibody mass matrix to f32 precision and follows the same
+//!     PD trajectories to first order in dt (`tests/equivalence.rs`).
 //! - [`SceneBatch`]: M independent scenes stepped with rayon, deterministic for any thread count.
 //! - [`scenes`]: the standard H1 benchmark/test scenes (one robot, two apart, two touching).
 //!

@@ -96,68 +96,100 @@ pub(crate) fn ltdl(anc: &Ancestors, m: &mut [f64]) -> bool {
     true
 }
 
-/// Solves M x = b in place (`x` holds b on entry) with the factor from [`ltdl`].
-pub(crate) fn ltdl_solve(anc: &Ancestors, m: &[f64], x: &mut [f64]) {
-    let nv = anc.len();
-    // Lᵀ y = b (a sparse b, e.g. a contact Jacobian, only touches its path to the root)
-    for i in (0..nv).rev() {
-        let xi = x[i];
-        if xi == 0.0 {
-            continue;
-        }
-        let row = &m[i * nv..(i + 1) * nv];
-        for &j in anc.of(i) {
-            x[j] -= row[j] * xi;
-        }
-    }
-    // D z = y
-    for i in 0..nv {
-        x[i] /= m[i * nv + i];
-    }
-    // L x = z
-    for i in 0..nv {
-        let row = &m[i * nv..(i + 1) * nv];
-        let mut acc = x[i];
-        for &j in anc.of(i) {
-            acc -= row[j] * x[j];
-        }
-        x[i] = acc;
-    }
+/// The factor of [`ltdl`] gathered for fast solves: the L entries of each row in the order of
+/// its ancestor list, and the inverse pivots (the solves then stream through flat arrays).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Factor {
+    l: Vec<f64>,
+    dinv: Vec<f64>,
+    /// Workspaces of [`Factor::inverse`]: X = L⁻¹ in the layout of `l`, and one dense row.
+    x: Vec<f64>,
+    z: Vec<f64>,
 }
 
-/// [`ltdl_solve`] for `K` right-hand sides at once (`x[i][c]`: entry i of column c); sharing
-/// the index walks between the columns is what makes the per-contact-point solves cheap.
-pub(crate) fn ltdl_solve_k<const K: usize>(anc: &Ancestors, m: &[f64], x: &mut [[f64; K]]) {
-    let nv = anc.len();
-    for i in (0..nv).rev() {
-        let xi = x[i];
-        if xi.iter().all(|v| *v == 0.0) {
-            continue;
+impl Factor {
+    /// Gathers the factor from the in-place result of [`ltdl`].
+    pub(crate) fn gather(&mut self, anc: &Ancestors, m: &[f64]) {
+        let nv = anc.len();
+        self.l.clear();
+        self.dinv.clear();
+        for i in 0..nv {
+            let row = &m[i * nv..(i + 1) * nv];
+            self.l.extend(anc.of(i).iter().map(|&j| row[j]));
+            self.dinv.push(1.0 / row[i]);
         }
-        let row = &m[i * nv..(i + 1) * nv];
-        for &j in anc.of(i) {
-            let l = row[j];
-            for c in 0..K {
-                x[j][c] -= l * xi[c];
+    }
+
+    /// The dense inverse M⁻¹ = X D⁻¹ Xᵀ with X = L⁻¹ into `out` (row-major, symmetric). X has
+    /// the tree sparsity of L, so this costs O(Σ depth²) per row instead of one full solve per
+    /// column.
+    pub(crate) fn inverse(&mut self, anc: &Ancestors, out: &mut [f64]) {
+        let nv = anc.len();
+        self.x.clear();
+        self.x.resize(self.l.len(), 0.0);
+        // Row i of X over i's ancestors p_1 (parent) … p_m (root-most):
+        // X_{i,p_t} = −L_{i,p_t} − Σ_{s<t} L_{i,p_s} X_{p_s,p_t}, and p_t is entry t−s−1 of
+        // p_s's own ancestor list (the path is a chain).
+        for i in 0..nv {
+            let (a, b) = (anc.off[i], anc.off[i + 1]);
+            for t in 0..b - a {
+                let mut v = -self.l[a + t];
+                for s in 0..t {
+                    let ps = anc.flat[a + s];
+                    v -= self.l[a + s] * self.x[anc.off[ps] + (t - s - 1)];
+                }
+                self.x[a + t] = v;
+            }
+        }
+        self.z.clear();
+        self.z.resize(nv, 0.0);
+        for i in 0..nv {
+            // z = row i of X D⁻¹ (dense over i's path), then (M⁻¹)_{ij} = Σ_k X_jk z_k.
+            let (a, b) = (anc.off[i], anc.off[i + 1]);
+            self.z.fill(0.0);
+            self.z[i] = self.dinv[i];
+            for (x, &k) in self.x[a..b].iter().zip(&anc.flat[a..b]) {
+                self.z[k] = x * self.dinv[k];
+            }
+            for j in 0..=i {
+                let (c, d) = (anc.off[j], anc.off[j + 1]);
+                let mut acc = self.z[j];
+                for (x, &k) in self.x[c..d].iter().zip(&anc.flat[c..d]) {
+                    acc += x * self.z[k];
+                }
+                out[i * nv + j] = acc;
+                out[j * nv + i] = acc;
             }
         }
     }
-    for i in 0..nv {
-        let d = m[i * nv + i];
-        for c in 0..K {
-            x[i][c] /= d;
-        }
-    }
-    for i in 0..nv {
-        let row = &m[i * nv..(i + 1) * nv];
-        let mut acc = x[i];
-        for &j in anc.of(i) {
-            let l = row[j];
-            for c in 0..K {
-                acc[c] -= l * x[j][c];
+
+    /// Solves M x = b in place (`x` holds b on entry).
+    pub(crate) fn solve(&self, anc: &Ancestors, x: &mut [f64]) {
+        let nv = anc.len();
+        // Lᵀ y = b (a sparse b, e.g. a unit vector, only touches its path to the root)
+        for i in (0..nv).rev() {
+            let xi = x[i];
+            if xi == 0.0 {
+                continue;
+            }
+            let (a, b) = (anc.off[i], anc.off[i + 1]);
+            for (l, &j) in self.l[a..b].iter().zip(&anc.flat[a..b]) {
+                x[j] -= l * xi;
             }
         }
-        x[i] = acc;
+        // D z = y
+        for (v, d) in x.iter_mut().zip(&self.dinv) {
+            *v *= d;
+        }
+        // L x = z
+        for i in 0..nv {
+            let (a, b) = (anc.off[i], anc.off[i + 1]);
+            let mut acc = x[i];
+            for (l, &j) in self.l[a..b].iter().zip(&anc.flat[a..b]) {
+                acc -= l * x[j];
+            }
+            x[i] = acc;
+        }
     }
 }
 
@@ -263,13 +295,15 @@ mod tests {
         }
         let b = nalgebra::DVector::from_vec(vec![1.0, -2.0, 0.5, 3.0, -1.0]);
         let mut x: Vec<f64> = b.iter().copied().collect();
-        ltdl_solve(&anc, &buf, &mut x);
-        let mut x3: Vec<[f64; 3]> = b.iter().map(|&v| [v, 2.0 * v, 0.0]).collect();
-        ltdl_solve_k(&anc, &buf, &mut x3);
-        for (a, c) in x.iter().zip(&x3) {
-            assert!((a - c[0]).abs() < 1e-14 && (2.0 * a - c[1]).abs() < 1e-13 && c[2] == 0.0);
-        }
+        let mut f = Factor::default();
+        f.gather(&anc, &buf);
+        f.solve(&anc, &mut x);
         let r = &m * nalgebra::DVector::from_vec(x) - b;
         assert!(r.norm() < 1e-12, "residual {r}");
+        let mut inv = vec![0.0; nv * nv];
+        f.inverse(&anc, &mut inv);
+        let inv = nalgebra::DMatrix::from_row_slice(nv, nv, &inv);
+        let e = (&m * inv - nalgebra::DMatrix::<f64>::identity(nv, nv)).amax();
+        assert!(e < 1e-12, "M M⁻¹ − 1: {e}");
     }
 }

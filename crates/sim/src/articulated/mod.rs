@@ -226,7 +226,7 @@ impl ArticulatedScene {
                 .map(|rb| Body {
                     tree: &rb.tree,
                     kin: &rb.kin,
-                    factor: &rb.mass,
+                    minv: &rb.minv,
                     v: &mut rb.v,
                 })
                 .collect();
@@ -245,7 +245,7 @@ impl ArticulatedScene {
                 .map(|rb| Body {
                     tree: &rb.tree,
                     kin: &rb.kin,
-                    factor: &rb.mass,
+                    minv: &rb.minv,
                     v: &mut rb.v,
                 })
                 .collect();

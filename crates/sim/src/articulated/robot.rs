@@ -4,7 +4,7 @@ use std::sync::Arc;
 
 use nalgebra::{Isometry3, Vector3};
 
-use super::dynamics::{RneaWork, crba, ltdl, ltdl_solve, rnea};
+use super::dynamics::{Factor, RneaWork, crba, ltdl, rnea};
 use super::spatial::Inertia;
 use super::tree::{Kinematics, Tree};
 use crate::actuation::{Actuation, PdCommand, pd_command};
@@ -36,6 +36,10 @@ pub(crate) struct Robot {
     pub(crate) kin: Kinematics,
     /// M̃ = M + h D + h² K, factorized in place.
     pub(crate) mass: Vec<f64>,
+    factor: Factor,
+    /// M̃⁻¹ (dense, symmetric): the constraint responses are its columns combined along the
+    /// touched link's path, cheaper than one sparse solve per constraint row.
+    pub(crate) minv: Vec<f64>,
     rhs: Vec<f64>,
     composite: Vec<Inertia>,
     rnea: RneaWork,
@@ -64,6 +68,8 @@ impl Robot {
             limit_warm: vec![[0.0; 2]; nj],
             kin: Kinematics::default(),
             mass: vec![0.0; nv * nv],
+            minv: vec![0.0; nv * nv],
+            factor: Factor::default(),
             rhs: vec![0.0; nv],
             composite: Vec::new(),
             rnea: RneaWork::default(),
@@ -116,7 +122,9 @@ impl Robot {
         if !ltdl(&tree.anc, &mut self.mass) {
             return false;
         }
-        ltdl_solve(&tree.anc, &self.mass, &mut self.rhs);
+        self.factor.gather(&tree.anc, &self.mass);
+        self.factor.solve(&tree.anc, &mut self.rhs);
+        self.factor.inverse(&tree.anc, &mut self.minv);
         for (v, a) in self.v.iter_mut().zip(&self.rhs) {
             *v += h * a;
         }

@@ -18,7 +18,6 @@
 use nalgebra::Vector3;
 
 use super::collide::ContactPoint;
-use super::dynamics::{ltdl_solve, ltdl_solve_k};
 use super::spatial::Force;
 use super::tree::{Kinematics, Tree};
 use crate::rapier::ColliderTag;
@@ -56,8 +55,8 @@ impl Softness {
 pub(crate) struct Body<'a> {
     pub(crate) tree: &'a Tree,
     pub(crate) kin: &'a Kinematics,
-    /// Factorized M̃.
-    pub(crate) factor: &'a [f64],
+    /// M̃⁻¹, dense (column i at `minv[i nv..(i + 1) nv]`).
+    pub(crate) minv: &'a [f64],
     /// Velocity being solved (free velocity on entry).
     pub(crate) v: &'a mut [f64],
 }
@@ -68,8 +67,6 @@ struct Side {
     /// J at `buf[off..off + nv]`, W at `buf[off + nv..off + 2 nv]`.
     off: usize,
     nv: usize,
-    /// The deepest DoF of J's support: J is zero outside `first` and its ancestors.
-    first: usize,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -113,7 +110,6 @@ pub(crate) struct PointImpulse {
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Solver {
     buf: Vec<f64>,
-    work: Vec<[f64; 3]>,
     rows: Vec<Row>,
     points: Vec<PointRows>,
     limits: Vec<(usize, f64)>,
@@ -131,6 +127,25 @@ pub(crate) struct SolveParams {
     pub(crate) limit: Softness,
 }
 
+/// A dot product with four independent partial sums (vectorizes; J is short and dense enough
+/// that skipping its zeros costs more than it saves).
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let tail: f64 = ca
+        .remainder()
+        .iter()
+        .zip(cb.remainder())
+        .map(|(x, y)| x * y)
+        .sum();
+    for (x, y) in ca.zip(cb) {
+        for k in 0..4 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+}
+
 /// A tangent basis of a unit normal (deterministic).
 fn tangents(n: &Vector3<f64>) -> [Vector3<f64>; 2] {
     let a = if n.x.abs() < 0.57 {
@@ -144,7 +159,8 @@ fn tangents(n: &Vector3<f64>) -> [Vector3<f64>; 2] {
 
 impl Solver {
     /// The three rows' sides of unit forces `dirs` at world point `p` on a robot link: their
-    /// Jacobians and responses, from one three-column sparse solve.
+    /// Jacobians (non-zero on the link's path to the root only) and responses W = M̃⁻¹ Jᵀ, a
+    /// combination of the path's columns of M̃⁻¹.
     fn sides3(
         &mut self,
         bodies: &[Body<'_>],
@@ -157,31 +173,32 @@ impl Solver {
         let nv = b.tree.nv;
         let first = (*b.tree.link_dof.get(link)?)?;
         let forces = dirs.map(|d| Force::at_point(p, &d));
-        self.work.clear();
-        self.work.resize(nv, [0.0; 3]);
-        for &i in std::iter::once(&first).chain(b.tree.anc.of(first)) {
-            self.work[i] = forces.map(|f| b.kin.s[i].dot(&f));
-        }
         let off = self.buf.len();
         self.buf.resize(off + 6 * nv, 0.0);
-        for c in 0..3 {
-            let o = off + 2 * nv * c;
-            for i in 0..nv {
-                self.buf[o + i] = self.work[i][c];
-            }
-        }
-        ltdl_solve_k(&b.tree.anc, b.factor, &mut self.work);
-        for c in 0..3 {
-            let o = off + 2 * nv * c + nv;
-            for i in 0..nv {
-                self.buf[o + i] = self.work[i][c];
+        let block = &mut self.buf[off..off + 6 * nv];
+        let (c0, rest) = block.split_at_mut(2 * nv);
+        let (c1, c2) = rest.split_at_mut(2 * nv);
+        let (j0, w0) = c0.split_at_mut(nv);
+        let (j1, w1) = c1.split_at_mut(nv);
+        let (j2, w2) = c2.split_at_mut(nv);
+        for &i in std::iter::once(&first).chain(b.tree.anc.of(first)) {
+            let s = &b.kin.s[i];
+            let (a0, a1, a2) = (s.dot(&forces[0]), s.dot(&forces[1]), s.dot(&forces[2]));
+            j0[i] = a0;
+            j1[i] = a1;
+            j2[i] = a2;
+            let col = &b.minv[i * nv..(i + 1) * nv];
+            for (((x0, x1), x2), &m) in w0.iter_mut().zip(w1.iter_mut()).zip(w2.iter_mut()).zip(col)
+            {
+                *x0 += a0 * m;
+                *x1 += a1 * m;
+                *x2 += a2 * m;
             }
         }
         Some([0, 1, 2].map(|c| Side {
             robot,
             off: off + 2 * nv * c,
             nv,
-            first,
         }))
     }
 
@@ -277,15 +294,16 @@ impl Solver {
             self.buf.resize(off + 2 * nv, 0.0);
             let sign = if l.upper { -1.0 } else { 1.0 };
             self.buf[off + dof] = sign;
-            self.buf[off + nv + dof] = sign;
-            ltdl_solve(&b.tree.anc, b.factor, &mut self.buf[off + nv..off + 2 * nv]);
+            let col = &b.minv[dof * nv..(dof + 1) * nv];
+            for (w, m) in self.buf[off + nv..off + 2 * nv].iter_mut().zip(col) {
+                *w = sign * m;
+            }
             let rhs_wo_bias = l.dist.max(0.0) * inv_h;
             let bias = (p.limit.erp_inv_dt * l.dist).clamp(-p.max_corrective_velocity, 0.0);
             let side = Some(Side {
                 robot: l.robot,
                 off,
                 nv,
-                first: dof,
             });
             let row = self.push_row([side, None], rhs_wo_bias + bias, rhs_wo_bias, l.warm);
             self.limits.push((row, p.limit.cfm_factor));
@@ -295,12 +313,7 @@ impl Solver {
     fn velocity(&self, bodies: &[Body<'_>], row: &Row) -> f64 {
         let mut v = 0.0;
         for s in row.sides.iter().flatten() {
-            let j = &self.buf[s.off..s.off + s.nv];
-            let b = &bodies[s.robot];
-            v += j[s.first] * b.v[s.first];
-            for &i in b.tree.anc.of(s.first) {
-                v += j[i] * b.v[i];
-            }
+            v += dot(&self.buf[s.off..s.off + s.nv], bodies[s.robot].v);
         }
         v
     }
