@@ -191,32 +191,42 @@ def main() -> None:
     parser.add_argument("--interplay-cmd", default=None, help="command printing interplay's JSON lines")
     args = parser.parse_args()
     print(f"mujoco {mujoco.__version__}; H1 from {ASSET_PACKAGE}; load {os.getloadavg()[0]:.2f}")
-    mj: dict[str, list[float]] = {s: [] for s in SCENES}
-    ip: dict[tuple[str, str], list[float]] = {(s, b): [] for s in SCENES for b in BACKENDS}
+    # Per (scene, side) and clock ("wall", "cpu"): one value per round.
+    vals: dict[tuple[str, str, str], list[float]] = {}
     contacts: dict[str, float] = {}
+
+    def add(scene: str, side: str, clock: str, v: float | None) -> None:
+        if v:
+            vals.setdefault((scene, side, clock), []).append(v)
+
     for _ in range(max(1, args.repeats)):
         for s in SCENES:
             m = bench_mujoco(s, args.seconds)
-            mj[s].append(m["physics_steps_per_s"])
+            add(s, "mujoco", "wall", m["physics_steps_per_s"])
+            add(s, "mujoco", "cpu", m["physics_steps_per_cpu_s"])
             contacts[s] = m["mean_contacts"]
-        for key, r in bench_interplay(args.seconds, args.interplay_cmd).items():
-            if key in ip:
-                ip[key].append(r["physics_steps_per_s"])
+        for (s, b), r in bench_interplay(args.seconds, args.interplay_cmd).items():
+            add(s, b, "wall", r["physics_steps_per_s"])
+            add(s, b, "cpu", r.get("physics_steps_per_cpu_s"))
     print(f"load after: {os.getloadavg()[0]:.2f}; {args.repeats} rounds of {args.seconds} s; "
-          "physics steps/s as median (best)")
-    print(f"{'scene':<14} {'mujoco':>16} {'contacts':>8} "
-          + " ".join(f"{b:>16} {'ratio':>11}" for b in BACKENDS))
+          "physics steps/s as median (best); cpu = per second of the stepping thread's CPU time")
+    print(f"{'scene':<14} {'clock':<5} {'mujoco':>16} {'contacts':>8} "
+          + " ".join(f"{b:>16} {'ratio':>12}" for b in BACKENDS))
     for s in SCENES:
-        mm, mb = float(np.median(mj[s])), max(mj[s])
-        line = f"{s:<14} {mm:>8.0f} ({mb:>5.0f}) {contacts[s]:>8.1f}"
-        for b in BACKENDS:
-            v = ip[(s, b)]
-            if v:
-                vm, vb = float(np.median(v)), max(v)
-                line += f" {vm:>8.0f} ({vb:>5.0f}) {vm / mm:>5.2f} ({vb / mb:.2f})"
-            else:
-                line += f" {'n/a':>16} {'':>11}"
-        print(line)
+        for clock in ("wall", "cpu"):
+            m = vals.get((s, "mujoco", clock))
+            if not m:
+                continue
+            mm, mb = float(np.median(m)), max(m)
+            line = f"{s:<14} {clock:<5} {mm:>8.0f} ({mb:>5.0f}) {contacts[s]:>8.1f}"
+            for b in BACKENDS:
+                v = vals.get((s, b, clock))
+                if v:
+                    vm, vb = float(np.median(v)), max(v)
+                    line += f" {vm:>8.0f} ({vb:>5.0f}) {vm / mm:>5.2f} ({vb / mb:.2f})"
+                else:
+                    line += f" {'n/a':>16} {'':>12}"
+            print(line)
     print("ratio = interplay / MuJoCo physics steps per second (one thread, same run): median (best)")
 
 

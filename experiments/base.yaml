@@ -274,7 +274,7 @@ env:
   # Physics (rapier3d).
   sim:
     # physics backend: rapier (rapier3d multibodies, the reference) | articulated (our
-    # tree-sparse dynamics with rapier's collision; ~5x faster, see benchmarks/README.md)
+    # tree-sparse dynamics with rapier's collision; 3-4x faster, see benchmarks/README.md)
     backend: rapier
     dt: 0.005                     # physics step (s), the paper's
     decimation: 4                 # physics steps per control step (50 Hz policy)

@@ -66,6 +66,9 @@ pub struct BenchResult {
     pub control_steps_per_s: f64,
     /// Physics steps per second, summed over scenes.
     pub physics_steps_per_s: f64,
+    /// Physics steps per second of the stepping thread's CPU time (single-thread rows on
+    /// Linux; robust to a loaded machine, where wall time also counts other processes).
+    pub physics_steps_per_cpu_s: Option<f64>,
     /// Mean number of touching collider pairs per physics step (scene 0).
     pub mean_contact_pairs: f64,
 }
@@ -73,6 +76,13 @@ pub struct BenchResult {
 /// Control steps per 1-s episode.
 fn episode_len(cfg: &SimConfig) -> usize {
     (1.0 / cfg.control_dt()).round().max(1.0) as usize
+}
+
+/// CPU time of the calling thread (s), from `/proc/thread-self/schedstat` (Linux only).
+fn thread_cpu_seconds() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: f64 = s.split_whitespace().next()?.parse().ok()?;
+    Some(ns * 1e-9)
 }
 
 /// Steps one scene in episodes until `seconds` have passed; returns control steps, elapsed
@@ -149,7 +159,12 @@ fn bench_one(
     let spec = h1_scene(kind, config)?;
     let mut scene = Scene::new(&spec)?;
     run_scene(&mut scene, 0.0, 1); // warm-up
+    let cpu0 = thread_cpu_seconds();
     let (steps, secs, pairs) = run_scene(&mut scene, opts.seconds, opts.min_episodes);
+    let cpu = thread_cpu_seconds()
+        .zip(cpu0)
+        .map(|(b, a)| b - a)
+        .filter(|c| *c > 0.0);
     let mut out = vec![BenchResult {
         scene: kind.name().to_string(),
         backend: backend.clone(),
@@ -157,6 +172,7 @@ fn bench_one(
         scenes: 1,
         control_steps_per_s: steps as f64 / secs,
         physics_steps_per_s: steps as f64 * decimation / secs,
+        physics_steps_per_cpu_s: cpu.map(|c| steps as f64 * decimation / c),
         mean_contact_pairs: pairs,
     }];
     if opts.batch == 0 {
@@ -181,6 +197,7 @@ fn bench_one(
         scenes: batch.len(),
         control_steps_per_s: steps as f64 / secs,
         physics_steps_per_s: steps as f64 * decimation / secs,
+        physics_steps_per_cpu_s: None,
         mean_contact_pairs: results.first().map_or(0.0, |r| r.2),
     });
     Ok(out)
@@ -189,18 +206,27 @@ fn bench_one(
 /// A plain-text table of the results.
 pub fn format_table(results: &[BenchResult]) -> String {
     let mut s = format!(
-        "{:<14} {:<12} {:>7} {:>6} {:>14} {:>14} {:>9}\n",
-        "scene", "backend", "threads", "scenes", "control/s", "physics/s", "contacts"
+        "{:<14} {:<12} {:>7} {:>6} {:>14} {:>14} {:>14} {:>9}\n",
+        "scene",
+        "backend",
+        "threads",
+        "scenes",
+        "control/s",
+        "physics/s",
+        "physics/cpu-s",
+        "contacts"
     );
     for r in results {
         s += &format!(
-            "{:<14} {:<12} {:>7} {:>6} {:>14.0} {:>14.0} {:>9.1}\n",
+            "{:<14} {:<12} {:>7} {:>6} {:>14.0} {:>14.0} {:>14} {:>9.1}\n",
             r.scene,
             r.backend,
             r.threads,
             r.scenes,
             r.control_steps_per_s,
             r.physics_steps_per_s,
+            r.physics_steps_per_cpu_s
+                .map_or("-".to_string(), |v| format!("{v:.0}")),
             r.mean_contact_pairs
         );
     }
