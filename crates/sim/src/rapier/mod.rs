@@ -5,8 +5,8 @@
 //! motor constraints), so the constraint solver only handles contacts and joint limits; see
 //! [`crate::actuation`]. Sleeping is disabled on every body.
 
-mod build;
-mod convert;
+pub(crate) mod build;
+pub(crate) mod convert;
 mod drive;
 mod hooks;
 mod sense;
@@ -218,6 +218,13 @@ impl RapierScene {
     /// Physics steps since the last reset.
     pub fn physics_steps(&self) -> u64 {
         self.steps
+    }
+
+    /// rapier's joint-space mass matrix of robot `robot` (from the multibody's body Jacobians,
+    /// without armature) in the articulated backend's coordinates (see
+    /// `ArticulatedScene::mass_matrix`), for equivalence tests.
+    pub fn mass_matrix(&self, robot: usize) -> Result<nalgebra::DMatrix<f64>, SimError> {
+        state::mass_matrix(&self.world, self.slot(robot)?)
     }
 
     /// The underlying rapier world (read-only), for diagnostics.
