@@ -19,11 +19,20 @@ pub enum BackendKind {
     Articulated,
 }
 
+impl BackendKind {
+    /// True for the default (`rapier`).
+    pub fn is_default(&self) -> bool {
+        *self == BackendKind::default()
+    }
+}
+
 /// Configuration of one scene.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SimConfig {
-    /// Physics backend (`rapier` | `articulated`).
+    /// Physics backend (`rapier` | `articulated`). Not serialised at its default, so the
+    /// frozen benchmark task definitions written before the key existed keep their hashes.
+    #[serde(skip_serializing_if = "BackendKind::is_default")]
     pub backend: BackendKind,
     /// Physics time step (s).
     pub dt: f64,
