@@ -220,7 +220,8 @@ fn robot_joints_change_gains_and_name_the_key_and_line_when_wrong() {
         "name: gains\nrobot:\n  joints:\n    left_ankle_jont: {kp: 40.0}\n",
     )
     .unwrap();
-    let err = load(&file, &[]).unwrap().robot().unwrap_err().to_string();
+    // Loading checks the robot, so a bad joint is an error of the file itself.
+    let err = load(&file, &[]).unwrap_err().to_string();
     assert!(err.contains("gains.yaml:4"), "{err}");
     assert!(err.contains("robot.joints.left_ankle_jont"), "{err}");
     assert!(err.contains("no actuated joint"), "{err}");
@@ -229,7 +230,7 @@ fn robot_joints_change_gains_and_name_the_key_and_line_when_wrong() {
         "name: gains\nrobot:\n  joints:\n    left_ankle_joint: {kp: -1.0}\n",
     )
     .unwrap();
-    let err = load(&file, &[]).unwrap().robot().unwrap_err().to_string();
+    let err = load(&file, &[]).unwrap_err().to_string();
     assert!(err.contains("kp must be finite and >= 0"), "{err}");
     std::fs::write(
         &file,
