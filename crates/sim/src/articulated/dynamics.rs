@@ -102,9 +102,6 @@ pub(crate) fn ltdl(anc: &Ancestors, m: &mut [f64]) -> bool {
 pub(crate) struct Factor {
     l: Vec<f64>,
     dinv: Vec<f64>,
-    /// Workspaces of [`Factor::inverse`]: X = L⁻¹ in the layout of `l`, and one dense row.
-    x: Vec<f64>,
-    z: Vec<f64>,
 }
 
 impl Factor {
@@ -120,46 +117,42 @@ impl Factor {
         }
     }
 
-    /// The dense inverse M⁻¹ = X D⁻¹ Xᵀ with X = L⁻¹ into `out` (row-major, symmetric). X has
-    /// the tree sparsity of L, so this costs O(Σ depth²) per row instead of one full solve per
-    /// column.
-    pub(crate) fn inverse(&mut self, anc: &Ancestors, out: &mut [f64]) {
+    /// Solves M X = B in place for `N` right-hand sides stored per DoF (`x[i][k]`: DoF i of
+    /// column k), when B is non-zero only on DoF `first` and its ancestors (a constraint on one
+    /// link: its Jacobian lives on the link's path to the root). The back substitution then
+    /// visits the path only; the forward pass fills every DoF (the response is dense). This
+    /// replaces a dense M⁻¹: a contact point's three rows cost one path solve, and nothing is
+    /// computed for links that touch nothing.
+    pub(crate) fn solve_path<const N: usize>(
+        &self,
+        anc: &Ancestors,
+        first: usize,
+        x: &mut [[f64; N]],
+    ) {
         let nv = anc.len();
-        self.x.clear();
-        self.x.resize(self.l.len(), 0.0);
-        // Row i of X over i's ancestors p_1 (parent) … p_m (root-most):
-        // X_{i,p_t} = −L_{i,p_t} − Σ_{s<t} L_{i,p_s} X_{p_s,p_t}, and p_t is entry t−s−1 of
-        // p_s's own ancestor list (the path is a chain).
-        for i in 0..nv {
+        let x = &mut x[..nv];
+        // Lᵀ y = b, then D z = y: the path in descending order (ancestors have lower indices),
+        // and y_i is final once all of i's descendants on the path were visited.
+        for i in std::iter::once(first).chain(anc.of(first).iter().copied()) {
+            let yi = x[i];
             let (a, b) = (anc.off[i], anc.off[i + 1]);
-            for t in 0..b - a {
-                let mut v = -self.l[a + t];
-                for s in 0..t {
-                    let ps = anc.flat[a + s];
-                    v -= self.l[a + s] * self.x[anc.off[ps] + (t - s - 1)];
+            for (l, &j) in self.l[a..b].iter().zip(&anc.flat[a..b]) {
+                for k in 0..N {
+                    x[j][k] -= l * yi[k];
                 }
-                self.x[a + t] = v;
             }
+            x[i] = yi.map(|v| v * self.dinv[i]);
         }
-        self.z.clear();
-        self.z.resize(nv, 0.0);
+        // L x = z over every DoF.
         for i in 0..nv {
-            // z = row i of X D⁻¹ (dense over i's path), then (M⁻¹)_{ij} = Σ_k X_jk z_k.
             let (a, b) = (anc.off[i], anc.off[i + 1]);
-            self.z.fill(0.0);
-            self.z[i] = self.dinv[i];
-            for (x, &k) in self.x[a..b].iter().zip(&anc.flat[a..b]) {
-                self.z[k] = x * self.dinv[k];
-            }
-            for j in 0..=i {
-                let (c, d) = (anc.off[j], anc.off[j + 1]);
-                let mut acc = self.z[j];
-                for (x, &k) in self.x[c..d].iter().zip(&anc.flat[c..d]) {
-                    acc += x * self.z[k];
+            let mut acc = x[i];
+            for (l, &j) in self.l[a..b].iter().zip(&anc.flat[a..b]) {
+                for k in 0..N {
+                    acc[k] -= l * x[j][k];
                 }
-                out[i * nv + j] = acc;
-                out[j * nv + i] = acc;
             }
+            x[i] = acc;
         }
     }
 
@@ -268,7 +261,7 @@ mod tests {
 
     /// A random tree-sparse SPD matrix: M = Lᵀ D L from a random factor.
     #[test]
-    fn ltdl_factor_and_solve_invert_a_tree_sparse_matrix() {
+    fn ltdl_factor_solve_and_path_solves_match_dense_solves() {
         // Tree: 0 ← 1 ← 2, 0 ← 3 ← 4.
         let parent = [None, Some(0), Some(1), Some(0), Some(3)];
         let nv = parent.len();
@@ -300,10 +293,30 @@ mod tests {
         f.solve(&anc, &mut x);
         let r = &m * nalgebra::DVector::from_vec(x) - b;
         assert!(r.norm() < 1e-12, "residual {r}");
-        let mut inv = vec![0.0; nv * nv];
-        f.inverse(&anc, &mut inv);
-        let inv = nalgebra::DMatrix::from_row_slice(nv, nv, &inv);
-        let e = (&m * inv - nalgebra::DMatrix::<f64>::identity(nv, nv)).amax();
-        assert!(e < 1e-12, "M M⁻¹ − 1: {e}");
+        // Path solves: right-hand sides on one DoF's path to the root, checked against the
+        // dense solve by nalgebra's Cholesky.
+        let chol = m.clone().cholesky().unwrap();
+        for first in 0..nv {
+            let mut path = vec![first];
+            let mut j = parent[first];
+            while let Some(jj) = j {
+                path.push(jj);
+                j = parent[jj];
+            }
+            let mut x = vec![[0.0; 2]; nv];
+            for (n, &i) in path.iter().enumerate() {
+                x[i] = [1.0 + n as f64, -0.5 * n as f64 + 0.25];
+            }
+            let cols: Vec<_> = (0..2)
+                .map(|k| chol.solve(&nalgebra::DVector::from_fn(nv, |i, _| x[i][k])))
+                .collect();
+            f.solve_path(&anc, first, &mut x);
+            for k in 0..2 {
+                let e = (0..nv)
+                    .map(|i| (x[i][k] - cols[k][i]).abs())
+                    .fold(0.0, f64::max);
+                assert!(e < 1e-12, "path solve of DoF {first}, column {k}: {e}");
+            }
+        }
     }
 }

@@ -1,11 +1,11 @@
-//! The articulated backend: our own tree-sparse rigid-body dynamics with rapier3d's collision
-//! pipeline.
+//! The articulated backend: our own tree-sparse rigid-body dynamics with parry's (rapier's)
+//! contact generation.
 //!
 //! Per physics step and robot: forward kinematics once (world-frame spatial algebra,
 //! [`spatial`]); the mass matrix by CRBA with armature, joint damping and the implicit PD
 //! spring/damper folded into its diagonal (M + h (kd + damping) + h² kp), factorized by a
 //! no-fill L^T D L over the DoF parent array; bias forces by RNEA; the unconstrained velocity.
-//! Then the link shapes are moved to their FK poses and rapier's broad and narrow phases give
+//! Then the link shapes are moved to their FK poses and parry's contact generation gives
 //! the contact points; contacts (with friction) and joint limits are solved together in joint
 //! space by projected Gauss–Seidel ([`solver`]) and the state is integrated semi-implicitly.
 //!
@@ -27,7 +27,6 @@ mod tree;
 use std::sync::Arc;
 
 use nalgebra::{DMatrix, DVector, Vector3};
-use rapier3d::prelude::CollisionPipeline;
 
 use crate::actuation::implicit_torque;
 use crate::backend::{Backend, SceneSpec};
@@ -72,7 +71,6 @@ pub struct ArticulatedScene {
     config: SimConfig,
     state: State,
     initial: Option<Box<State>>,
-    pipeline: CollisionPipeline,
     solver: Solver,
     points: Vec<ContactPoint>,
     impulses: Vec<PointImpulse>,
@@ -209,7 +207,7 @@ impl ArticulatedScene {
                 return Err(HealthIssue::NonFinite { robot: r, link: 0 });
             }
         }
-        let deepest = st.collision.detect(&mut self.pipeline, &mut self.points);
+        let deepest = st.collision.detect(&mut self.points);
         let warm: Vec<(f64, Vector3<f64>)> = self
             .points
             .iter()
@@ -226,7 +224,7 @@ impl ArticulatedScene {
                 .map(|rb| Body {
                     tree: &rb.tree,
                     kin: &rb.kin,
-                    minv: &rb.minv,
+                    factor: &rb.factor,
                     v: &mut rb.v,
                 })
                 .collect();
@@ -245,7 +243,7 @@ impl ArticulatedScene {
                 .map(|rb| Body {
                     tree: &rb.tree,
                     kin: &rb.kin,
-                    minv: &rb.minv,
+                    factor: &rb.factor,
                     v: &mut rb.v,
                 })
                 .collect();
@@ -404,7 +402,6 @@ impl Backend for ArticulatedScene {
             config: spec.config.clone(),
             initial: Some(Box::new(state.clone())),
             state,
-            pipeline: CollisionPipeline::new(),
             solver: Solver::default(),
             points: Vec::new(),
             impulses: Vec::new(),
@@ -492,15 +489,12 @@ impl Backend for ArticulatedScene {
             return Err(SimError::SnapshotMismatch("different robots".into()));
         }
         self.state = s.clone();
-        // The pipeline holds only workspaces; a fresh one keeps nothing stale.
-        self.pipeline = CollisionPipeline::new();
         Ok(())
     }
 
     fn reset(&mut self) {
         if let Some(initial) = &self.initial {
             self.state = (**initial).clone();
-            self.pipeline = CollisionPipeline::new();
         }
     }
 }

@@ -36,10 +36,8 @@ pub(crate) struct Robot {
     pub(crate) kin: Kinematics,
     /// M̃ = M + h D + h² K, factorized in place.
     pub(crate) mass: Vec<f64>,
-    factor: Factor,
-    /// M̃⁻¹ (dense, symmetric): the constraint responses are its columns combined along the
-    /// touched link's path, cheaper than one sparse solve per constraint row.
-    pub(crate) minv: Vec<f64>,
+    /// The factor of M̃, from which the solver takes the constraint responses M̃⁻¹ Jᵀ.
+    pub(crate) factor: Factor,
     rhs: Vec<f64>,
     composite: Vec<Inertia>,
     rnea: RneaWork,
@@ -68,7 +66,6 @@ impl Robot {
             limit_warm: vec![[0.0; 2]; nj],
             kin: Kinematics::default(),
             mass: vec![0.0; nv * nv],
-            minv: vec![0.0; nv * nv],
             factor: Factor::default(),
             rhs: vec![0.0; nv],
             composite: Vec::new(),
@@ -124,7 +121,6 @@ impl Robot {
         }
         self.factor.gather(&tree.anc, &self.mass);
         self.factor.solve(&tree.anc, &mut self.rhs);
-        self.factor.inverse(&tree.anc, &mut self.minv);
         for (v, a) in self.v.iter_mut().zip(&self.rhs) {
             *v += h * a;
         }

@@ -3,8 +3,10 @@
 //!
 //! Each constraint row is a sparse Jacobian J (non-zero only on the DoFs between the touched
 //! link and its robot's root, one block per robot side) and its response W = M̃⁻¹ Jᵀ, computed
-//! by one sparse L^T D L solve, where M̃ = M + h D + h² K is the implicit-PD mass matrix of
-//! [`super::dynamics`]. A PGS update of a row costs two length-nv dot/axpy per side.
+//! by a path solve with the L^T D L factor (the three rows of a contact point together), where
+//! M̃ = M + h D + h² K is the implicit-PD mass matrix of [`super::dynamics`]. A PGS update of a
+//! row costs a dot over J's leading DoFs (ancestors precede descendants, so J ends at the
+//! touched link's DoF) and a length-nv axpy per side.
 //!
 //! Softness follows rapier's soft constraints with the `SolverConfig` coefficients: the normal
 //! row asks for a relative normal velocity `max(d, 0)/h + clamp(erp/h · d, −v_max, 0)` and its
@@ -18,6 +20,7 @@
 use nalgebra::Vector3;
 
 use super::collide::ContactPoint;
+use super::dynamics::Factor;
 use super::spatial::Force;
 use super::tree::{Kinematics, Tree};
 use crate::rapier::ColliderTag;
@@ -55,8 +58,8 @@ impl Softness {
 pub(crate) struct Body<'a> {
     pub(crate) tree: &'a Tree,
     pub(crate) kin: &'a Kinematics,
-    /// M̃⁻¹, dense (column i at `minv[i nv..(i + 1) nv]`).
-    pub(crate) minv: &'a [f64],
+    /// The factor of M̃.
+    pub(crate) factor: &'a Factor,
     /// Velocity being solved (free velocity on entry).
     pub(crate) v: &'a mut [f64],
 }
@@ -67,6 +70,8 @@ struct Side {
     /// J at `buf[off..off + nv]`, W at `buf[off + nv..off + 2 nv]`.
     off: usize,
     nv: usize,
+    /// J is zero beyond its first `jlen` DoFs.
+    jlen: usize,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -110,6 +115,9 @@ pub(crate) struct PointImpulse {
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Solver {
     buf: Vec<f64>,
+    /// Right-hand sides and solutions of the path solves.
+    rhs3: Vec<[f64; 3]>,
+    rhs1: Vec<[f64; 1]>,
     rows: Vec<Row>,
     points: Vec<PointRows>,
     limits: Vec<(usize, f64)>,
@@ -159,8 +167,8 @@ fn tangents(n: &Vector3<f64>) -> [Vector3<f64>; 2] {
 
 impl Solver {
     /// The three rows' sides of unit forces `dirs` at world point `p` on a robot link: their
-    /// Jacobians (non-zero on the link's path to the root only) and responses W = M̃⁻¹ Jᵀ, a
-    /// combination of the path's columns of M̃⁻¹.
+    /// Jacobians (non-zero on the link's path to the root only) and responses W = M̃⁻¹ Jᵀ, by
+    /// one path solve for the three.
     fn sides3(
         &mut self,
         bodies: &[Body<'_>],
@@ -175,30 +183,28 @@ impl Solver {
         let forces = dirs.map(|d| Force::at_point(p, &d));
         let off = self.buf.len();
         self.buf.resize(off + 6 * nv, 0.0);
+        self.rhs3.clear();
+        self.rhs3.resize(nv, [0.0; 3]);
         let block = &mut self.buf[off..off + 6 * nv];
-        let (c0, rest) = block.split_at_mut(2 * nv);
-        let (c1, c2) = rest.split_at_mut(2 * nv);
-        let (j0, w0) = c0.split_at_mut(nv);
-        let (j1, w1) = c1.split_at_mut(nv);
-        let (j2, w2) = c2.split_at_mut(nv);
         for &i in std::iter::once(&first).chain(b.tree.anc.of(first)) {
             let s = &b.kin.s[i];
-            let (a0, a1, a2) = (s.dot(&forces[0]), s.dot(&forces[1]), s.dot(&forces[2]));
-            j0[i] = a0;
-            j1[i] = a1;
-            j2[i] = a2;
-            let col = &b.minv[i * nv..(i + 1) * nv];
-            for (((x0, x1), x2), &m) in w0.iter_mut().zip(w1.iter_mut()).zip(w2.iter_mut()).zip(col)
-            {
-                *x0 += a0 * m;
-                *x1 += a1 * m;
-                *x2 += a2 * m;
+            let a = [s.dot(&forces[0]), s.dot(&forces[1]), s.dot(&forces[2])];
+            for (k, &ak) in a.iter().enumerate() {
+                block[2 * nv * k + i] = ak;
+            }
+            self.rhs3[i] = a;
+        }
+        b.factor.solve_path(&b.tree.anc, first, &mut self.rhs3);
+        for (k, chunk) in block.chunks_exact_mut(2 * nv).enumerate() {
+            for (w, x) in chunk[nv..].iter_mut().zip(&self.rhs3) {
+                *w = x[k];
             }
         }
         Some([0, 1, 2].map(|c| Side {
             robot,
             off: off + 2 * nv * c,
             nv,
+            jlen: first + 1,
         }))
     }
 
@@ -294,9 +300,12 @@ impl Solver {
             self.buf.resize(off + 2 * nv, 0.0);
             let sign = if l.upper { -1.0 } else { 1.0 };
             self.buf[off + dof] = sign;
-            let col = &b.minv[dof * nv..(dof + 1) * nv];
-            for (w, m) in self.buf[off + nv..off + 2 * nv].iter_mut().zip(col) {
-                *w = sign * m;
+            self.rhs1.clear();
+            self.rhs1.resize(nv, [0.0]);
+            self.rhs1[dof] = [sign];
+            b.factor.solve_path(&b.tree.anc, dof, &mut self.rhs1);
+            for (w, x) in self.buf[off + nv..off + 2 * nv].iter_mut().zip(&self.rhs1) {
+                *w = x[0];
             }
             let rhs_wo_bias = l.dist.max(0.0) * inv_h;
             let bias = (p.limit.erp_inv_dt * l.dist).clamp(-p.max_corrective_velocity, 0.0);
@@ -304,6 +313,7 @@ impl Solver {
                 robot: l.robot,
                 off,
                 nv,
+                jlen: dof + 1,
             });
             let row = self.push_row([side, None], rhs_wo_bias + bias, rhs_wo_bias, l.warm);
             self.limits.push((row, p.limit.cfm_factor));
@@ -313,7 +323,10 @@ impl Solver {
     fn velocity(&self, bodies: &[Body<'_>], row: &Row) -> f64 {
         let mut v = 0.0;
         for s in row.sides.iter().flatten() {
-            v += dot(&self.buf[s.off..s.off + s.nv], bodies[s.robot].v);
+            v += dot(
+                &self.buf[s.off..s.off + s.jlen],
+                &bodies[s.robot].v[..s.jlen],
+            );
         }
         v
     }

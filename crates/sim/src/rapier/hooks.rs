@@ -32,7 +32,7 @@ impl ExcludeHooks {
         ExcludeHooks { excluded }
     }
 
-    fn is_excluded(&self, a: ColliderTag, b: ColliderTag) -> bool {
+    pub(crate) fn is_excluded(&self, a: ColliderTag, b: ColliderTag) -> bool {
         match (a, b) {
             (
                 ColliderTag::Link {
