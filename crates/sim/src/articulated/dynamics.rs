@@ -117,22 +117,23 @@ impl Factor {
         }
     }
 
-    /// Solves M X = B in place for `N` right-hand sides stored per DoF (`x[i][k]`: DoF i of
-    /// column k), when B is non-zero only on DoF `first` and its ancestors (a constraint on one
-    /// link: its Jacobian lives on the link's path to the root). The back substitution then
-    /// visits the path only; the forward pass fills every DoF (the response is dense). This
-    /// replaces a dense M⁻¹: a contact point's three rows cost one path solve, and nothing is
-    /// computed for links that touch nothing.
-    pub(crate) fn solve_path<const N: usize>(
+    /// The inverse pivot 1 / D_i.
+    pub(crate) fn dinv(&self, i: usize) -> f64 {
+        self.dinv[i]
+    }
+
+    /// Lᵀ Y = B in place for `N` right-hand sides stored per DoF (`x[i][k]`: DoF i of column
+    /// k), when B is non-zero only on DoF `first` and its ancestors (a constraint on one link:
+    /// its Jacobian lives on the link's path to the root). Y stays on that path, so only the
+    /// path is visited. With Y, M⁻¹ B = L⁻¹ D⁻¹ Y and Bᵀ M⁻¹ B = Yᵀ D⁻¹ Y.
+    pub(crate) fn back_substitute_path<const N: usize>(
         &self,
         anc: &Ancestors,
         first: usize,
         x: &mut [[f64; N]],
     ) {
-        let nv = anc.len();
-        let x = &mut x[..nv];
-        // Lᵀ y = b, then D z = y: the path in descending order (ancestors have lower indices),
-        // and y_i is final once all of i's descendants on the path were visited.
+        // The path in descending order (ancestors have lower indices): y_i is final once all
+        // of i's descendants on the path were visited.
         for i in std::iter::once(first).chain(anc.of(first).iter().copied()) {
             let yi = x[i];
             let (a, b) = (anc.off[i], anc.off[i + 1]);
@@ -141,16 +142,16 @@ impl Factor {
                     x[j][k] -= l * yi[k];
                 }
             }
-            x[i] = yi.map(|v| v * self.dinv[i]);
         }
-        // L x = z over every DoF.
-        for i in 0..nv {
+    }
+
+    /// L x = z in place over every DoF (the last step of a solve).
+    pub(crate) fn forward_substitute(&self, anc: &Ancestors, x: &mut [f64]) {
+        for i in 0..anc.len() {
             let (a, b) = (anc.off[i], anc.off[i + 1]);
             let mut acc = x[i];
             for (l, &j) in self.l[a..b].iter().zip(&anc.flat[a..b]) {
-                for k in 0..N {
-                    acc[k] -= l * x[j][k];
-                }
+                acc -= l * x[j];
             }
             x[i] = acc;
         }
@@ -175,14 +176,7 @@ impl Factor {
             *v *= d;
         }
         // L x = z
-        for i in 0..nv {
-            let (a, b) = (anc.off[i], anc.off[i + 1]);
-            let mut acc = x[i];
-            for (l, &j) in self.l[a..b].iter().zip(&anc.flat[a..b]) {
-                acc -= l * x[j];
-            }
-            x[i] = acc;
-        }
+        self.forward_substitute(anc, x);
     }
 }
 
@@ -294,7 +288,7 @@ mod tests {
         let r = &m * nalgebra::DVector::from_vec(x) - b;
         assert!(r.norm() < 1e-12, "residual {r}");
         // Path solves: right-hand sides on one DoF's path to the root, checked against the
-        // dense solve by nalgebra's Cholesky.
+        // dense solve by nalgebra's Cholesky (back substitution on the path, D, forward).
         let chol = m.clone().cholesky().unwrap();
         for first in 0..nv {
             let mut path = vec![first];
@@ -310,10 +304,18 @@ mod tests {
             let cols: Vec<_> = (0..2)
                 .map(|k| chol.solve(&nalgebra::DVector::from_fn(nv, |i, _| x[i][k])))
                 .collect();
-            f.solve_path(&anc, first, &mut x);
+            f.back_substitute_path(&anc, first, &mut x);
+            for (i, xi) in x.iter().enumerate() {
+                assert!(
+                    path.contains(&i) || xi == &[0.0; 2],
+                    "fill off the path at {i}"
+                );
+            }
             for k in 0..2 {
+                let mut col: Vec<f64> = (0..nv).map(|i| x[i][k] * f.dinv(i)).collect();
+                f.forward_substitute(&anc, &mut col);
                 let e = (0..nv)
-                    .map(|i| (x[i][k] - cols[k][i]).abs())
+                    .map(|i| (col[i] - cols[k][i]).abs())
                     .fold(0.0, f64::max);
                 assert!(e < 1e-12, "path solve of DoF {first}, column {k}: {e}");
             }

@@ -1,12 +1,16 @@
 //! Contacts, friction and joint limits as soft constraints in joint space, solved by projected
 //! Gauss–Seidel on impulses with warm starting.
 //!
-//! Each constraint row is a sparse Jacobian J (non-zero only on the DoFs between the touched
-//! link and its robot's root, one block per robot side) and its response W = M̃⁻¹ Jᵀ, computed
-//! by a path solve with the L^T D L factor (the three rows of a contact point together), where
-//! M̃ = M + h D + h² K is the implicit-PD mass matrix of [`super::dynamics`]. A PGS update of a
-//! row costs a dot over J's leading DoFs (ancestors precede descendants, so J ends at the
-//! touched link's DoF) and a length-nv axpy per side.
+//! Each constraint row is a sparse Jacobian J, non-zero only on the DoFs between the touched
+//! link and its robot's root (one block per robot side). With M̃ = Lᵀ D L the factor of the
+//! implicit-PD mass matrix ([`super::dynamics`]), a row keeps ỹ = L⁻ᵀ Jᵀ, which stays on the
+//! same path (one back substitution; the three rows of a contact point together). The solver
+//! does not update the velocity itself but ξ, with v = v_free + L⁻¹ ξ: an impulse δ on a row
+//! adds D⁻¹ ỹ δ to ξ, and the row's velocity is J v_free + ỹ · ξ, so every PGS update touches
+//! the DoFs up to the touched link's own only (ancestors precede descendants: 11 of the H1's
+//! 25 for a left foot; stored densely, as contiguous loops vectorize and gathers do not), and
+//! the dense v is formed once after the sweeps by one forward substitution. These are the same iterates as PGS on v with the
+//! dense responses M̃⁻¹ Jᵀ, in other variables.
 //!
 //! Softness follows rapier's soft constraints with the `SolverConfig` coefficients: the normal
 //! row asks for a relative normal velocity `max(d, 0)/h + clamp(erp/h · d, −v_max, 0)` and its
@@ -60,18 +64,20 @@ pub(crate) struct Body<'a> {
     pub(crate) kin: &'a Kinematics,
     /// The factor of M̃.
     pub(crate) factor: &'a Factor,
-    /// Velocity being solved (free velocity on entry).
+    /// The free velocity on entry to [`Solver::build`]; the solved velocity after
+    /// [`Solver::solve`] and [`Solver::stabilize`].
     pub(crate) v: &'a mut [f64],
 }
 
 #[derive(Clone, Copy, Debug)]
 struct Side {
     robot: usize,
-    /// J at `buf[off..off + nv]`, W at `buf[off + nv..off + 2 nv]`.
+    /// ỹ and D⁻¹ ỹ on the DoFs `0..len` at `yt[off..off + len]` and `yd[off..off + len]`
+    /// (zero beyond: `len` is one past the touched link's DoF).
     off: usize,
-    nv: usize,
-    /// J is zero beyond its first `jlen` DoFs.
-    jlen: usize,
+    len: usize,
+    /// J v_free.
+    jv: f64,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -114,13 +120,16 @@ pub(crate) struct PointImpulse {
 /// Reusable solver storage.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Solver {
-    buf: Vec<f64>,
-    /// Right-hand sides and solutions of the path solves.
-    rhs3: Vec<[f64; 3]>,
-    rhs1: Vec<[f64; 1]>,
+    yt: Vec<f64>,
+    yd: Vec<f64>,
     rows: Vec<Row>,
     points: Vec<PointRows>,
     limits: Vec<(usize, f64)>,
+    /// Per robot: the free velocity and ξ.
+    vfree: Vec<Vec<f64>>,
+    xi: Vec<Vec<f64>>,
+    /// Right-hand sides of the back substitutions.
+    rhs3: Vec<[f64; 3]>,
 }
 
 /// Solver settings for one step.
@@ -135,8 +144,7 @@ pub(crate) struct SolveParams {
     pub(crate) limit: Softness,
 }
 
-/// A dot product with four independent partial sums (vectorizes; J is short and dense enough
-/// that skipping its zeros costs more than it saves).
+/// A dot product with four independent partial sums (vectorizes).
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     let mut acc = [0.0; 4];
     let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
@@ -166,9 +174,45 @@ fn tangents(n: &Vector3<f64>) -> [Vector3<f64>; 2] {
 }
 
 impl Solver {
-    /// The three rows' sides of unit forces `dirs` at world point `p` on a robot link: their
-    /// Jacobians (non-zero on the link's path to the root only) and responses W = M̃⁻¹ Jᵀ, by
-    /// one path solve for the three.
+    /// The sides of up to three rows on DoF `first`'s path of robot `robot`, whose Jacobian
+    /// entries on the path are given by `jac(i)` for each path DoF i (`K` rows used).
+    fn path_sides<const K: usize>(
+        &mut self,
+        b: &Body<'_>,
+        robot: usize,
+        first: usize,
+        jac: impl Fn(usize) -> [f64; 3],
+    ) -> [Side; K] {
+        let (nv, anc) = (b.tree.nv, &b.tree.anc);
+        self.rhs3.clear();
+        self.rhs3.resize(nv, [0.0; 3]);
+        let mut jv = [0.0; 3];
+        let path = || std::iter::once(first).chain(anc.of(first).iter().copied());
+        for i in path() {
+            let a = jac(i);
+            for k in 0..3 {
+                jv[k] += a[k] * b.v[i];
+            }
+            self.rhs3[i] = a;
+        }
+        b.factor.back_substitute_path(anc, first, &mut self.rhs3);
+        let len = first + 1;
+        std::array::from_fn(|k| {
+            let off = self.yt.len();
+            for (i, y) in self.rhs3[..len].iter().enumerate() {
+                self.yt.push(y[k]);
+                self.yd.push(y[k] * b.factor.dinv(i));
+            }
+            Side {
+                robot,
+                off,
+                len,
+                jv: jv[k],
+            }
+        })
+    }
+
+    /// The three rows' sides of unit forces `dirs` at world point `p` on a robot link.
     fn sides3(
         &mut self,
         bodies: &[Body<'_>],
@@ -178,34 +222,10 @@ impl Solver {
         dirs: &[Vector3<f64>; 3],
     ) -> Option<[Side; 3]> {
         let b = bodies.get(robot)?;
-        let nv = b.tree.nv;
         let first = (*b.tree.link_dof.get(link)?)?;
         let forces = dirs.map(|d| Force::at_point(p, &d));
-        let off = self.buf.len();
-        self.buf.resize(off + 6 * nv, 0.0);
-        self.rhs3.clear();
-        self.rhs3.resize(nv, [0.0; 3]);
-        let block = &mut self.buf[off..off + 6 * nv];
-        for &i in std::iter::once(&first).chain(b.tree.anc.of(first)) {
-            let s = &b.kin.s[i];
-            let a = [s.dot(&forces[0]), s.dot(&forces[1]), s.dot(&forces[2])];
-            for (k, &ak) in a.iter().enumerate() {
-                block[2 * nv * k + i] = ak;
-            }
-            self.rhs3[i] = a;
-        }
-        b.factor.solve_path(&b.tree.anc, first, &mut self.rhs3);
-        for (k, chunk) in block.chunks_exact_mut(2 * nv).enumerate() {
-            for (w, x) in chunk[nv..].iter_mut().zip(&self.rhs3) {
-                *w = x[k];
-            }
-        }
-        Some([0, 1, 2].map(|c| Side {
-            robot,
-            off: off + 2 * nv * c,
-            nv,
-            jlen: first + 1,
-        }))
+        let s = &b.kin.s;
+        Some(self.path_sides(b, robot, first, |i| forces.map(|f| s[i].dot(&f))))
     }
 
     fn push_row(
@@ -215,10 +235,16 @@ impl Solver {
         rhs_wo_bias: f64,
         warm: f64,
     ) -> usize {
+        // J M̃⁻¹ Jᵀ = ỹᵀ D⁻¹ ỹ per side (as the dense form did, a row with both sides on one
+        // robot leaves out their cross term).
         let mut a = 0.0;
         for s in sides.iter().flatten() {
-            let (j, w) = self.buf[s.off..s.off + 2 * s.nv].split_at(s.nv);
-            a += j.iter().zip(w).map(|(x, y)| x * y).sum::<f64>();
+            let r = s.off..s.off + s.len;
+            a += self.yt[r.clone()]
+                .iter()
+                .zip(&self.yd[r])
+                .map(|(x, y)| x * y)
+                .sum::<f64>();
         }
         self.rows.push(Row {
             sides,
@@ -257,8 +283,8 @@ impl Solver {
         sides
     }
 
-    /// Builds the rows of this step's contacts and limits. `warm[i]` is the warm-start impulse
-    /// of contact `i` (normal, world tangent impulse).
+    /// Builds the rows of this step's contacts and limits at the bodies' free velocities.
+    /// `warm[i]` is the warm-start impulse of contact `i` (normal, world tangent impulse).
     pub(crate) fn build(
         &mut self,
         bodies: &[Body<'_>],
@@ -267,10 +293,19 @@ impl Solver {
         limits: &[LimitRow],
         p: &SolveParams,
     ) {
-        self.buf.clear();
+        self.yt.clear();
+        self.yd.clear();
         self.rows.clear();
         self.points.clear();
         self.limits.clear();
+        self.vfree.resize_with(bodies.len(), Vec::new);
+        self.xi.resize_with(bodies.len(), Vec::new);
+        for ((b, vfree), xi) in bodies.iter().zip(&mut self.vfree).zip(&mut self.xi) {
+            vfree.clear();
+            vfree.extend_from_slice(b.v);
+            xi.clear();
+            xi.resize(b.v.len(), 0.0);
+        }
         let inv_h = 1.0 / p.h;
         for (c, &(wn, wt)) in contacts.iter().zip(warm) {
             let soft = if c.ground { p.ground } else { p.robot };
@@ -294,76 +329,74 @@ impl Solver {
             let Some(b) = bodies.get(l.robot) else {
                 continue;
             };
-            let nv = b.tree.nv;
             let dof = b.tree.nroot + l.joint;
-            let off = self.buf.len();
-            self.buf.resize(off + 2 * nv, 0.0);
             let sign = if l.upper { -1.0 } else { 1.0 };
-            self.buf[off + dof] = sign;
-            self.rhs1.clear();
-            self.rhs1.resize(nv, [0.0]);
-            self.rhs1[dof] = [sign];
-            b.factor.solve_path(&b.tree.anc, dof, &mut self.rhs1);
-            for (w, x) in self.buf[off + nv..off + 2 * nv].iter_mut().zip(&self.rhs1) {
-                *w = x[0];
-            }
+            let [side] = self.path_sides::<1>(b, l.robot, dof, |i| {
+                [if i == dof { sign } else { 0.0 }, 0.0, 0.0]
+            });
             let rhs_wo_bias = l.dist.max(0.0) * inv_h;
             let bias = (p.limit.erp_inv_dt * l.dist).clamp(-p.max_corrective_velocity, 0.0);
-            let side = Some(Side {
-                robot: l.robot,
-                off,
-                nv,
-                jlen: dof + 1,
-            });
-            let row = self.push_row([side, None], rhs_wo_bias + bias, rhs_wo_bias, l.warm);
+            let row = self.push_row([Some(side), None], rhs_wo_bias + bias, rhs_wo_bias, l.warm);
             self.limits.push((row, p.limit.cfm_factor));
         }
     }
 
-    fn velocity(&self, bodies: &[Body<'_>], row: &Row) -> f64 {
+    /// J v of a row at the current impulses.
+    fn velocity(&self, row: &Row) -> f64 {
         let mut v = 0.0;
         for s in row.sides.iter().flatten() {
-            v += dot(
-                &self.buf[s.off..s.off + s.jlen],
-                &bodies[s.robot].v[..s.jlen],
-            );
+            v += s.jv + dot(&self.yt[s.off..s.off + s.len], &self.xi[s.robot][..s.len]);
         }
         v
     }
 
-    fn apply(&self, bodies: &mut [Body<'_>], row: usize, dl: f64) {
+    fn apply(&mut self, row: usize, dl: f64) {
         if dl == 0.0 {
             return;
         }
         for s in self.rows[row].sides.iter().flatten() {
-            let w = &self.buf[s.off + s.nv..s.off + 2 * s.nv];
-            for (v, w) in bodies[s.robot].v.iter_mut().zip(w) {
-                *v += w * dl;
+            let xi = &mut self.xi[s.robot][..s.len];
+            for (x, y) in xi.iter_mut().zip(&self.yd[s.off..s.off + s.len]) {
+                *x += y * dl;
             }
         }
     }
 
-    fn unilateral(&mut self, bodies: &mut [Body<'_>], r: usize, cfm: f64, bias: bool) {
-        let row = self.rows[r];
-        let rhs = if bias { row.rhs } else { row.rhs_wo_bias };
-        let dvel = self.velocity(bodies, &row) + rhs;
-        let new = (cfm * (row.lambda - row.inv_a * dvel)).max(0.0);
-        self.rows[r].lambda = new;
-        self.apply(bodies, r, new - row.lambda);
+    /// v = v_free + L⁻¹ ξ for every body.
+    fn write_velocities(&self, bodies: &mut [Body<'_>]) {
+        if self.rows.is_empty() {
+            return; // ξ = 0: v is the free velocity
+        }
+        for ((b, vfree), xi) in bodies.iter_mut().zip(&self.vfree).zip(&self.xi) {
+            b.v.copy_from_slice(xi);
+            b.factor.forward_substitute(&b.tree.anc, b.v);
+            for (v, f) in b.v.iter_mut().zip(vfree) {
+                *v += f;
+            }
+        }
     }
 
-    fn sweep(&mut self, bodies: &mut [Body<'_>], bias: bool) {
+    fn unilateral(&mut self, r: usize, cfm: f64, bias: bool) {
+        let row = self.rows[r];
+        let rhs = if bias { row.rhs } else { row.rhs_wo_bias };
+        let dvel = self.velocity(&row) + rhs;
+        let new = (cfm * (row.lambda - row.inv_a * dvel)).max(0.0);
+        self.rows[r].lambda = new;
+        self.apply(r, new - row.lambda);
+    }
+
+    fn sweep(&mut self, bias: bool) {
         for i in 0..self.limits.len() {
             let (r, cfm) = self.limits[i];
-            self.unilateral(bodies, r, cfm, bias);
+            self.unilateral(r, cfm, bias);
         }
         for i in 0..self.points.len() {
             let pr = self.points[i];
-            self.unilateral(bodies, pr.rows[0], pr.cfm, bias);
+            self.unilateral(pr.rows[0], pr.cfm, bias);
             let limit = pr.mu * self.rows[pr.rows[0]].lambda;
             let (r1, r2) = (self.rows[pr.rows[1]], self.rows[pr.rows[2]]);
-            let mut l1 = r1.lambda - r1.inv_a * self.velocity(bodies, &r1);
-            let mut l2 = r2.lambda - r2.inv_a * self.velocity(bodies, &r2);
+            let mut l1 = r1.lambda - r1.inv_a * self.velocity(&r1);
+            let mut l2 = r2.lambda - r2.inv_a * self.velocity(&r2);
             let norm = (l1 * l1 + l2 * l2).sqrt();
             if norm > limit {
                 let s = if norm > 0.0 { limit / norm } else { 0.0 };
@@ -372,27 +405,31 @@ impl Solver {
             }
             self.rows[pr.rows[1]].lambda = l1;
             self.rows[pr.rows[2]].lambda = l2;
-            self.apply(bodies, pr.rows[1], l1 - r1.lambda);
-            self.apply(bodies, pr.rows[2], l2 - r2.lambda);
+            self.apply(pr.rows[1], l1 - r1.lambda);
+            self.apply(pr.rows[2], l2 - r2.lambda);
         }
     }
 
-    /// Applies the warm-start impulses and runs the biased PGS sweeps.
+    /// Applies the warm-start impulses, runs the biased PGS sweeps and writes the bodies'
+    /// velocities (those the positions are integrated with).
     pub(crate) fn solve(&mut self, bodies: &mut [Body<'_>], p: &SolveParams) {
         for r in 0..self.rows.len() {
             let l = self.rows[r].lambda;
-            self.apply(bodies, r, l);
+            self.apply(r, l);
         }
         for _ in 0..p.iterations {
-            self.sweep(bodies, true);
+            self.sweep(true);
         }
+        self.write_velocities(bodies);
     }
 
-    /// Sweeps without the position bias (after the positions were integrated).
+    /// Sweeps without the position bias (after the positions were integrated) and writes the
+    /// end-of-step velocities.
     pub(crate) fn stabilize(&mut self, bodies: &mut [Body<'_>], p: &SolveParams) {
         for _ in 0..p.stabilization {
-            self.sweep(bodies, false);
+            self.sweep(false);
         }
+        self.write_velocities(bodies);
     }
 
     /// The impulse of each contact point (on collider 2, world frame).
