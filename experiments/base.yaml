@@ -284,11 +284,12 @@ env:
       - left_hand_link
       - right_hand_link
       - head_link
-  # Physics (rapier3d).
+  # Physics.
   sim:
-    # physics backend: rapier (rapier3d multibodies, the reference) | articulated (our
-    # tree-sparse dynamics with rapier's collision; 3-4x faster, see benchmarks/README.md)
-    backend: rapier
+    # physics backend: articulated (our tree-sparse dynamics with parry's contacts, ~7x
+    # faster) | rapier (rapier3d multibodies, the reference it is tested against; the -v0
+    # benchmark tasks pin it). See benchmarks/README.md.
+    backend: articulated
     dt: 0.005                     # physics step (s), the paper's
     decimation: 4                 # physics steps per control step (50 Hz policy)
     gravity: [0.0, 0.0, -9.81]

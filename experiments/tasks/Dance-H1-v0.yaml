@@ -14,3 +14,8 @@ data:
   clips: [dance_holding_hands_00, dance_holding_hands_01, dance_holding_hands_02, dance_holding_hands_03, dance_holding_hands_04]
 retarget:
   method: harmanoid
+# Pinned when the default physics backend became `articulated`: every -v0 task was frozen on
+# rapier (the definition, and so its hash, is unchanged).
+env:
+  sim:
+    backend: rapier

@@ -14,3 +14,8 @@ data:
   clips: [handshake_00, handshake_01, handshake_02, handshake_03, handshake_04, high_five_00, high_five_01, high_five_02, high_five_03, high_five_04]
 retarget:
   method: harmanoid
+# Pinned when the default physics backend became `articulated`: every -v0 task was frozen on
+# rapier (the definition, and so its hash, is unchanged).
+env:
+  sim:
+    backend: rapier

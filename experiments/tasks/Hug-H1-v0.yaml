@@ -14,3 +14,8 @@ data:
   clips: [hug_00, hug_01, hug_02, hug_03, hug_04]
 retarget:
   method: harmanoid
+# Pinned when the default physics backend became `articulated`: every -v0 task was frozen on
+# rapier (the definition, and so its hash, is unchanged).
+env:
+  sim:
+    backend: rapier

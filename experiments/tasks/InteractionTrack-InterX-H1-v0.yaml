@@ -17,3 +17,8 @@ data:
   clips: [Hug, Handshake, High-five, Link arms, Shoulder to shoulder, Dance, Push, Pat on back]
 retarget:
   method: harmanoid
+# Pinned when the default physics backend became `articulated`: every -v0 task was frozen on
+# rapier (the definition, and so its hash, is unchanged).
+env:
+  sim:
+    backend: rapier

@@ -14,3 +14,8 @@ data:
   clips: [linked_arms_00, linked_arms_01, linked_arms_02, linked_arms_03, linked_arms_04, shoulder_to_shoulder_00, shoulder_to_shoulder_01, shoulder_to_shoulder_02, shoulder_to_shoulder_03, shoulder_to_shoulder_04]
 retarget:
   method: harmanoid
+# Pinned when the default physics backend became `articulated`: every -v0 task was frozen on
+# rapier (the definition, and so its hash, is unchanged).
+env:
+  sim:
+    backend: rapier

@@ -221,6 +221,14 @@ impl TaskInfo {
         if let Some(obj) = retarget.as_object_mut() {
             obj.remove("cache_dir");
         }
+        // The -v0 tasks were frozen on rapier before `sim.backend` existed and pin it: rapier
+        // is left out of the definition so that their hashes stay; any other backend is in.
+        let mut env = serde_json::to_value(&e.env).unwrap_or(Value::Null);
+        if let Some(sim) = env.get_mut("sim").and_then(Value::as_object_mut)
+            && sim.get("backend").and_then(Value::as_str) == Some("rapier")
+        {
+            sim.remove("backend");
+        }
         let test = match self.test {
             TestSplit::Clips(c) => json!(c),
             TestSplit::InterxOfficial => json!("interx official splits/test.txt"),
@@ -231,7 +239,7 @@ impl TaskInfo {
             "data": data,
             "clips_digest": self.clips_digest(exp),
             "retarget": retarget,
-            "env": e.env,
+            "env": env,
             "test": test,
             "protocol": self.protocol,
         })

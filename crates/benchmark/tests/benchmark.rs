@@ -91,6 +91,22 @@ fn frozen_definitions_have_not_drifted() {
     }
 }
 
+#[test]
+fn the_physics_backend_is_part_of_a_definition_unless_it_is_the_frozen_rapier() {
+    let info = task("Handshake-H1-v0").expect("registered");
+    let rapier = info.load(&[]).expect("loads");
+    assert_eq!(rapier.definition_hash(), info.frozen_hash);
+    assert!(rapier.definition().pointer("/env/sim/backend").is_none());
+    let articulated = info
+        .load(&["env.sim.backend=articulated".to_owned()])
+        .expect("loads");
+    assert_eq!(
+        articulated.definition().pointer("/env/sim/backend"),
+        Some(&serde_json::json!("articulated"))
+    );
+    assert_ne!(articulated.definition_hash(), info.frozen_hash);
+}
+
 /// An Inter-X-shaped folder: three sequences (hug, handshake, wave) and the split files.
 fn fake_interx() -> tempfile::TempDir {
     let dir = tempfile::tempdir().expect("tmp");

@@ -12,27 +12,20 @@ use crate::error::SimError;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum BackendKind {
-    /// rapier3d's reduced-coordinate multibodies (the reference).
-    #[default]
+    /// rapier3d's reduced-coordinate multibodies (the reference the articulated backend is
+    /// tested against; the backend of every `-v0` benchmark task).
     Rapier,
-    /// Our tree-sparse articulated dynamics with rapier's collision pipeline.
+    /// Our tree-sparse articulated dynamics with parry's contact generation (the default:
+    /// about 7× faster than `rapier` on two touching H1, `benchmarks/README.md`).
+    #[default]
     Articulated,
-}
-
-impl BackendKind {
-    /// True for the default (`rapier`).
-    pub fn is_default(&self) -> bool {
-        *self == BackendKind::default()
-    }
 }
 
 /// Configuration of one scene.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SimConfig {
-    /// Physics backend (`rapier` | `articulated`). Not serialised at its default, so the
-    /// frozen benchmark task definitions written before the key existed keep their hashes.
-    #[serde(skip_serializing_if = "BackendKind::is_default")]
+    /// Physics backend (`articulated` | `rapier`).
     pub backend: BackendKind,
     /// Physics time step (s).
     pub dt: f64,
@@ -113,7 +106,7 @@ pub struct HealthLimits {
 impl Default for SimConfig {
     fn default() -> Self {
         SimConfig {
-            backend: BackendKind::Rapier,
+            backend: BackendKind::Articulated,
             dt: 0.005,
             decimation: 4,
             gravity: [0.0, 0.0, -9.81],
