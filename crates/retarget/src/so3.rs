@@ -6,10 +6,7 @@
 
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 
-/// The skew-symmetric matrix `[v]×`.
-pub fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
-    Matrix3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0)
-}
+pub use interplay_human::rotation::skew;
 
 /// `exp([φ]×)` as a unit quaternion.
 pub fn exp(phi: &Vector3<f64>) -> UnitQuaternion<f64> {
