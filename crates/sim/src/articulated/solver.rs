@@ -89,6 +89,17 @@ struct Row {
     lambda: f64,
 }
 
+/// A touched link's L⁻ᵀ basis: rows `basis_buf[off..off + len]` (DoFs `0..len`), and its
+/// spatial velocity at v_free, both in (ω, v) coordinates.
+#[derive(Clone, Copy, Debug)]
+struct LinkBasis {
+    robot: usize,
+    link: usize,
+    off: usize,
+    len: usize,
+    vel: [f64; 6],
+}
+
 /// One contact point: a normal row and two tangent rows.
 #[derive(Clone, Copy, Debug)]
 struct PointRows {
@@ -128,8 +139,12 @@ pub(crate) struct Solver {
     /// Per robot: the free velocity and ξ.
     vfree: Vec<Vec<f64>>,
     xi: Vec<Vec<f64>>,
+    /// The link bases of this step ([`Solver::link_basis`]) and their rows.
+    bases: Vec<LinkBasis>,
+    basis_buf: Vec<[f64; 6]>,
     /// Right-hand sides of the back substitutions.
-    rhs3: Vec<[f64; 3]>,
+    rhs6: Vec<[f64; 6]>,
+    rhs1: Vec<[f64; 1]>,
 }
 
 /// Solver settings for one step.
@@ -174,42 +189,64 @@ fn tangents(n: &Vector3<f64>) -> [Vector3<f64>; 2] {
 }
 
 impl Solver {
-    /// The sides of up to three rows on DoF `first`'s path of robot `robot`, whose Jacobian
-    /// entries on the path are given by `jac(i)` for each path DoF i (`K` rows used).
-    fn path_sides<const K: usize>(
-        &mut self,
-        b: &Body<'_>,
-        robot: usize,
-        first: usize,
-        jac: impl Fn(usize) -> [f64; 3],
-    ) -> [Side; K] {
-        let (nv, anc) = (b.tree.nv, &b.tree.anc);
-        self.rhs3.clear();
-        self.rhs3.resize(nv, [0.0; 3]);
-        let mut jv = [0.0; 3];
-        let path = || std::iter::once(first).chain(anc.of(first).iter().copied());
-        for i in path() {
-            let a = jac(i);
-            for k in 0..3 {
-                jv[k] += a[k] * b.v[i];
-            }
-            self.rhs3[i] = a;
+    /// The side of a joint-limit row: J = `sign` on DoF `dof` of robot `robot`.
+    fn limit_side(&mut self, b: &Body<'_>, robot: usize, dof: usize, sign: f64) -> Side {
+        let nv = b.tree.nv;
+        self.rhs1.clear();
+        self.rhs1.resize(nv, [0.0]);
+        self.rhs1[dof] = [sign];
+        b.factor
+            .back_substitute_path(&b.tree.anc, dof, &mut self.rhs1);
+        let off = self.yt.len();
+        for (i, y) in self.rhs1[..=dof].iter().enumerate() {
+            self.yt.push(y[0]);
+            self.yd.push(y[0] * b.factor.dinv(i));
         }
-        b.factor.back_substitute_path(anc, first, &mut self.rhs3);
-        let len = first + 1;
-        std::array::from_fn(|k| {
-            let off = self.yt.len();
-            for (i, y) in self.rhs3[..len].iter().enumerate() {
-                self.yt.push(y[k]);
-                self.yd.push(y[k] * b.factor.dinv(i));
+        Side {
+            robot,
+            off,
+            len: dof + 1,
+            jv: sign * b.v[dof],
+        }
+    }
+
+    /// The basis of link `link` of robot `robot` (computed on first use in a step): L⁻ᵀ
+    /// applied to the six coordinate columns of the link's motion subspaces on its path, and
+    /// the link's spatial velocity at v_free. A row of a force F on the link then has
+    /// ỹ = Σ_k F_k Y_k and J v_free = F · V: the back substitution is shared by every contact
+    /// point on the link (a foot has four to eight).
+    fn link_basis(&mut self, b: &Body<'_>, robot: usize, link: usize) -> Option<LinkBasis> {
+        if let Some(l) = self
+            .bases
+            .iter()
+            .find(|l| l.robot == robot && l.link == link)
+        {
+            return Some(*l);
+        }
+        let first = (*b.tree.link_dof.get(link)?)?;
+        let (nv, anc) = (b.tree.nv, &b.tree.anc);
+        self.rhs6.clear();
+        self.rhs6.resize(nv, [0.0; 6]);
+        let mut vel = [0.0; 6];
+        for i in std::iter::once(first).chain(anc.of(first).iter().copied()) {
+            let s = &b.kin.s[i];
+            let m = [s.w.x, s.w.y, s.w.z, s.v.x, s.v.y, s.v.z];
+            for k in 0..6 {
+                vel[k] += m[k] * b.v[i];
             }
-            Side {
-                robot,
-                off,
-                len,
-                jv: jv[k],
-            }
-        })
+            self.rhs6[i] = m;
+        }
+        b.factor.back_substitute_path(anc, first, &mut self.rhs6);
+        let basis = LinkBasis {
+            robot,
+            link,
+            len: first + 1,
+            off: self.basis_buf.len(),
+            vel,
+        };
+        self.basis_buf.extend_from_slice(&self.rhs6[..basis.len]);
+        self.bases.push(basis);
+        Some(basis)
     }
 
     /// The three rows' sides of unit forces `dirs` at world point `p` on a robot link.
@@ -222,10 +259,28 @@ impl Solver {
         dirs: &[Vector3<f64>; 3],
     ) -> Option<[Side; 3]> {
         let b = bodies.get(robot)?;
-        let first = (*b.tree.link_dof.get(link)?)?;
-        let forces = dirs.map(|d| Force::at_point(p, &d));
-        let s = &b.kin.s;
-        Some(self.path_sides(b, robot, first, |i| forces.map(|f| s[i].dot(&f))))
+        let basis = self.link_basis(b, robot, link)?;
+        let mut sides = [Side {
+            robot,
+            off: 0,
+            len: basis.len,
+            jv: 0.0,
+        }; 3];
+        for (side, d) in sides.iter_mut().zip(dirs) {
+            // The power pairing of motion (ω, v) with force (n, f) = (p × d, d).
+            let f = Force::at_point(p, d);
+            let f = [f.n.x, f.n.y, f.n.z, f.f.x, f.f.y, f.f.z];
+            let dot6 = |m: &[f64; 6]| (0..6).map(|k| m[k] * f[k]).sum::<f64>();
+            side.off = self.yt.len();
+            side.jv = dot6(&basis.vel);
+            let ys = &self.basis_buf[basis.off..basis.off + basis.len];
+            for (i, y6) in ys.iter().enumerate() {
+                let y = dot6(y6);
+                self.yt.push(y);
+                self.yd.push(y * b.factor.dinv(i));
+            }
+        }
+        Some(sides)
     }
 
     fn push_row(
@@ -295,6 +350,8 @@ impl Solver {
     ) {
         self.yt.clear();
         self.yd.clear();
+        self.bases.clear();
+        self.basis_buf.clear();
         self.rows.clear();
         self.points.clear();
         self.limits.clear();
@@ -331,9 +388,7 @@ impl Solver {
             };
             let dof = b.tree.nroot + l.joint;
             let sign = if l.upper { -1.0 } else { 1.0 };
-            let [side] = self.path_sides::<1>(b, l.robot, dof, |i| {
-                [if i == dof { sign } else { 0.0 }, 0.0, 0.0]
-            });
+            let side = self.limit_side(b, l.robot, dof, sign);
             let rhs_wo_bias = l.dist.max(0.0) * inv_h;
             let bias = (p.limit.erp_inv_dt * l.dist).clamp(-p.max_corrective_velocity, 0.0);
             let row = self.push_row([Some(side), None], rhs_wo_bias + bias, rhs_wo_bias, l.warm);
