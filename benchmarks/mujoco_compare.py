@@ -86,25 +86,50 @@ def target(joint: str, arms_up: bool) -> float:
     return 0.0
 
 
-def build(scene: str) -> tuple[mujoco.MjModel, np.ndarray, np.ndarray]:
-    """The scene's model, initial qpos and constant ctrl."""
+def build(
+    scene: str,
+    actuation: dict[str, dict[str, float]] | None = None,
+    fixed_base: bool = False,
+    floor: bool = True,
+) -> tuple[mujoco.MjModel, np.ndarray, np.ndarray]:
+    """The scene's model, initial qpos and constant ctrl.
+
+    `actuation` (interplay joint name -> kp, kd, effort, armature, damping, default), as
+    `crates/sim/examples/physics_probe.rs` prints it, replaces the gains, effort limits,
+    armature, damping and pose of this script (`benchmarks/mujoco_physics.py` uses it, so both
+    simulators run one actuation table). `fixed_base` welds the pelvis in place (no free joint);
+    `floor` adds the ground plane.
+    """
     robots, arms_up = SCENES[scene]
     world = mujoco.MjSpec()
     world.option.timestep = 0.005
     world.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
-    world.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_PLANE, size=[20, 20, 0.1])
+    if floor:
+        world.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_PLANE, size=[20, 20, 0.1])
     for i, (x, yaw) in enumerate(robots):
         child = mujoco.MjSpec.from_file(h1_path())
         for key in list(child.keys):
             child.delete(key)
+        if fixed_base:
+            child.delete(child.body("pelvis").first_joint())
         frame = world.worldbody.add_frame(
             pos=[x, 0, 0], quat=[np.cos(yaw / 2), 0, 0, np.sin(yaw / 2)]
         )
         frame.attach_body(child.body("pelvis"), f"r{i}_", "")
+    # MuJoCo joint names are "r<i>_" + interplay's name without "_joint".
+    row = (lambda joint: actuation[f"{joint}_joint"]) if actuation else None
+    if row:
+        for j in world.joints:
+            if j.type == mujoco.mjtJoint.mjJNT_HINGE:
+                r = row(j.name.split("_", 1)[1])
+                j.armature = r["armature"]
+                j.damping = [r["damping"], 0.0, 0.0]  # linear damping; no higher-order terms
     for act in world.actuators:
         joint = act.target.split("_", 1)[1]
-        kp, kd = gains(joint)
-        effort = act.ctrlrange[1]
+        if row:
+            kp, kd, effort = row(joint)["kp"], row(joint)["kd"], row(joint)["effort"]
+        else:
+            (kp, kd), effort = gains(joint), act.ctrlrange[1]
         act.set_to_position(kp=kp, kv=kd)
         act.ctrllimited = False
         act.forcelimited = True
@@ -116,7 +141,8 @@ def build(scene: str) -> tuple[mujoco.MjModel, np.ndarray, np.ndarray]:
     for a in range(model.nu):
         jid = model.actuator_trnid[a, 0]
         name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, jid).split("_", 1)[1]
-        qpos[model.jnt_qposadr[jid]] = ctrl[a] = target(name, arms_up)
+        q = row(name)["default"] if row else target(name, arms_up)
+        qpos[model.jnt_qposadr[jid]] = ctrl[a] = q
     data.qpos[:] = qpos
     mujoco.mj_forward(model, data)
     lift = -lowest_collision_point(model, data)
