@@ -6,7 +6,8 @@ and the per-env PettingZoo path, against the raw Rust env (`interplay bench env`
 Each path steps the same `n_envs` quickstart scenes with zero actions for `--steps` control
 steps after `--warmup` steps. "raw" is the same env stepped by a Rust loop with no Python in
 between (observations and rewards included); overhead = 1 - path / raw. The
-`interplay bench env` figure (the CLI benchmark's own default scenes) is printed for reference.
+`interplay bench env` figures (the quickstart experiment's env, each physics backend) are
+printed for reference.
 """
 
 from __future__ import annotations
@@ -67,12 +68,12 @@ def bench_raw(n_envs: int, steps: int, warmup: int) -> float:
     return n_envs * steps / env._env.bench_raw(steps)
 
 
-def bench_cli(n_envs: int, steps: int, threads: int) -> dict:
-    """``interplay bench env --json`` (the Rust benchmark's own scenes) in a subprocess."""
+def bench_cli(n_envs: int, threads: int) -> list[dict]:
+    """``interplay bench env --json`` (the quickstart experiment's env) in a subprocess."""
     cmd = [sys.executable, "-m", "interplay.cli", "bench", "env", "--n-envs", str(n_envs)]
-    cmd += ["--steps", str(steps), "--threads", str(threads), "--json"]
+    cmd += ["--seconds", "2", "--threads", str(threads), "--json"]
     out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
-    return json.loads(out)
+    return [json.loads(line) for line in out.splitlines() if line.startswith("{")]
 
 
 def main() -> None:
@@ -85,7 +86,7 @@ def main() -> None:
     if args.threads:
         os.environ["RAYON_NUM_THREADS"] = str(args.threads)
     threads = args.threads or os.cpu_count() or 1
-    cli = bench_cli(args.n_envs, args.steps, threads)
+    cli = bench_cli(args.n_envs, threads)
     raw = bench_raw(args.n_envs, args.steps, args.warmup)
     vec = bench_vecenv(args.n_envs, args.steps, args.warmup)
     pz = bench_pettingzoo(args.n_envs, args.steps, args.warmup)
@@ -94,7 +95,8 @@ def main() -> None:
     rows = [("raw Rust env (same scenes)", raw), ("interplay.VecEnv", vec), ("PettingZoo ParallelEnv x n", pz)]
     for name, v in rows:
         print(f"{name:<34}{v:>10.0f}{100 * (1 - v / raw):>9.1f}%")
-    print(f"interplay bench env (its own scenes): {cli['env_steps_per_s']:.0f} env steps/s")
+    for row in cli:
+        print(f"interplay bench env ({row['backend']}): {row['env_steps_per_s']:.0f} env steps/s")
 
 
 if __name__ == "__main__":

@@ -188,21 +188,8 @@ struct RetargetArgs {
 enum BenchCommand {
     /// Physics throughput of the standard H1 scenes (compare: benchmarks/mujoco_compare.py).
     Sim(bench_sim::BenchSimOpts),
-    /// Env control steps/s (observations + rewards + terminations) vs raw physics of the same scenes.
-    Env {
-        /// Parallel scenes.
-        #[arg(long, default_value_t = 4)]
-        n_envs: usize,
-        /// Control steps per measurement.
-        #[arg(long, default_value_t = 150)]
-        steps: usize,
-        /// Threads (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// Print JSON.
-        #[arg(long)]
-        json: bool,
-    },
+    /// Training-env steps/s of an experiment (default: the quickstart) on each physics backend.
+    Env(bench_env::BenchEnvOpts),
     /// Per-frame mesh–mesh contact query (compare: benchmarks/trimesh_compare.py).
     Contacts,
     /// Retargeting frames/s per method on the built-in library.
@@ -413,13 +400,8 @@ fn run(cli: Cli) -> Result<(), Failure> {
             train_cmd::report(&grid, summary.as_deref()).map_err(Failure::input)?
         ),
         Command::Bench(BenchCommand::Sim(opts)) => print!("{}", bench_sim::bench_sim(&opts)?),
-        Command::Bench(BenchCommand::Env {
-            n_envs,
-            steps,
-            threads,
-            json,
-        }) => {
-            print!("{}", bench_env::bench_env(n_envs, steps, threads, json)?);
+        Command::Bench(BenchCommand::Env(opts)) => {
+            print!("{}", bench_env::bench_env(&opts).map_err(Failure::input)?);
         }
         Command::Bench(BenchCommand::Contacts) => print!("{}", motion_cmd::bench_contacts()?),
         Command::Bench(BenchCommand::Retarget) => print!("{}", retarget_cmd::bench_retarget()?),
