@@ -27,6 +27,11 @@ retarget:
     motion_fit: {foot_level: 1.0}
 env:
   episode_s: 4.0
+  # rapier, not the default articulated backend: with this recipe on the articulated backend
+  # the robots track better (E_MPJPE 36-55 mm) but one is pushed over at the handshake
+  # (2.7-3.1 s) on most seeds; on rapier both stand through the clip on seeds 0-2
+  # (docs/training.md, section 5).
+  sim: {backend: rapier}
   # Residual actions around the reference joints: a zero action already tracks them.
   action: {offset: reference}
   reset:
