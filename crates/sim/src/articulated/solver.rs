@@ -4,13 +4,14 @@
 //! Each constraint row is a sparse Jacobian J, non-zero only on the DoFs between the touched
 //! link and its robot's root (one block per robot side). With M̃ = Lᵀ D L the factor of the
 //! implicit-PD mass matrix ([`super::dynamics`]), a row keeps ỹ = L⁻ᵀ Jᵀ, which stays on the
-//! same path (one back substitution; the three rows of a contact point together). The solver
-//! does not update the velocity itself but ξ, with v = v_free + L⁻¹ ξ: an impulse δ on a row
-//! adds D⁻¹ ỹ δ to ξ, and the row's velocity is J v_free + ỹ · ξ, so every PGS update touches
-//! the DoFs up to the touched link's own only (ancestors precede descendants: 11 of the H1's
-//! 25 for a left foot; stored densely, as contiguous loops vectorize and gathers do not), and
-//! the dense v is formed once after the sweeps by one forward substitution. These are the same iterates as PGS on v with the
-//! dense responses M̃⁻¹ Jᵀ, in other variables.
+//! same path: one 6-column back substitution per touched link gives the basis every contact
+//! row on that link combines ([`Solver::link_basis`]). The solver does not update the
+//! velocity itself but ξ, with v = v_free + L⁻¹ ξ: an impulse δ on a row adds D⁻¹ ỹ δ to ξ,
+//! and the row's velocity is J v_free + ỹ · ξ, so every PGS update touches the DoFs up to the
+//! touched link's own only (ancestors precede descendants: 11 of the H1's 25 for a left foot;
+//! stored densely, as contiguous loops vectorize and gathers do not), and the dense v is
+//! formed once after the sweeps by one forward substitution. These are the same iterates as
+//! PGS on v with the dense responses M̃⁻¹ Jᵀ, in other variables.
 //!
 //! Softness follows rapier's soft constraints with the `SolverConfig` coefficients: the normal
 //! row asks for a relative normal velocity `max(d, 0)/h + clamp(erp/h · d, −v_max, 0)` and its
