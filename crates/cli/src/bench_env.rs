@@ -73,12 +73,7 @@ pub struct BenchEnvRow {
 
 /// Runs the benchmark; returns a table, or JSON lines with `json`.
 pub fn bench_env(opts: &BenchEnvOpts) -> anyhow::Result<String> {
-    let backends = match opts.backend.as_deref() {
-        None => vec![BackendKind::Rapier, BackendKind::Articulated],
-        Some("rapier") => vec![BackendKind::Rapier],
-        Some("articulated") => vec![BackendKind::Articulated],
-        Some(other) => bail!("unknown backend `{other}` (rapier, articulated)"),
-    };
+    let backends = crate::bench_sim::backends_arg(opts.backend.as_deref())?;
     if !(opts.seconds.is_finite() && opts.seconds >= 0.0) {
         bail!("--seconds must be finite and >= 0, got {}", opts.seconds);
     }

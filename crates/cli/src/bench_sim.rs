@@ -54,13 +54,7 @@ pub fn bench_sim(opts: &BenchSimOpts) -> anyhow::Result<String> {
             bail!("unknown scene `{name}` (one_h1, two_h1_apart, two_h1_touch)");
         }
     }
-    if let Some(name) = &opts.backend {
-        bench.backends = match name.as_str() {
-            "rapier" => vec![BackendKind::Rapier],
-            "articulated" => vec![BackendKind::Articulated],
-            _ => bail!("unknown backend `{name}` (rapier, articulated)"),
-        };
-    }
+    bench.backends = backends_arg(opts.backend.as_deref())?;
     if let Some(v) = opts.substeps {
         bench.config.solver.substeps = v;
     }
@@ -85,4 +79,15 @@ pub fn bench_sim(opts: &BenchSimOpts) -> anyhow::Result<String> {
         cfg.solver.pgs_iterations,
         format_table(&results)
     ))
+}
+
+/// The backends a `--backend` argument of the bench commands names (none: both, rapier
+/// first, measured in the same run).
+pub(crate) fn backends_arg(name: Option<&str>) -> anyhow::Result<Vec<BackendKind>> {
+    Ok(match name {
+        None => vec![BackendKind::Rapier, BackendKind::Articulated],
+        Some("rapier") => vec![BackendKind::Rapier],
+        Some("articulated") => vec![BackendKind::Articulated],
+        Some(other) => bail!("unknown backend `{other}` (rapier, articulated)"),
+    })
 }
