@@ -28,6 +28,11 @@ echo "== Benchmark baselines =="
 cargo build --release --locked -p interplay-cli
 ./target/release/interplay benchmark baselines --check
 
+echo "== Learning regression =="
+# A short clip where the untrained policy falls and 150 PPO iterations make both robots
+# go through (experiments/regression/learning.yaml).
+scripts/learning_check.sh
+
 echo "== Python package =="
 python3 -m venv .venv
 .venv/bin/python -m pip install --quiet --upgrade pip
