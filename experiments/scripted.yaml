@@ -31,11 +31,20 @@
 extends: quickstart.yaml
 name: scripted
 description: The quickstart's PPO recipe on the scripted handshake-reach pair.
+# The quickstart's 2026-12-17 changes (stiffer ankles, anchor terms, the 0.25 lean
+# termination, the articulated backend, 64 envs) are undone here: the smoke runs of the
+# tests and the measurements above use the recipe as it was, and the scripted pair's legs
+# stand in the default pose anyway.
+robot: {joints: null}
 data:
   source: scripted
   clips: [all]
   max_frames: null
 env:
   clips: {clip: reach_hands}
+  rewards: {anchor_ori: null, anchor_pos: null}
+  terminations: {anchor_orientation: 0.8}
+  sim: {backend: rapier}
 run:
   iterations: 300
+  n_envs: 32

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The CI-sized learning regression test (docs/training.md): train
 # experiments/regression/learning.yaml with the release CLI into a temporary folder and
-# check that the untrained policy fails there while the trained one succeeds and tracks
-# better. Needs `cargo build --release -p interplay-cli` first (scripts/test.sh does it).
+# check that the untrained policy fails there while the trained one succeeds. (E_MPJPE is
+# printed, not compared: the untrained episodes end early, so theirs averages fewer
+# frames.) Needs `cargo build --release -p interplay-cli` first (scripts/test.sh does it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=$(mktemp -d)
@@ -24,8 +25,6 @@ if before["success_rate"] > 0.25:
     failures.append("the untrained policy already succeeds: the clip no longer tests learning")
 if after["success_rate"] < 0.75:
     failures.append("the trained policy's success is below 0.75")
-if not after["mpjpe_mm"] < before["mpjpe_mm"]:
-    failures.append("training did not lower E_MPJPE")
 for f in failures:
     print("learning check failed:", f)
 sys.exit(1 if failures else 0)
