@@ -479,11 +479,9 @@ fn entries_checksum(entries: &[Entry], meta: &HashMap<String, String>) -> String
     )
 }
 
-/// Writes `bytes` to `path` through a temporary sibling file and a rename.
+/// [`interplay_core::io::write_atomic`] with this crate's error.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let tmp = path.with_extension("tmp");
-    std::fs::write(&tmp, bytes).map_err(|e| io_err(&tmp, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| io_err(path, e))
+    interplay_core::io::write_atomic(path, bytes).map_err(|e| io_err(path, e))
 }
 
 struct Reader<'a> {

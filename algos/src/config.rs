@@ -150,6 +150,9 @@ impl Default for PpoConfig {
     }
 }
 
+/// The widest hidden layer accepted (a 65536 × 65536 f32 layer is already 16 GiB).
+pub const MAX_HIDDEN_WIDTH: usize = 65_536;
+
 impl PpoConfig {
     /// Checks value ranges; the error names the key.
     pub fn validate(&self) -> Result<()> {
@@ -183,6 +186,20 @@ impl PpoConfig {
         if self.clip_coef.is_nan() || self.clip_coef <= 0.0 {
             return bad("clip_coef", "must be > 0");
         }
+        // A zero width has no weights to split (the MLP's row chunks would be empty); a
+        // huge one allocates until the machine runs out of memory.
+        let widths = [
+            ("network.actor_hidden", &self.network.actor_hidden),
+            ("network.critic_hidden", &self.network.critic_hidden),
+        ];
+        for (key, widths) in widths {
+            if widths.iter().any(|&w| w == 0 || w > MAX_HIDDEN_WIDTH) {
+                return bad(
+                    key,
+                    &format!("every width must be in 1..={MAX_HIDDEN_WIDTH}, got {widths:?}"),
+                );
+            }
+        }
         Ok(())
     }
 }
@@ -208,5 +225,19 @@ mod tests {
             ..PpoConfig::default()
         };
         assert!(bad.validate().unwrap_err().to_string().contains("`gamma`"));
+    }
+
+    #[test]
+    fn zero_or_huge_hidden_widths_are_errors() {
+        for widths in [vec![0], vec![64, 0], vec![MAX_HIDDEN_WIDTH + 1]] {
+            let mut c = PpoConfig::default();
+            c.network.actor_hidden = widths.clone();
+            let e = c.validate().expect_err("actor");
+            assert!(e.to_string().contains("network.actor_hidden"), "{e}");
+            let mut c = PpoConfig::default();
+            c.network.critic_hidden = widths;
+            let e = c.validate().expect_err("critic");
+            assert!(e.to_string().contains("network.critic_hidden"), "{e}");
+        }
     }
 }

@@ -1,5 +1,7 @@
 //! Metrics files: `metrics.jsonl` (one JSON object per iteration, appended) and `metrics.csv`
-//! (rewritten atomically each iteration with the union of all keys seen so far as columns).
+//! (written by the `csv` crate, so a metric name with a comma, quote or newline is quoted;
+//! one row appended per iteration, and the file rewritten atomically only when a new metric
+//! appears, since its columns are the union of all keys seen so far).
 //! [`MetricsLogger::resume`] keeps the rows of a previous (killed) run up to a checkpoint's
 //! iteration and drops the rest, including a partial last line.
 
@@ -8,6 +10,9 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use crate::checkpoint::write_atomic;
+
+/// Columns of `metrics.csv`, in file order.
+type Columns = Vec<String>;
 use crate::error::{AlgoError, Result};
 
 /// Writes metrics of successive iterations.
@@ -16,6 +21,8 @@ pub struct MetricsLogger {
     csv: PathBuf,
     rows: Vec<BTreeMap<String, f64>>,
     keys: BTreeSet<String>,
+    /// The columns `metrics.csv` has on disk.
+    written: Columns,
 }
 
 impl MetricsLogger {
@@ -30,6 +37,7 @@ impl MetricsLogger {
             csv: dir.join("metrics.csv"),
             rows: vec![],
             keys: BTreeSet::new(),
+            written: Columns::new(),
         })
     }
 
@@ -68,7 +76,7 @@ impl MetricsLogger {
             log.rows.push(row);
         }
         write_atomic(&log.jsonl, kept.as_bytes())?;
-        write_atomic(&log.csv, log.csv_text().as_bytes())?;
+        log.rewrite_csv()?;
         Ok(log)
     }
 
@@ -104,26 +112,66 @@ impl MetricsLogger {
         })?;
         self.keys.extend(row.keys().cloned());
         self.rows.push(row);
-        write_atomic(&self.csv, self.csv_text().as_bytes())
+        if self.keys.len() == self.written.len() {
+            self.append_csv_row()
+        } else {
+            self.rewrite_csv()
+        }
     }
 
-    fn csv_text(&self) -> String {
-        let keys: Vec<&String> = self.keys.iter().collect();
-        let mut s = keys
-            .iter()
-            .map(|k| k.as_str())
-            .collect::<Vec<_>>()
-            .join(",");
-        s.push('\n');
-        for row in &self.rows {
-            let cells: Vec<String> = keys
-                .iter()
-                .map(|k| row.get(*k).map_or(String::new(), |v| v.to_string()))
-                .collect();
-            s.push_str(&cells.join(","));
-            s.push('\n');
+    fn csv_err(&self, e: csv::Error) -> AlgoError {
+        AlgoError::Io {
+            path: self.csv.clone(),
+            source: std::io::Error::other(e),
         }
-        s
+    }
+
+    fn record(columns: &Columns, row: &BTreeMap<String, f64>) -> Vec<String> {
+        columns
+            .iter()
+            .map(|k| row.get(k).map_or(String::new(), |v| v.to_string()))
+            .collect()
+    }
+
+    /// Appends the newest row (the columns are unchanged).
+    fn append_csv_row(&self) -> Result<()> {
+        let Some(row) = self.rows.last() else {
+            return Ok(());
+        };
+        let file = std::fs::OpenOptions::new()
+            .append(true)
+            .open(&self.csv)
+            .map_err(|source| AlgoError::Io {
+                path: self.csv.clone(),
+                source,
+            })?;
+        let mut w = csv::Writer::from_writer(file);
+        w.write_record(Self::record(&self.written, row))
+            .map_err(|e| self.csv_err(e))?;
+        w.flush().map_err(|source| AlgoError::Io {
+            path: self.csv.clone(),
+            source,
+        })
+    }
+
+    /// Writes the whole file with the current columns (atomically).
+    fn rewrite_csv(&mut self) -> Result<()> {
+        let columns: Columns = self.keys.iter().cloned().collect();
+        let mut w = csv::Writer::from_writer(Vec::new());
+        if !columns.is_empty() {
+            w.write_record(&columns).map_err(|e| self.csv_err(e))?;
+        }
+        for row in &self.rows {
+            w.write_record(Self::record(&columns, row))
+                .map_err(|e| self.csv_err(e))?;
+        }
+        let bytes = w.into_inner().map_err(|e| AlgoError::Io {
+            path: self.csv.clone(),
+            source: e.into_error(),
+        })?;
+        write_atomic(&self.csv, &bytes)?;
+        self.written = columns;
+        Ok(())
     }
 }
 
@@ -162,6 +210,27 @@ mod tests {
             csv,
             "charts/episodic_return,iteration,losses/policy_loss\n,0,0.5\n-3,1,NaN\n"
         );
+        Ok(())
+    }
+
+    #[test]
+    fn csv_quotes_odd_names_and_appends_rows() -> Result<()> {
+        let dir = tempfile::tempdir().map_err(|source| AlgoError::Io {
+            path: "tmp".into(),
+            source,
+        })?;
+        let mut log = MetricsLogger::new(dir.path())?;
+        let odd = "rewards/a,b \"c\"\nd".to_string();
+        for it in 1..=3 {
+            log.log(it, &BTreeMap::from([(odd.clone(), 1.0)]))?;
+        }
+        let text = std::fs::read_to_string(dir.path().join("metrics.csv")).expect("csv");
+        let mut r = csv::Reader::from_reader(text.as_bytes());
+        let header: Vec<String> = r.headers().expect("header").iter().map(str::to_owned).collect();
+        assert_eq!(header, vec!["iteration".to_string(), odd]);
+        let rows: Vec<csv::StringRecord> = r.records().map(|x| x.expect("row")).collect();
+        assert_eq!(rows.len(), 3);
+        assert_eq!(&rows[2][0], "3");
         Ok(())
     }
 

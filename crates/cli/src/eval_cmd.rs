@@ -78,6 +78,9 @@ pub fn eval(
     video: bool,
     set: &[String],
 ) -> Result<String> {
+    if episodes == Some(0) {
+        anyhow::bail!("--episodes must be >= 1 (an evaluation of no episodes has no success rate)");
+    }
     let t = resolve_target(target)?;
     let exp = load_run(&t.run_dir, clips, set)?;
     let out = out.map_or_else(|| t.run_dir.join("eval"), Path::to_owned);

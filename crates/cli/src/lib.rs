@@ -87,6 +87,10 @@ enum Command {
         /// Run id (directory name); default `seed<k>`.
         #[arg(long)]
         run_id: Option<String>,
+        /// Replace the run already in the run directory (without `--resume`), or resume it
+        /// although its config changed (the run then keeps both configs).
+        #[arg(long)]
+        force: bool,
     },
     /// Evaluate a run's policy (newest valid checkpoint, or the one given): metrics per
     /// category into `eval.json`, and one GIF per clip.
@@ -282,7 +286,7 @@ where
         }
     };
     match run(cli) {
-        Ok(()) => 0,
+        Ok(text) => write_stdout(&text),
         Err(f) => {
             eprintln!("error: {:#}", f.error);
             f.code
@@ -290,18 +294,37 @@ where
     }
 }
 
-fn run(cli: Cli) -> Result<(), Failure> {
+/// Writes a command's output. A reader that closed early (`interplay ... | head -1`) is not
+/// an error: the rest is dropped and the exit code stays 0.
+fn write_stdout(text: &str) -> u8 {
+    use std::io::Write;
+    let mut stdout = std::io::stdout().lock();
+    match stdout.write_all(text.as_bytes()).and_then(|()| stdout.flush()) {
+        Ok(()) => 0,
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => 0,
+        Err(e) => {
+            eprintln!("error: cannot write to stdout: {e}");
+            1
+        }
+    }
+}
+
+/// Appends `line` and a newline.
+fn outln(out: &mut String, line: &str) {
+    out.push_str(line);
+    out.push('\n');
+}
+
+/// Runs the command; returns what it prints on stdout.
+fn run(cli: Cli) -> Result<String, Failure> {
+    let mut printed = String::new();
     match cli.command {
         Command::Config(ConfigCommand::Show(a)) => {
-            print!(
-                "{}",
-                config_cmd::show(&a.file, &a.set, a.json).map_err(Failure::input)?
+            printed.push_str(&config_cmd::show(&a.file, &a.set, a.json).map_err(Failure::input)?
             );
         }
         Command::Config(ConfigCommand::Check(a)) => {
-            println!(
-                "{}",
-                config_cmd::check(&a.file, &a.set).map_err(Failure::input)?
+            outln(&mut printed, &config_cmd::check(&a.file, &a.set).map_err(Failure::input)?
             );
         }
         Command::Robot(RobotCommand::Info { target, json }) => {
@@ -313,28 +336,26 @@ fn run(cli: Cli) -> Result<(), Failure> {
             } else {
                 robot_cmd::info(&target).map_err(Failure::input)?
             };
-            println!("{text}");
+            outln(&mut printed, &text);
         }
         Command::Motion(MotionCommand::List { dir }) => {
-            print!(
-                "{}",
-                motion_cmd::list(dir.as_deref()).map_err(Failure::input)?
+            printed.push_str(&motion_cmd::list(dir.as_deref()).map_err(Failure::input)?
             );
         }
         Command::Motion(MotionCommand::Info { clip }) => {
-            print!("{}", motion_cmd::info(&clip).map_err(Failure::input)?);
+            printed.push_str(&motion_cmd::info(&clip).map_err(Failure::input)?);
         }
         Command::Motion(MotionCommand::Export { clip, out }) => {
             motion_cmd::export(&clip, &out).map_err(Failure::input)?;
-            println!("wrote {}", out.display());
+            outln(&mut printed, &format!("wrote {}", out.display()));
         }
         Command::Learners => {
             for k in interplay_experiment::learner::learners() {
-                println!("{:<18} {}", k.name, k.about);
+                outln(&mut printed, &format!("{:<18} {}", k.name, k.about));
             }
         }
         Command::Contacts { clip } => {
-            print!("{}", motion_cmd::contacts(&clip).map_err(Failure::input)?)
+            printed.push_str(&motion_cmd::contacts(&clip).map_err(Failure::input)?)
         }
         Command::Retarget(a) => {
             let progress = std::io::IsTerminal::is_terminal(&std::io::stderr());
@@ -345,8 +366,9 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 a.params.as_deref(),
                 a.max_frames,
                 progress,
-            )?;
-            print!("{text}");
+            )
+            .map_err(Failure::input)?;
+            printed.push_str(&text);
         }
         Command::Render {
             target,
@@ -364,18 +386,24 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 (width, height),
             )
             .map_err(Failure::input)?;
-            println!("{text}");
+            outln(&mut printed, &text);
         }
         Command::Train {
             file,
             resume,
             set,
             run_id,
+            force,
         } => {
-            let text =
-                train_cmd::train(file.as_deref(), &set, run_id.as_deref(), resume.as_deref())
-                    .map_err(Failure::input)?;
-            print!("{text}");
+            let text = train_cmd::train(
+                file.as_deref(),
+                &set,
+                run_id.as_deref(),
+                resume.as_deref(),
+                force,
+            )
+            .map_err(Failure::input)?;
+            printed.push_str(&text);
         }
         Command::Eval {
             target,
@@ -394,7 +422,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 &set,
             )
             .map_err(Failure::input)?;
-            print!("{text}");
+            printed.push_str(&text);
         }
         Command::Grid {
             file,
@@ -403,29 +431,35 @@ fn run(cli: Cli) -> Result<(), Failure> {
             workers,
             force,
         } => {
-            print!(
-                "{}",
-                train_cmd::grid(&file, &set, dry_run, workers, force).map_err(Failure::input)?
-            );
+            let grid = train_cmd::grid(&file, &set, dry_run, workers, force)
+                .map_err(Failure::input)?;
+            if grid.failed > 0 {
+                // The table first (which cells failed, and why), then the exit code.
+                write_stdout(&grid.text);
+                let what = if dry_run { "invalid" } else { "failed" };
+                return Err(Failure {
+                    code: if dry_run { 2 } else { 1 },
+                    error: anyhow::anyhow!("{} of {} cells {what}", grid.failed, grid.cells),
+                });
+            }
+            printed.push_str(&grid.text);
         }
-        Command::Report { grid, summary } => print!(
-            "{}",
-            train_cmd::report(&grid, summary.as_deref()).map_err(Failure::input)?
+        Command::Report { grid, summary } => printed.push_str(&train_cmd::report(&grid, summary.as_deref()).map_err(Failure::input)?
         ),
-        Command::Bench(BenchCommand::Sim(opts)) => print!("{}", bench_sim::bench_sim(&opts)?),
+        Command::Bench(BenchCommand::Sim(opts)) => printed.push_str(&bench_sim::bench_sim(&opts)?),
         Command::Bench(BenchCommand::Env {
             n_envs,
             steps,
             threads,
             json,
         }) => {
-            print!("{}", bench_env::bench_env(n_envs, steps, threads, json)?);
+            printed.push_str(&bench_env::bench_env(n_envs, steps, threads, json)?);
         }
-        Command::Bench(BenchCommand::Contacts) => print!("{}", motion_cmd::bench_contacts()?),
-        Command::Bench(BenchCommand::Retarget) => print!("{}", retarget_cmd::bench_retarget()?),
-        Command::Benchmark(cmd) => print!("{}", benchmark_cmd::run(&cmd).map_err(Failure::input)?),
+        Command::Bench(BenchCommand::Contacts) => printed.push_str(&motion_cmd::bench_contacts()?),
+        Command::Bench(BenchCommand::Retarget) => printed.push_str(&retarget_cmd::bench_retarget()?),
+        Command::Benchmark(cmd) => printed.push_str(&benchmark_cmd::run(&cmd).map_err(Failure::input)?),
     }
-    Ok(())
+    Ok(printed)
 }
 
 /// Logs go to stderr; `INTERPLAY_LOG` (or `RUST_LOG`) sets the filter, default `info`.

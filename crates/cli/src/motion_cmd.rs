@@ -103,11 +103,11 @@ pub fn export(clip: &str, out: &Path) -> anyhow::Result<()> {
 /// Per-frame contact summary between the two people, on the built-in body.
 pub fn contacts(clip: &str) -> anyhow::Result<String> {
     let c = load_any(clip)?;
-    let lines = contact_lines(&c);
+    let lines = contact_lines(&c)?;
     Ok(lines.join("\n") + "\n")
 }
 
-fn contact_lines(c: &TwoPersonClip) -> Vec<String> {
+fn contact_lines(c: &TwoPersonClip) -> anyhow::Result<Vec<String>> {
     let body = BuiltinBody::shared();
     let topo = MeshTopology::of_body(body);
     let mut det = ContactDetector::new(topo.clone(), topo, DEFAULT_EPS);
@@ -124,7 +124,9 @@ fn contact_lines(c: &TwoPersonClip) -> Vec<String> {
     for t in 0..c.num_frames() {
         let a = body.pose(&shaped[0], &c.persons[0].frames[t]);
         let b = body.pose(&shaped[1], &c.persons[1].frames[t]);
-        let f = det.detect(&a.vertices, &b.vertices);
+        let f = det
+            .try_detect(&a.vertices, &b.vertices)
+            .map_err(|e| anyhow::anyhow!("{}: frame {t}: {e}", c.name))?;
         let mut parts: BTreeMap<(&str, &str), usize> = BTreeMap::new();
         for p in &f.parts {
             *parts
@@ -147,7 +149,7 @@ fn contact_lines(c: &TwoPersonClip) -> Vec<String> {
             }
         ));
     }
-    lines
+    Ok(lines)
 }
 
 /// Times the per-frame contact query on two deforming built-in bodies (see

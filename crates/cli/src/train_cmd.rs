@@ -4,7 +4,7 @@ use std::path::Path;
 
 use anyhow::Context;
 use interplay_experiment::report::{ReportSpec, write_plots, write_report};
-use interplay_experiment::run::{prepare_run_dir, run_dir};
+use interplay_experiment::run::{OpenRun, RunState, RunStatus, open_run, run_dir, write_status};
 use interplay_experiment::train::{TrainSettings, train_experiment_with};
 use interplay_experiment::{GridOptions, load_grid, run_grid};
 
@@ -16,7 +16,11 @@ pub fn train(
     overrides: &[String],
     run_id: Option<&str>,
     resume: Option<&Path>,
+    force: bool,
 ) -> anyhow::Result<String> {
+    if let Some(id) = run_id {
+        interplay_core::io::check_name(id).map_err(|e| anyhow::anyhow!("--run-id {e}"))?;
+    }
     let (exp, dir) = match (file, resume) {
         (_, Some(d)) if !d.as_os_str().is_empty() => {
             let cfg = d.join("config.resolved.yaml");
@@ -44,20 +48,39 @@ pub fn train(
     // A benchmark task file trains on its train split and ends with the task's protocol.
     let task = interplay_benchmark::runner::as_task(&exp)?;
     let exp = task.as_ref().map_or(exp, |t| t.train.clone());
-    warn_if_config_changed(&exp, &dir, resume.is_some());
-    prepare_run_dir(&exp, &dir)
-        .with_context(|| format!("cannot write run directory {}", dir.display()))?;
+    // The experiment validated above; only now is the run directory touched.
+    let how = OpenRun {
+        resume: resume.is_some(),
+        force,
+    };
+    let _lock = open_run(&exp, &dir, how)?;
     let settings = TrainSettings {
         progress: std::io::IsTerminal::is_terminal(&std::io::stderr()),
         resume: resume.is_some(),
     };
-    let threads = exp.experiment.run.threads;
+    let threads = interplay_experiment::run::clamp_threads(exp.experiment.run.threads);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()?;
-    let mut summary = pool
-        .install(|| train_experiment_with(&exp, &dir, &settings))
-        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    // status.json as a grid cell has it, so a later grid or train sees how the run ended.
+    let start = std::time::Instant::now();
+    let status = |state| RunStatus {
+        config_hash: exp.config.hash(),
+        seconds: start.elapsed().as_secs_f64(),
+        state,
+    };
+    write_status(&dir, &status(RunState::Running))?;
+    let result = pool.install(|| train_experiment_with(&exp, &dir, &settings));
+    let state = match &result {
+        Ok(summary) => RunState::Completed {
+            summary: summary.clone(),
+        },
+        Err(e) => RunState::Failed {
+            error: e.to_string(),
+        },
+    };
+    write_status(&dir, &status(state))?;
+    let mut summary = result.map_err(|e| anyhow::anyhow!("{e}"))?;
     if let Some(t) = &task {
         let result = pool.install(|| interplay_benchmark::runner::evaluate_run(t, &dir))?;
         if let Some(obj) = summary.as_object_mut() {
@@ -80,19 +103,14 @@ pub fn train(
     ))
 }
 
-/// A resumed run whose config hash changed (e.g. more iterations) still resumes; say so.
-fn warn_if_config_changed(exp: &interplay_experiment::LoadedExperiment, dir: &Path, resume: bool) {
-    let Ok(old) = std::fs::read_to_string(dir.join("config.hash")) else {
-        return;
-    };
-    let new = exp.config.hash();
-    if resume && old.trim() != new {
-        tracing::warn!(
-            "{}: the config changed since the run started (hash {} -> {new}); resuming anyway",
-            dir.display(),
-            old.trim()
-        );
-    }
+/// What `interplay grid` prints, and how many cells failed (dry run: were invalid).
+pub struct GridText {
+    /// One line per cell (and the report table after a run).
+    pub text: String,
+    /// Cells in the grid.
+    pub cells: usize,
+    /// Cells that failed or (dry run) did not validate.
+    pub failed: usize,
 }
 
 /// Lists (dry run) or runs a grid; returns one line per cell.
@@ -102,18 +120,26 @@ pub fn grid(
     dry_run: bool,
     workers: usize,
     force: bool,
-) -> anyhow::Result<String> {
+) -> anyhow::Result<GridText> {
     let grid = load_grid(file, overrides)?;
     let mut out = format!("grid `{}`: {} cells\n", grid.spec.name, grid.cells.len());
+    let mut failed = 0;
     if dry_run {
         for cell in &grid.cells {
             let check = match grid.load_cell(cell) {
                 Ok(_) => "ok".to_string(),
-                Err(e) => format!("INVALID: {e}"),
+                Err(e) => {
+                    failed += 1;
+                    format!("INVALID: {e}")
+                }
             };
             out.push_str(&format!("  {:<48} {check}\n", cell.id));
         }
-        return Ok(out);
+        return Ok(GridText {
+            text: out,
+            cells: grid.cells.len(),
+            failed,
+        });
     }
     let options = GridOptions {
         workers,
@@ -122,6 +148,7 @@ pub fn grid(
     };
     let outcomes = run_grid(&grid, &interplay_benchmark::BenchmarkRunner, &options);
     for o in &outcomes {
+        failed += usize::from(o.status == "failed");
         out.push_str(&format!(
             "  {:<48} {:<9} {:>8.1} s\n",
             o.id, o.status, o.seconds
@@ -139,7 +166,11 @@ pub fn grid(
             out.push_str(&table.to_markdown());
         }
     }
-    Ok(out)
+    Ok(GridText {
+        text: out,
+        cells: grid.cells.len(),
+        failed,
+    })
 }
 
 /// Writes `<grid>.report.md` / `.csv` and the `.curves.png` / `.success.png` plots beside a

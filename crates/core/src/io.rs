@@ -1,38 +1,188 @@
-//! File writes that never leave a half-written file behind.
+//! File I/O rules shared by every crate: writes that never leave a half-written file
+//! behind, names from users or files that cannot leave their folder, and reads with a size
+//! limit.
 
-use std::io::Write;
+use std::fs::File;
+use std::io::{BufWriter, Read, Write};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Writes `bytes` to `path` atomically: a temporary file in the same directory is
 /// written, flushed to disk and renamed over `path`. A crash leaves either the old
 /// file or the new one, never a torn mix.
 pub fn write_atomic(path: impl AsRef<Path>, bytes: impl AsRef<[u8]>) -> std::io::Result<()> {
-    let path = path.as_ref();
-    let tmp = temp_sibling(path);
-    let result = (|| {
-        let mut file = std::fs::File::create(&tmp)?;
-        file.write_all(bytes.as_ref())?;
-        file.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
+    write_atomic_with(path, |w| w.write_all(bytes.as_ref()))
 }
 
-/// `dir/.name.tmp-<pid>`: hidden, in the same directory so the rename stays on one filesystem.
+/// [`write_atomic`] for content produced by a writer (an encoder, a serializer).
+pub fn write_atomic_with(
+    path: impl AsRef<Path>,
+    write: impl FnOnce(&mut BufWriter<File>) -> std::io::Result<()>,
+) -> std::io::Result<()> {
+    let mut file = AtomicFile::create(path)?;
+    let mut w = BufWriter::new(file.writer()?);
+    write(&mut w)?;
+    w.flush()?;
+    drop(w);
+    file.commit()
+}
+
+/// A file being written atomically: everything goes to a hidden temporary sibling, and
+/// [`AtomicFile::commit`] syncs it and renames it over the target. Dropped without a commit
+/// (an error, a panic), the temporary file is removed and the target is untouched.
+#[derive(Debug)]
+pub struct AtomicFile {
+    path: PathBuf,
+    tmp: PathBuf,
+    file: Option<File>,
+}
+
+impl AtomicFile {
+    /// Starts writing `path` (its directory must exist).
+    pub fn create(path: impl AsRef<Path>) -> std::io::Result<Self> {
+        let path = path.as_ref().to_path_buf();
+        let tmp = temp_sibling(&path);
+        let file = File::create(&tmp)?;
+        Ok(Self {
+            path,
+            tmp,
+            file: Some(file),
+        })
+    }
+
+    /// A handle to the temporary file, for writers that must own theirs (encoders).
+    pub fn writer(&self) -> std::io::Result<File> {
+        match &self.file {
+            Some(f) => f.try_clone(),
+            None => Err(std::io::Error::other("file already committed")),
+        }
+    }
+
+    /// The file this will become.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Flushes the data to disk and renames the temporary file over the target. Writers
+    /// handed out by [`AtomicFile::writer`] must be flushed first.
+    pub fn commit(mut self) -> std::io::Result<()> {
+        let file = self
+            .file
+            .take()
+            .ok_or_else(|| std::io::Error::other("file already committed"))?;
+        file.sync_all()?;
+        drop(file);
+        std::fs::rename(&self.tmp, &self.path)
+    }
+}
+
+impl Drop for AtomicFile {
+    fn drop(&mut self) {
+        if self.file.take().is_some() {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+    }
+}
+
+/// `dir/.name.tmp-<pid>-<n>`: hidden, in the same directory so the rename stays on one
+/// filesystem, and unique per process and call so two threads never share one.
 fn temp_sibling(path: &Path) -> PathBuf {
+    static NEXT: AtomicU64 = AtomicU64::new(0);
     let name = path
         .file_name()
         .map_or_else(|| "file".into(), |n| n.to_string_lossy().into_owned());
-    let tmp = format!(".{name}.tmp-{}", std::process::id());
+    let n = NEXT.fetch_add(1, Ordering::Relaxed);
+    let tmp = format!(".{name}.tmp-{}-{n}", std::process::id());
     path.with_file_name(tmp)
+}
+
+/// The longest name [`check_name`] accepts.
+pub const MAX_NAME_LEN: usize = 128;
+
+/// Checks that `name` (a run id, a file stem given by a user) is one plain path component:
+/// not empty, not `.` or `..`, no path separator, no NUL or control characters, at most
+/// [`MAX_NAME_LEN`] bytes. Joined to a folder it therefore stays inside that folder.
+pub fn check_name(name: &str) -> Result<(), String> {
+    let reason = if name.is_empty() {
+        "must not be empty"
+    } else if name == "." || name == ".." {
+        "must not be `.` or `..`"
+    } else if name.contains(['/', '\\']) {
+        "must not contain a path separator"
+    } else if name.chars().any(char::is_control) {
+        "must not contain control characters"
+    } else if name.len() > MAX_NAME_LEN {
+        "is too long (at most 128 bytes)"
+    } else {
+        return Ok(());
+    };
+    Err(format!("`{}` {reason}", name.escape_debug()))
+}
+
+/// `name` made into one safe file name, for names that come from data files (clip names):
+/// every character other than ASCII letters, digits, `-`, `_` and `.` becomes `_`, leading
+/// dots too (no hidden files, no `..`), and the result is at most [`MAX_NAME_LEN`] bytes.
+/// Names that are already safe are unchanged.
+pub fn safe_file_name(name: &str) -> String {
+    let mut out: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.') {
+                c
+            } else {
+                '_'
+            }
+        })
+        .take(MAX_NAME_LEN)
+        .collect();
+    let dots = out.len() - out.trim_start_matches('.').len();
+    out.replace_range(..dots, &"_".repeat(dots));
+    if out.is_empty() {
+        out.push('_');
+    }
+    out
+}
+
+/// Reads a regular file of at most `max_bytes` as UTF-8. Devices, FIFOs and folders are
+/// refused before reading (`/dev/zero` would never end), and so is a larger file.
+pub fn read_to_string_limited(path: &Path, max_bytes: u64) -> std::io::Result<String> {
+    let meta = std::fs::metadata(path)?;
+    if !meta.is_file() {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            "not a regular file",
+        ));
+    }
+    let too_big = || {
+        std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!("larger than the limit of {max_bytes} bytes"),
+        )
+    };
+    if meta.len() > max_bytes {
+        return Err(too_big());
+    }
+    // The file may grow between the check and the read: read one byte past the limit.
+    let mut text = String::new();
+    File::open(path)?
+        .take(max_bytes + 1)
+        .read_to_string(&mut text)?;
+    if text.len() as u64 > max_bytes {
+        return Err(too_big());
+    }
+    Ok(text)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn names(dir: &Path) -> Vec<std::ffi::OsString> {
+        std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect()
+    }
 
     #[test]
     fn replaces_content_and_leaves_no_temp_file() {
@@ -41,11 +191,7 @@ mod tests {
         write_atomic(&path, b"old").unwrap();
         write_atomic(&path, b"new").unwrap();
         assert_eq!(std::fs::read(&path).unwrap(), b"new");
-        let names: Vec<_> = std::fs::read_dir(dir.path())
-            .unwrap()
-            .map(|e| e.unwrap().file_name())
-            .collect();
-        assert_eq!(names.len(), 1, "{names:?}");
+        assert_eq!(names(dir.path()).len(), 1);
     }
 
     #[test]
@@ -54,5 +200,53 @@ mod tests {
         let path = dir.path().join("absent/status.json");
         assert!(write_atomic(&path, b"x").is_err());
         assert!(!dir.path().join("absent").exists());
+    }
+
+    #[test]
+    fn a_failed_write_leaves_the_old_file_and_no_temp_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("a.bin");
+        write_atomic(&path, b"old").unwrap();
+        let err = write_atomic_with(&path, |w| {
+            w.write_all(b"partial")?;
+            Err(std::io::Error::other("encoder failed"))
+        });
+        assert!(err.is_err());
+        assert_eq!(std::fs::read(&path).unwrap(), b"old");
+        assert_eq!(names(dir.path()).len(), 1);
+        // An uncommitted AtomicFile is removed on drop.
+        drop(AtomicFile::create(dir.path().join("b.bin")).unwrap());
+        assert_eq!(names(dir.path()).len(), 1);
+    }
+
+    #[test]
+    fn names_stay_one_component() {
+        for bad in ["", ".", "..", "../x", "a/b", "a\\b", "/abs", "a\nb", "a\0b"] {
+            assert!(check_name(bad).is_err(), "{bad:?}");
+        }
+        assert!(check_name(&"x".repeat(129)).is_err());
+        for good in ["seed0", "lr_3e-4", "run.2"] {
+            assert!(check_name(good).is_ok(), "{good}");
+        }
+        assert_eq!(safe_file_name("handshake_00"), "handshake_00");
+        assert_eq!(safe_file_name("../../../x"), "___.._.._x");
+        assert_eq!(safe_file_name("/etc/passwd"), "_etc_passwd");
+        assert_eq!(safe_file_name(""), "_");
+        assert_eq!(safe_file_name(".."), "__");
+        for s in ["../../../x", "/etc/passwd", "..", "a/../../b"] {
+            assert!(check_name(&safe_file_name(s)).is_ok(), "{s}");
+        }
+    }
+
+    #[test]
+    fn limited_reads_refuse_devices_and_large_files() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("a.yaml");
+        std::fs::write(&path, "x: 1\n").unwrap();
+        assert_eq!(read_to_string_limited(&path, 100).unwrap(), "x: 1\n");
+        assert!(read_to_string_limited(&path, 3).is_err());
+        assert!(read_to_string_limited(dir.path(), 100).is_err());
+        #[cfg(unix)]
+        assert!(read_to_string_limited(Path::new("/dev/zero"), 100).is_err());
     }
 }

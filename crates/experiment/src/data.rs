@@ -199,7 +199,8 @@ pub fn retarget_clip(
     let hash = input_hash(ctx, method, params, &clip);
     let (name, category) = (clip.name.clone(), clip.category.clone());
     let key = format!("{}-{}", method.name(), &hash[..16]);
-    let final_dir = cache.map(|c| c.join(&name));
+    // The name comes from the clip file: one safe component, so the cache stays in its folder.
+    let final_dir = cache.map(|c| c.join(interplay_core::io::safe_file_name(&name)));
     if let Some(dir) = &final_dir {
         let npz = dir.join(format!("{key}.npz"));
         if npz.exists() {

@@ -92,6 +92,9 @@ pub fn evaluate(
     episodes: usize,
     video: Option<&VideoRecorder>,
 ) -> Result<Evaluation, RunnerError> {
+    if episodes == 0 {
+        return Err("an evaluation needs at least one episode".into());
+    }
     let start = Instant::now();
     let mut out = StepOutput::new(env.spec());
     env.set_recording(true);

@@ -78,11 +78,21 @@ pub fn from_config(config: Config) -> Result<LoadedExperiment, ExperimentError> 
 impl LoadedExperiment {
     /// Checks what the types cannot: the robot loads, the run section is usable and the learner
     /// is registered and accepts its params.
+    ///
+    /// This is the one check `config check`, grid dry runs and `train` share: whatever
+    /// `train` would reject for its config is rejected here, before any run directory or
+    /// cache is touched. Errors name the file and line where the key was set.
     pub fn validate(&self) -> Result<(), ExperimentError> {
         self.robot()?;
-        if self.experiment.run.seeds.is_empty() {
-            return Err(self.invalid("run.seeds", "give at least one seed".into()));
-        }
+        self.validate_run()?;
+        self.validate_data()?;
+        self.experiment.env.validate().map_err(|e| self.env_error(e))?;
+        self.experiment.algo.validate().map_err(|e| match e {
+            interplay_algos::error::AlgoError::Config { key, msg } => {
+                self.invalid(&format!("algo.{key}"), msg)
+            }
+            other => self.invalid("algo", other.to_string()),
+        })?;
         let section = &self.experiment.learner;
         learner::learner_kind(&section.name).map_err(|e| self.invalid("learner.name", e))?;
         // Every settings section belongs to a registered learner and passes its check, so a
@@ -94,6 +104,80 @@ impl LoadedExperiment {
             (kind.check)(params).map_err(|e| self.invalid(&key, e))?;
         }
         Ok(())
+    }
+
+    fn validate_run(&self) -> Result<(), ExperimentError> {
+        let run = &self.experiment.run;
+        if run.seeds.is_empty() {
+            return Err(self.invalid("run.seeds", "give at least one seed".into()));
+        }
+        if !(1..=MAX_N_ENVS).contains(&run.n_envs) {
+            return Err(self.invalid(
+                "run.n_envs",
+                format!("must be in 1..={MAX_N_ENVS}, got {}", run.n_envs),
+            ));
+        }
+        if let Some(available) = available_memory_bytes() {
+            let need = run.n_envs as u64 * MIN_BYTES_PER_ENV;
+            if need > available {
+                return Err(self.invalid(
+                    "run.n_envs",
+                    format!(
+                        "{} scenes need at least {} MiB, more than the {} MiB of memory available",
+                        run.n_envs,
+                        need >> 20,
+                        available >> 20
+                    ),
+                ));
+            }
+        }
+        if run.eval_episodes == 0 {
+            return Err(self.invalid(
+                "run.eval_episodes",
+                "must be >= 1 (an evaluation of no episodes has no success rate)".into(),
+            ));
+        }
+        Ok(())
+    }
+
+    fn validate_data(&self) -> Result<(), ExperimentError> {
+        let data = &self.experiment.data;
+        if data.max_frames == Some(0) {
+            return Err(self.invalid(
+                "data.max_frames",
+                "must be >= 1 (or null for whole clips)".into(),
+            ));
+        }
+        if matches!(data.source, DataSource::Clips | DataSource::Interx) {
+            let Some(path) = &data.path else {
+                return Err(self.invalid(
+                    "data.source",
+                    "data.source clips / interx needs data.path (the dataset folder)".into(),
+                ));
+            };
+            let dir = self.resolve("data.path", path);
+            if !dir.is_dir() {
+                return Err(self.invalid(
+                    "data.path",
+                    format!("{}: not a folder", dir.display()),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// An env-section error at the key it names (`env.rewards.pos.sigma`, `env.sim.dt`).
+    fn env_error(&self, e: interplay_envs::EnvsError) -> ExperimentError {
+        match e {
+            interplay_envs::EnvsError::Config { key, message } => {
+                self.invalid(&format!("env.{key}"), message)
+            }
+            interplay_envs::EnvsError::Sim(interplay_sim::SimError::InvalidParameter {
+                key,
+                message,
+            }) => self.invalid(&format!("env.{key}"), message),
+            other => self.invalid("env", other.to_string()),
+        }
     }
 
     /// Loads the robot the experiment names (built-in, or URDF + robot config files), with
@@ -148,9 +232,35 @@ impl LoadedExperiment {
     }
 }
 
-/// An [`ExperimentError::Invalid`] pointing at where `key_path` was set (or at the file).
+/// The most scenes one run may have.
+pub const MAX_N_ENVS: usize = 16_384;
+
+/// A lower bound of the memory one scene takes (two robots' physics, buffers, rollouts), so an
+/// `n_envs` that cannot fit is refused before anything is allocated.
+const MIN_BYTES_PER_ENV: u64 = 1 << 20;
+
+/// `MemAvailable` of `/proc/meminfo` (Linux), if readable.
+fn available_memory_bytes() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    kib.checked_mul(1024)
+}
+
+/// An [`ExperimentError::Invalid`] pointing at where `key_path` was set: the key itself, or
+/// its nearest ancestor that a file or `--set` set (or the file).
 pub(crate) fn invalid_at(config: &Config, key_path: &str, message: String) -> ExperimentError {
-    let origin = config.origin(key_path).map_or_else(
+    let mut path = key_path;
+    let found = loop {
+        if let Some(o) = config.origin(path) {
+            break Some(o);
+        }
+        match path.rsplit_once('.') {
+            Some((parent, _)) => path = parent,
+            None => break None,
+        }
+    };
+    let origin = found.map_or_else(
         || config.source().display().to_string(),
         ToString::to_string,
     );

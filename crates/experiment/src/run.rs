@@ -6,6 +6,14 @@
 //! `completed` with the same config hash is skipped on the next grid run; one that says
 //! `running` (killed) or `failed` with the same hash continues from its newest valid
 //! checkpoint ([`Runner::resume`]) unless the grid runs with `force`.
+//!
+//! Run-directory rules ([`open_run`], used by `train` and by grid cells; see
+//! `docs/reliability.md`): a writer holds an exclusive lock on `run.lock` for as long as it
+//! writes (a second writer fails at once; the lock dies with its process, so `kill -9`
+//! leaves nothing to clean up); a new run never replaces a directory that holds a run unless
+//! forced (then the old contents are removed first); a resume whose config differs from the
+//! run's in more than [`RESUME_FREE_KEYS`] is refused unless forced, and a resume with any
+//! change keeps the previous config beside the new one as `config.<old hash>.yaml`.
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
@@ -109,6 +117,197 @@ pub fn run_dir(experiment: &LoadedExperiment, run_id: &str) -> PathBuf {
         .join(run_id)
 }
 
+/// Keys a resume may change without `--force`: they do not change what the run computed so
+/// far (more iterations continue the same run; thread counts do not change the numbers).
+pub const RESUME_FREE_KEYS: [&str; 2] = ["run.iterations", "run.threads"];
+
+/// How [`open_run`] treats a directory that already holds a run.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct OpenRun {
+    /// Continue the run that is there.
+    pub resume: bool,
+    /// Replace the run that is there (without `resume`), or resume it with a changed config.
+    pub force: bool,
+}
+
+/// An exclusive hold on a run directory (its `run.lock`), released on drop or process exit.
+#[derive(Debug)]
+pub struct RunLock {
+    _file: std::fs::File,
+}
+
+/// Why a run directory cannot be opened.
+#[derive(Debug, thiserror::Error)]
+pub enum RunDirError {
+    /// Creating, locking, reading or clearing the directory failed.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file or folder.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// Another process holds the lock.
+    #[error("{}: another process is writing this run (it holds {}); wait for it or use another --run-id", dir.display(), dir.join(LOCK_FILE).display())]
+    Locked {
+        /// The run directory.
+        dir: PathBuf,
+    },
+    /// The directory holds a run and neither resume nor force was asked for.
+    #[error("{}: holds a run already ({state}); `--resume` continues it, `--force` replaces it, or choose another `--run-id`", dir.display())]
+    Exists {
+        /// The run directory.
+        dir: PathBuf,
+        /// Its `status.json` state, or `started` when there is none.
+        state: String,
+    },
+    /// A resume whose config changed in keys that matter.
+    #[error("{}: the config changed since the run started ({keys}); its checkpoints do not match it. `--force` resumes anyway (the run then keeps both configs), or start a new run with another `--run-id`", dir.display())]
+    Changed {
+        /// The run directory.
+        dir: PathBuf,
+        /// The changed keys.
+        keys: String,
+    },
+}
+
+/// The lock file of a run directory.
+pub const LOCK_FILE: &str = "run.lock";
+
+/// Opens `dir` for writing the run of `experiment` under the run-directory rules (module
+/// docs): takes the lock, refuses or clears an existing run, keeps a previous config, and
+/// writes the resolved config and its hash. Call it after the experiment validated: nothing
+/// of an existing run is touched before.
+pub fn open_run(
+    experiment: &LoadedExperiment,
+    dir: &Path,
+    how: OpenRun,
+) -> Result<RunLock, RunDirError> {
+    let io = |path: &Path| {
+        let path = path.to_owned();
+        move |source| RunDirError::Io { path, source }
+    };
+    std::fs::create_dir_all(dir).map_err(io(dir))?;
+    let lock_path = dir.join(LOCK_FILE);
+    let file = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&lock_path)
+        .map_err(io(&lock_path))?;
+    match file.try_lock() {
+        Ok(()) => {}
+        Err(std::fs::TryLockError::WouldBlock) => {
+            return Err(RunDirError::Locked {
+                dir: dir.to_owned(),
+            });
+        }
+        Err(std::fs::TryLockError::Error(e)) => return Err(io(&lock_path)(e)),
+    }
+    let lock = RunLock { _file: file };
+    let old_hash = std::fs::read_to_string(dir.join("config.hash"))
+        .ok()
+        .map(|h| h.trim().to_owned());
+    let new_hash = experiment.config.hash();
+    match (&old_hash, how.resume) {
+        (None, _) => {}
+        (Some(_), false) if !how.force => {
+            let state = match read_status(dir).map(|s| s.state) {
+                Some(RunState::Completed { .. }) => "completed",
+                Some(RunState::Running) => "running or killed",
+                Some(RunState::Failed { .. }) => "failed",
+                None => "started",
+            };
+            return Err(RunDirError::Exists {
+                dir: dir.to_owned(),
+                state: state.into(),
+            });
+        }
+        (Some(_), false) => clear_run_dir(dir)?,
+        (Some(old), true) if *old != new_hash => {
+            let keys = changed_keys(dir, experiment);
+            let free = keys.iter().all(|k| RESUME_FREE_KEYS.contains(&k.as_str()));
+            if !(free || how.force) {
+                return Err(RunDirError::Changed {
+                    dir: dir.to_owned(),
+                    keys: keys.join(", "),
+                });
+            }
+            // Both configs stay: the one the run started with under its hash.
+            let from = dir.join("config.resolved.yaml");
+            let to = dir.join(format!("config.{}.yaml", &old[..old.len().min(12)]));
+            if from.is_file() && !to.exists() {
+                std::fs::rename(&from, &to).map_err(io(&to))?;
+            }
+            tracing::warn!(
+                "{}: resuming with a changed config ({}); the previous one is kept as {}",
+                dir.display(),
+                keys.join(", "),
+                to.display()
+            );
+        }
+        (Some(_), true) => {}
+    }
+    prepare_run_dir(experiment, dir).map_err(io(dir))?;
+    Ok(lock)
+}
+
+/// Removes everything of a run directory but its lock (a forced new run starts empty, so no
+/// checkpoint or metrics row of the old run is mistaken for one of the new).
+fn clear_run_dir(dir: &Path) -> Result<(), RunDirError> {
+    let io = |path: PathBuf| move |source| RunDirError::Io { path, source };
+    for entry in std::fs::read_dir(dir).map_err(io(dir.to_owned()))? {
+        let entry = entry.map_err(io(dir.to_owned()))?;
+        let path = entry.path();
+        if entry.file_name() == LOCK_FILE {
+            continue;
+        }
+        let removed = if entry.file_type().is_ok_and(|t| t.is_dir()) {
+            std::fs::remove_dir_all(&path)
+        } else {
+            std::fs::remove_file(&path)
+        };
+        removed.map_err(io(path))?;
+    }
+    Ok(())
+}
+
+/// The dotted keys whose values differ between the run's stored config and `experiment`'s
+/// (`config` when the stored one cannot be read).
+fn changed_keys(dir: &Path, experiment: &LoadedExperiment) -> Vec<String> {
+    let stored = interplay_core::config::Config::load(dir.join("config.resolved.yaml"));
+    let Ok(stored) = stored else {
+        return vec!["config".into()];
+    };
+    let mut keys = Vec::new();
+    diff_keys("", stored.value(), experiment.config.value(), &mut keys);
+    if keys.is_empty() {
+        keys.push("config".into());
+    }
+    keys
+}
+
+fn diff_keys(prefix: &str, a: &Value, b: &Value, out: &mut Vec<String>) {
+    match (a, b) {
+        (Value::Object(x), Value::Object(y)) => {
+            let mut names: Vec<&String> = x.keys().chain(y.keys()).collect();
+            names.sort();
+            names.dedup();
+            for k in names {
+                let key = if prefix.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{prefix}.{k}")
+                };
+                let null = Value::Null;
+                diff_keys(&key, x.get(k).unwrap_or(&null), y.get(k).unwrap_or(&null), out);
+            }
+        }
+        _ if a != b => out.push(prefix.to_owned()),
+        _ => {}
+    }
+}
+
 /// Creates the run directory and writes the resolved config and its hash.
 pub fn prepare_run_dir(experiment: &LoadedExperiment, dir: &Path) -> std::io::Result<()> {
     std::fs::create_dir_all(dir)?;
@@ -124,7 +323,8 @@ pub fn read_status(dir: &Path) -> Option<RunStatus> {
     serde_json::from_str(&text).ok()
 }
 
-fn write_status(dir: &Path, status: &RunStatus) -> std::io::Result<()> {
+/// Writes `status.json` (atomically).
+pub fn write_status(dir: &Path, status: &RunStatus) -> std::io::Result<()> {
     let text = serde_json::to_string_pretty(status).map_err(std::io::Error::other)?;
     write_atomic(dir.join("status.json"), text)
 }
@@ -164,6 +364,18 @@ pub fn run_grid(grid: &Grid, runner: &dyn Runner, options: &GridOptions) -> Vec<
 
 fn available_threads() -> usize {
     std::thread::available_parallelism().map_or(1, usize::from)
+}
+
+/// `run.threads` as used: 0 stays 0 (every core); more threads than cores are clamped to the
+/// core count (`run.threads: 100000` would spawn that many threads for nothing). The results
+/// do not depend on the thread count.
+pub fn clamp_threads(threads: usize) -> usize {
+    let cores = available_threads();
+    if threads > cores {
+        tracing::warn!("run.threads = {threads} is more than the {cores} cores; using {cores}");
+        return cores;
+    }
+    threads
 }
 
 fn run_cell(
@@ -212,9 +424,14 @@ fn run_cell(
         seconds,
         state,
     };
-    if let Err(e) = prepare_run_dir(&experiment, &dir)
-        .and_then(|()| write_status(&dir, &status(RunState::Running, 0.0)))
-    {
+    // A run of another config there (another grid's cell of the same name) is not replaced
+    // unless forced; the lock keeps two grids off one cell.
+    let how = OpenRun { resume, force };
+    let _lock = match open_run(&experiment, &dir, how) {
+        Ok(lock) => lock,
+        Err(e) => return failed(Some(dir.clone()), e.to_string()),
+    };
+    if let Err(e) = write_status(&dir, &status(RunState::Running, 0.0)) {
         return failed(
             Some(dir.clone()),
             format!("{}: cannot write run directory: {e}", dir.display()),

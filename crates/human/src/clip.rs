@@ -11,6 +11,23 @@ use crate::rotation::{axis_angle, rodrigues, slerp};
 use crate::skeleton::{NUM_BODY_JOINTS, mirror_joint};
 use nalgebra::{Matrix3, Vector3};
 
+/// Bounds [`TwoPersonClip::validate`] checks. Generous for real motion capture; what lies
+/// beyond is a broken file, and would make skinning overflow or lose all precision.
+pub mod limits {
+    /// Lowest frame rate, frames/s.
+    pub const MIN_FPS: f64 = 1e-3;
+    /// Highest frame rate, frames/s (motion capture runs at up to a few hundred).
+    pub const MAX_FPS: f64 = 10_000.0;
+    /// Largest |β| (SMPL shapes lie within about ±5).
+    pub const MAX_BETA: f64 = 100.0;
+    /// Largest axis-angle component, rad (a few turns; datasets stay within ±2π).
+    pub const MAX_ROTATION: f64 = 100.0;
+    /// Largest root translation component, m.
+    pub const MAX_TRANSLATION: f64 = 10_000.0;
+    /// Most frames a resampled clip may have (over 9 hours at 30 fps).
+    pub const MAX_FRAMES: usize = 1_000_000;
+}
+
 /// One person's motion.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PersonMotion {
@@ -46,13 +63,20 @@ impl TwoPersonClip {
         (self.num_frames().saturating_sub(1)) as f64 / self.fps
     }
 
-    /// Checks frame counts, fps and finiteness.
+    /// Checks frame counts, fps and that every value is finite and physically plausible
+    /// (bounds in [`limits`]): a clip that passes skins to finite meshes, so contacts and
+    /// retargeting never meet a NaN.
     pub fn validate(&self) -> Result<()> {
         let ctx = format!("clip `{}`", self.name);
-        if !(self.fps.is_finite() && self.fps > 0.0) {
+        if !(self.fps.is_finite() && self.fps >= limits::MIN_FPS && self.fps <= limits::MAX_FPS) {
             return Err(HumanError::invalid(
                 ctx,
-                format!("fps must be positive, got {}", self.fps),
+                format!(
+                    "fps must be in [{}, {}], got {}",
+                    limits::MIN_FPS,
+                    limits::MAX_FPS,
+                    self.fps
+                ),
             ));
         }
         if self.persons[0].frames.len() != self.persons[1].frames.len() {
@@ -61,18 +85,42 @@ impl TwoPersonClip {
                 "the two persons have different frame counts",
             ));
         }
+        if self.num_frames() == 0 {
+            return Err(HumanError::invalid(ctx, "the clip has no frames"));
+        }
         for (i, p) in self.persons.iter().enumerate() {
+            if let Some(b) = p
+                .betas
+                .iter()
+                .find(|b| !(b.is_finite() && b.abs() <= limits::MAX_BETA))
+            {
+                return Err(HumanError::invalid(
+                    ctx,
+                    format!(
+                        "person {i}: shape parameter {b} is not within ±{}",
+                        limits::MAX_BETA
+                    ),
+                ));
+            }
             for (t, f) in p.frames.iter().enumerate() {
-                let ok = f
+                let rotations_ok = f
                     .root_orient
                     .iter()
-                    .chain(f.trans.iter())
                     .chain(f.body.iter().flat_map(|v| v.iter()))
-                    .all(|x| x.is_finite());
-                if !ok {
+                    .all(|x| x.is_finite() && x.abs() <= limits::MAX_ROTATION);
+                let trans_ok = f
+                    .trans
+                    .iter()
+                    .all(|x| x.is_finite() && x.abs() <= limits::MAX_TRANSLATION);
+                if !(rotations_ok && trans_ok) {
                     return Err(HumanError::invalid(
                         ctx,
-                        format!("person {i} frame {t}: non-finite value"),
+                        format!(
+                            "person {i} frame {t}: a rotation beyond ±{} rad or a translation \
+                             beyond ±{} m (or not finite)",
+                            limits::MAX_ROTATION,
+                            limits::MAX_TRANSLATION
+                        ),
                     ));
                 }
             }
@@ -99,14 +147,28 @@ impl TwoPersonClip {
     /// Resamples to `fps`: slerp for rotations, linear for translations, over the same
     /// duration (the last frame is kept when the duration is a multiple of the new period).
     pub fn resample(&self, fps: f64) -> Result<Self> {
-        if !(fps.is_finite() && fps > 0.0) {
+        // Bounded like a clip's own fps: 1e300 would ask for more frames than memory holds.
+        if !(fps.is_finite() && (limits::MIN_FPS..=limits::MAX_FPS).contains(&fps)) {
             return Err(HumanError::invalid(
                 format!("clip `{}`", self.name),
                 format!("bad target fps {fps}"),
             ));
         }
+        if self.num_frames() == 0 {
+            return Err(HumanError::invalid(
+                format!("clip `{}`", self.name),
+                "the clip has no frames",
+            ));
+        }
         let n = self.num_frames();
-        let count = (self.duration() * fps + 1e-9).floor() as usize + 1;
+        let count = (self.duration() * fps + 1e-9).floor() + 1.0;
+        if count > limits::MAX_FRAMES as f64 {
+            return Err(HumanError::invalid(
+                format!("clip `{}`", self.name),
+                format!("resampling to {fps} fps gives more than {} frames", limits::MAX_FRAMES),
+            ));
+        }
+        let count = count as usize;
         let mut out = self.clone();
         out.fps = fps;
         for (dst, src) in out.persons.iter_mut().zip(&self.persons) {

@@ -9,7 +9,7 @@ use crate::error::{HumanError, Result};
 use ndarray::{ArrayD, IxDyn};
 use ndarray_npy::{NpzReader, NpzWriter, ReadNpzError};
 use std::fs::File;
-use std::io::BufWriter;
+use std::io::{BufWriter, Read};
 use std::path::{Path, PathBuf};
 
 /// An open npz archive for reading.
@@ -26,6 +26,7 @@ impl NpzIn {
             path: path.to_path_buf(),
             source,
         })?;
+        check_headers(path)?;
         let mut reader = NpzReader::new(file).map_err(|e| npz_err(path, &e))?;
         let names = reader.names().map_err(|e| npz_err(path, &e))?;
         Ok(Self {
@@ -166,6 +167,126 @@ pub fn check_shape(
     })
 }
 
+/// The largest deflate expansion (deflate's maximum ratio is about 1032:1).
+const MAX_DEFLATE_RATIO: u64 = 1100;
+
+/// The longest `.npy` header read (numpy writes a few hundred bytes).
+const MAX_NPY_HEADER: usize = 1 << 16;
+
+/// Checks every `.npy` member's header against the member's size before any array is read:
+/// the reader allocates what the header's shape claims, so a header claiming
+/// (999999999999, 3) would abort the process instead of failing. A member's stated size is
+/// itself bounded by its compressed size.
+fn check_headers(path: &Path) -> Result<()> {
+    let file = File::open(path).map_err(|source| HumanError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let npz = |message: String| HumanError::Npz {
+        path: path.to_path_buf(),
+        message,
+    };
+    let mut archive = zip::ZipArchive::new(file).map_err(|e| npz(e.to_string()))?;
+    for i in 0..archive.len() {
+        let mut member = archive.by_index(i).map_err(|e| npz(e.to_string()))?;
+        let key = member.name().trim_end_matches(".npy").to_string();
+        let bad = |message: String| HumanError::BadArray {
+            path: path.to_path_buf(),
+            key: key.clone(),
+            message,
+        };
+        let size = member.size();
+        let packed = member.compressed_size();
+        if size > packed.saturating_mul(MAX_DEFLATE_RATIO).saturating_add(4096) {
+            return Err(bad(format!(
+                "claims {size} bytes from {packed} compressed bytes"
+            )));
+        }
+        let mut head = Vec::new();
+        std::io::Read::by_ref(&mut member)
+            .take(MAX_NPY_HEADER as u64 + 12)
+            .read_to_end(&mut head)
+            .map_err(|e| bad(e.to_string()))?;
+        let (header_len, need) = npy_data_bytes(&head).map_err(bad)?;
+        let have = size.saturating_sub(header_len);
+        if need > have {
+            return Err(bad(format!(
+                "the header's shape needs {need} bytes of data, the file holds {have}"
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// From the start of an `.npy` file: the header's total length and the bytes of data its
+/// shape and dtype need (a lower bound for dtypes without a size suffix).
+pub fn npy_data_bytes(head: &[u8]) -> std::result::Result<(u64, u64), String> {
+    let rest = head
+        .strip_prefix(b"\x93NUMPY")
+        .ok_or("not an .npy array (no \\x93NUMPY magic)")?;
+    let (&major, rest) = rest.split_first().ok_or("truncated header")?;
+    let rest = rest.get(1..).ok_or("truncated header")?;
+    let (len, start) = match major {
+        1 => (
+            usize::from(u16::from_le_bytes([
+                *rest.first().ok_or("truncated header")?,
+                *rest.get(1).ok_or("truncated header")?,
+            ])),
+            10,
+        ),
+        2 | 3 => {
+            let b: [u8; 4] = rest
+                .get(..4)
+                .and_then(|b| b.try_into().ok())
+                .ok_or("truncated header")?;
+            (u32::from_le_bytes(b) as usize, 12)
+        }
+        v => return Err(format!("unknown .npy version {v}")),
+    };
+    if len > MAX_NPY_HEADER {
+        return Err(format!("header of {len} bytes is too long"));
+    }
+    let text = head
+        .get(start..start + len)
+        .ok_or("truncated header")?;
+    let text = std::str::from_utf8(text).map_err(|_| "header is not text")?;
+    let shape = dict_value(text, "shape").ok_or("header has no shape")?;
+    let shape = shape
+        .strip_prefix('(')
+        .and_then(|s| s.split_once(')'))
+        .map(|(inner, _)| inner)
+        .ok_or("header's shape is not a tuple")?;
+    let mut count: u64 = 1;
+    for dim in shape.split(',').map(str::trim).filter(|d| !d.is_empty()) {
+        let dim: u64 = dim
+            .parse()
+            .map_err(|_| format!("header's shape has a bad dimension `{dim}`"))?;
+        count = count
+            .checked_mul(dim)
+            .ok_or("header's shape overflows")?;
+    }
+    // `'<f8'` → 8 bytes per item; a dtype without a size suffix counts 1 (a lower bound).
+    let descr = dict_value(text, "descr")
+        .and_then(|v| {
+            let quote = v.chars().next().filter(|q| matches!(q, '\'' | '"'))?;
+            v[1..].split(quote).next()
+        })
+        .unwrap_or_default();
+    let digits = &descr[descr.trim_end_matches(|c: char| c.is_ascii_digit()).len()..];
+    let item: u64 = digits.parse().unwrap_or(1).max(1);
+    let need = count.checked_mul(item).ok_or("header's shape overflows")?;
+    Ok(((start + len) as u64, need))
+}
+
+/// The text after `'key':` in a Python dict literal, leading spaces trimmed.
+fn dict_value<'a>(text: &'a str, key: &str) -> Option<&'a str> {
+    let at = text
+        .find(&format!("'{key}'"))
+        .or_else(|| text.find(&format!("\"{key}\"")))?;
+    let rest = &text[at + key.len() + 2..];
+    Some(rest.trim_start().strip_prefix(':')?.trim_start())
+}
+
 fn npz_err(path: &Path, e: &ReadNpzError) -> HumanError {
     HumanError::Npz {
         path: path.to_path_buf(),
@@ -218,19 +339,18 @@ impl NpzOut {
         self.u8s.push((key.to_string(), a));
     }
 
-    /// Writes the archive to `path` atomically (temporary file in the same folder + rename).
+    /// Writes the archive to `path` atomically ([`interplay_core::io::AtomicFile`]).
     pub fn write(&self, path: &Path) -> Result<()> {
-        let tmp = tmp_path(path);
         let io = |source| HumanError::Io {
             path: path.to_path_buf(),
             source,
         };
-        let file = File::create(&tmp).map_err(io)?;
-        let mut w = NpzWriter::new_compressed(BufWriter::new(file));
         let werr = |e: ndarray_npy::WriteNpzError| HumanError::Npz {
             path: path.to_path_buf(),
             message: e.to_string(),
         };
+        let file = interplay_core::io::AtomicFile::create(path).map_err(io)?;
+        let mut w = NpzWriter::new_compressed(BufWriter::new(file.writer().map_err(io)?));
         for (k, a) in &self.f64s {
             w.add_array(k.as_str(), a).map_err(werr)?;
         }
@@ -243,19 +363,11 @@ impl NpzOut {
         for (k, a) in &self.u8s {
             w.add_array(k.as_str(), a).map_err(werr)?;
         }
-        let inner = w.finish().map_err(werr)?;
+        let mut inner = w.finish().map_err(werr)?;
+        std::io::Write::flush(&mut inner).map_err(io)?;
         drop(inner);
-        std::fs::rename(&tmp, path).map_err(io)
+        file.commit().map_err(io)
     }
-}
-
-fn tmp_path(path: &Path) -> PathBuf {
-    let mut name = path
-        .file_name()
-        .map(|n| n.to_os_string())
-        .unwrap_or_default();
-    name.push(format!(".tmp{}", std::process::id()));
-    path.with_file_name(name)
 }
 
 fn shape_err(key: &str, e: &ndarray::ShapeError) -> HumanError {

@@ -5,7 +5,7 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use tempfile::NamedTempFile;
+use interplay_core::io::AtomicFile;
 
 use crate::error::{RenderError, Result};
 use crate::frame::Frame;
@@ -111,15 +111,12 @@ pub fn scene_palette_rgb() -> &'static [u8] {
 pub fn write_png(path: impl AsRef<Path>, frame: &Frame) -> Result<()> {
     let path = path.as_ref();
     frame.validate()?;
-    let mut tmp = temp_beside(path)?;
-    let mut out = BufWriter::new(tmp.as_file_mut());
+    let file = create(path)?;
+    let mut out = BufWriter::new(file.writer().map_err(|e| io_error(path, e))?);
     encode_png(&mut out, frame).map_err(|e| encode_error(path, e))?;
-    out.flush().map_err(|source| RenderError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    out.flush().map_err(|e| io_error(path, e))?;
     drop(out);
-    persist(tmp, path)
+    file.commit().map_err(|e| io_error(path, e))
 }
 
 fn encode_png(out: impl Write, frame: &Frame) -> std::result::Result<(), png::EncodingError> {
@@ -156,7 +153,7 @@ pub struct GifWriter {
     frames: usize,
     palette: GifPalette,
     encoder: gif::Encoder<BufWriter<File>>,
-    tmp: NamedTempFile,
+    file: AtomicFile,
 }
 
 impl std::fmt::Debug for GifWriter {
@@ -197,11 +194,8 @@ impl GifWriter {
             return Err(invalid(format!("size {width}×{height} exceeds 65535")));
         };
         Frame::new(width, height)?;
-        let tmp = temp_beside(&path)?;
-        let file = tmp.reopen().map_err(|source| RenderError::Io {
-            path: tmp.path().to_path_buf(),
-            source,
-        })?;
+        let tmp = create(&path)?;
+        let file = tmp.writer().map_err(|e| io_error(&path, e))?;
         let global: &[u8] = match palette {
             GifPalette::Scene => scene_palette_rgb(),
             GifPalette::Adaptive => &[],
@@ -219,7 +213,7 @@ impl GifWriter {
             frames: 0,
             palette,
             encoder,
-            tmp,
+            file: tmp,
         })
     }
 
@@ -267,7 +261,7 @@ impl GifWriter {
             path,
             frames,
             encoder,
-            tmp,
+            file,
             ..
         } = self;
         if frames == 0 {
@@ -277,48 +271,22 @@ impl GifWriter {
             });
         }
         let mut out = encoder.into_inner().map_err(|e| encode_error(&path, e))?;
-        out.flush().map_err(|source| RenderError::Io {
-            path: path.clone(),
-            source,
-        })?;
+        out.flush().map_err(|e| io_error(&path, e))?;
         drop(out);
-        persist(tmp, &path)
+        file.commit().map_err(|e| io_error(&path, e))
     }
 }
 
-fn temp_beside(path: &Path) -> Result<NamedTempFile> {
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    tempfile::Builder::new()
-        .prefix(".interplay-render-")
-        .suffix(".tmp")
-        .tempfile_in(dir)
-        .map_err(|source| RenderError::Io {
-            path: path.to_path_buf(),
-            source,
-        })
+/// The atomic file an image is written through (a hidden temporary beside `path`).
+fn create(path: &Path) -> Result<AtomicFile> {
+    AtomicFile::create(path).map_err(|e| io_error(path, e))
 }
 
-fn persist(tmp: NamedTempFile, path: &Path) -> Result<()> {
-    let io = |source| RenderError::Io {
+fn io_error(path: &Path, source: std::io::Error) -> RenderError {
+    RenderError::Io {
         path: path.to_path_buf(),
         source,
-    };
-    // Temporary files are private (0600); images are ordinary readable files.
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        let perms = std::fs::Permissions::from_mode(0o644);
-        tmp.as_file().set_permissions(perms).map_err(io)?;
     }
-    tmp.as_file().sync_all().map_err(io)?;
-    tmp.persist(path).map_err(|e| RenderError::Io {
-        path: path.to_path_buf(),
-        source: e.error,
-    })?;
-    Ok(())
 }
 
 fn encode_error(path: &Path, e: impl std::fmt::Display) -> RenderError {

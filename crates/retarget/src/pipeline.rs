@@ -137,13 +137,10 @@ fn cached(dir: &Path, method: Method, hash: &str) -> Option<ClipOutput> {
 }
 
 fn write_atomic(path: &Path, text: &str) -> Result<()> {
-    let tmp = path.with_extension(format!("tmp{}", std::process::id()));
-    let err = |e: std::io::Error| RetargetError::File {
+    interplay_core::io::write_atomic(path, text).map_err(|e| RetargetError::File {
         path: path.to_path_buf(),
         message: e.to_string(),
-    };
-    std::fs::write(&tmp, text).map_err(err)?;
-    std::fs::rename(&tmp, path).map_err(err)
+    })
 }
 
 /// Retargets one prepared clip with one method and writes its files.
@@ -225,7 +222,10 @@ fn run_clip(
         },
         None => clip,
     };
-    let dir = opts.out_dir.join(&clip.name);
+    // A clip's name comes from its file: made one safe component, so `../x` stays inside.
+    let dir = opts
+        .out_dir
+        .join(interplay_core::io::safe_file_name(&clip.name));
     let mut prepared: Option<std::result::Result<PreparedClip, String>> = None;
     opts.methods
         .iter()

@@ -20,10 +20,12 @@ impl RobotModel {
     /// Loads a URDF file. Errors name the file.
     pub fn from_urdf_file(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| RobotError::Io {
-            path: path.to_owned(),
-            source,
-        })?;
+        let text = interplay_core::io::read_to_string_limited(path, MAX_URDF_BYTES).map_err(
+            |source| RobotError::Io {
+                path: path.to_owned(),
+                source,
+            },
+        )?;
         Self::from_urdf_str(&text, &path.display().to_string())
     }
 
@@ -36,6 +38,35 @@ impl RobotModel {
         })?;
         build(&robot, source_name)
     }
+}
+
+/// The largest URDF file read (H1's is about 30 KiB).
+pub const MAX_URDF_BYTES: u64 = 16 << 20;
+
+/// The most links a model may have. Some tables of the kinematic tree grow with the square
+/// of the link count (a 10k-link chain took 0.5 GB), and humanoids have a few dozen.
+pub const MAX_LINKS: usize = 1024;
+
+/// The deepest XML nesting accepted (URDF needs about 5 levels; the XML parser recurses per
+/// level, so a 100k-deep document would overflow the stack).
+pub const MAX_XML_DEPTH: usize = 64;
+
+/// Attributes that must be positive or non-negative (beyond finite, which all must be).
+const SIGNS: &[(&str, &str, Sign)] = &[
+    ("mass", "value", Sign::Positive),
+    ("inertia", "ixx", Sign::NonNegative),
+    ("inertia", "iyy", Sign::NonNegative),
+    ("inertia", "izz", Sign::NonNegative),
+    ("limit", "effort", Sign::NonNegative),
+    ("limit", "velocity", Sign::NonNegative),
+    ("dynamics", "damping", Sign::NonNegative),
+    ("dynamics", "friction", Sign::NonNegative),
+];
+
+#[derive(Clone, Copy)]
+enum Sign {
+    Positive,
+    NonNegative,
 }
 
 /// Numeric attributes we check: (element, attribute, number of values).
@@ -91,7 +122,24 @@ struct Open {
 pub(crate) fn scan(text: &str, source_name: &str) -> Result<()> {
     let mut depth: Vec<&str> = Vec::new();
     let mut current: Option<(usize, Open)> = None;
+    let mut links = 0;
+    let limit = |line: usize, message: String| RobotError::UrdfElement {
+        source_name: source_name.to_owned(),
+        line,
+        element: "robot".into(),
+        message,
+    };
     for item in tags(text) {
+        if depth.len() > MAX_XML_DEPTH {
+            let line = match &item {
+                TagItem::Open(t) => t.line,
+                TagItem::Close => 0,
+            };
+            return Err(limit(
+                line,
+                format!("XML nested deeper than {MAX_XML_DEPTH} levels"),
+            ));
+        }
         match item {
             TagItem::Close => {
                 depth.pop();
@@ -102,6 +150,15 @@ pub(crate) fn scan(text: &str, source_name: &str) -> Result<()> {
             TagItem::Open(tag) => {
                 let top_level = depth.as_slice() == ["robot"];
                 let model_element = top_level && (tag.name == "link" || tag.name == "joint");
+                if model_element && tag.name == "link" {
+                    links += 1;
+                    if links > MAX_LINKS {
+                        return Err(limit(
+                            tag.line,
+                            format!("more than {MAX_LINKS} links"),
+                        ));
+                    }
+                }
                 if model_element {
                     let open = Open {
                         label: format!("{} '{}'", tag.name, attr(&tag, "name").unwrap_or("?")),
@@ -186,11 +243,27 @@ fn check_tag(
         let Some(value) = attr(tag, key) else {
             continue;
         };
+        let owner = context.map(|c| format!("{c} ")).unwrap_or_default();
         if !is_number_list(value, count) {
-            let owner = context.map(|c| format!("{c} ")).unwrap_or_default();
             return Err(err(
                 format!("{owner}<{element}> attribute {key}"),
-                format!("'{value}' is not {count} number(s)"),
+                format!("'{value}' is not {count} finite number(s)"),
+            ));
+        }
+        let sign = SIGNS
+            .iter()
+            .find(|(e, k, _)| *e == element && *k == key)
+            .map(|(_, _, s)| *s);
+        let v: f64 = value.trim().parse().unwrap_or(0.0);
+        let bad = match sign {
+            Some(Sign::Positive) if v <= 0.0 => Some("must be > 0"),
+            Some(Sign::NonNegative) if v < 0.0 => Some("must be >= 0"),
+            _ => None,
+        };
+        if let Some(why) = bad {
+            return Err(err(
+                format!("{owner}<{element}> attribute {key}"),
+                format!("'{value}' {why}"),
             ));
         }
     }
@@ -202,7 +275,7 @@ fn is_number_list(value: &str, count: usize) -> bool {
     parts.len() == count
         && parts
             .iter()
-            .all(|p| p.parse::<f64>().is_ok_and(|v| !v.is_nan()))
+            .all(|p| p.parse::<f64>().is_ok_and(f64::is_finite))
 }
 
 enum TagItem<'a> {

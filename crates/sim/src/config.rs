@@ -166,6 +166,10 @@ impl Default for HealthLimits {
     }
 }
 
+/// The largest gravity magnitude accepted, m/s² (about 10 g: beyond it every episode ends
+/// in its first step and training learns nothing).
+pub const MAX_GRAVITY: f64 = 100.0;
+
 impl SimConfig {
     /// Checks ranges; names the offending key.
     pub fn validate(&self) -> Result<(), SimError> {
@@ -200,8 +204,15 @@ impl SimConfig {
                 return Err(SimError::param(key, "must be >= 1"));
             }
         }
-        if !self.gravity.iter().all(|g| g.is_finite()) {
-            return Err(SimError::param("sim.gravity", "must be finite"));
+        let g = self.gravity.iter().map(|g| g * g).sum::<f64>().sqrt();
+        if !(self.gravity.iter().all(|g| g.is_finite()) && g <= MAX_GRAVITY) {
+            return Err(SimError::param(
+                "sim.gravity",
+                format!(
+                    "must be finite with a magnitude of at most {MAX_GRAVITY} m/s², got {:?}",
+                    self.gravity
+                ),
+            ));
         }
         positive(
             "sim.solver.contact_natural_frequency",

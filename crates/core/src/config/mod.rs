@@ -31,6 +31,7 @@ use std::path::{Path, PathBuf};
 use serde::de::DeserializeOwned;
 use serde_json::Value;
 use sha2::{Digest, Sha256};
+use crate::io::read_to_string_limited;
 
 pub use error::{ConfigError, SchemaOrigin};
 pub use overrides::Override;
@@ -40,6 +41,9 @@ use node::parse_yaml;
 
 /// The key that composes files.
 const EXTENDS: &str = "extends";
+
+/// The largest config file read (1 MiB; base.yaml, which documents every key, is ~30 KiB).
+pub const MAX_CONFIG_BYTES: u64 = 1 << 20;
 
 /// Where a key's value came from.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -92,7 +96,7 @@ impl Config {
     ) -> Result<Self, ConfigError> {
         let mut cfg = Self::load(path)?;
         for text in overrides {
-            cfg.apply(&Override::parse(text.as_ref())?);
+            cfg.try_apply(&Override::parse(text.as_ref())?)?;
         }
         Ok(cfg)
     }
@@ -110,6 +114,46 @@ impl Config {
             provenance,
             source: name,
         })
+    }
+
+    /// [`Config::apply`] for overrides a user typed: one that would replace a section with a
+    /// value (`--set run=3`) or a value with a section (`--set run.seeds.x=1`) is an error
+    /// rather than a silent change of the config's shape. `null` may replace or be replaced
+    /// by anything.
+    pub fn try_apply(&mut self, o: &Override) -> Result<(), ConfigError> {
+        let mut node = &self.value;
+        let mut prefix = String::new();
+        for key in o.path.split('.') {
+            prefix = node::join_path(&prefix, key);
+            let Some(next) = node.as_object().and_then(|m| m.get(key)) else {
+                break;
+            };
+            let last = prefix == o.path;
+            let replaced = match (next, last) {
+                (Value::Null, _) => None,
+                // A value on the way to the key: the override would turn it into a section.
+                (v, false) if !v.is_object() => Some("a value with a section"),
+                (Value::Object(_), true) if !(o.value.is_object() || o.value.is_null()) => {
+                    Some("a section with a value")
+                }
+                (v, true) if !v.is_object() && o.value.is_object() => {
+                    Some("a value with a section")
+                }
+                _ => None,
+            };
+            if let Some(what) = replaced {
+                let at = self
+                    .origin(&prefix)
+                    .map_or_else(String::new, |origin| format!(" (set at {origin})"));
+                return Err(ConfigError::BadOverride {
+                    text: o.text.clone(),
+                    reason: format!("`{prefix}` would replace {what}{at}"),
+                });
+            }
+            node = next;
+        }
+        self.apply(o);
+        Ok(())
     }
 
     /// Applies one `--set` override (merge-patch semantics: `null` deletes).
@@ -304,7 +348,7 @@ fn parse_layer(text: &str, path: &Path) -> Result<(Value, Provenance), ConfigErr
 
 /// Loads `path`, resolving its `extends:` chain; `stack` holds the files being loaded.
 fn load_layered(path: &Path, stack: &mut Vec<PathBuf>) -> Result<(Value, Provenance), ConfigError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
+    let text = read_to_string_limited(path, MAX_CONFIG_BYTES).map_err(|source| ConfigError::Io {
         path: path.to_owned(),
         source,
     })?;

@@ -32,6 +32,10 @@ impl Override {
                 "the key path must be dot-separated names, e.g. algo.lr",
             ));
         }
+        // `key=` would parse as null and silently delete the key.
+        if raw.trim().is_empty() {
+            return Err(bad("empty value (write `null` to delete a key)"));
+        }
         let value = parse_yaml(raw)
             .map_err(|e| bad(&format!("value is not valid YAML: {}", e.message)))?
             .value;
@@ -74,7 +78,6 @@ mod tests {
             json!("hello")
         );
         assert_eq!(Override::parse("a=null").expect("ok").value, Value::Null);
-        assert_eq!(Override::parse("a=").expect("ok").value, Value::Null);
     }
 
     #[test]
@@ -88,7 +91,7 @@ mod tests {
 
     #[test]
     fn rejects_malformed() {
-        for text in ["novalue", "=3", "a..b=1", ".a=1", "a=[1,"] {
+        for text in ["novalue", "=3", "a..b=1", ".a=1", "a=[1,", "a=", "a=  "] {
             let err = Override::parse(text).expect_err(text);
             assert!(err.to_string().contains(text), "{err}");
         }

@@ -107,6 +107,8 @@ pub fn load_sequence(dir: &Path, body: &dyn BodyModel, fps: Option<f64>) -> Resu
         fps: INTERX_FPS,
         persons: [p1, p2],
     };
+    // Before the conversion, which reads frame 0 (a sequence of no frames is an error).
+    clip.validate()?;
     clip.y_up_to_z_up(body);
     match fps {
         Some(f) if (f - INTERX_FPS).abs() > 1e-9 => clip.resample(f),
