@@ -12,10 +12,14 @@ cargo test --workspace --locked
 echo "== Experiment configs =="
 cargo build --locked -p interplay-cli
 found=0
+# Tasks on a user's dataset (Inter-X) name no data.path; check them against an empty folder.
+datadir=$(mktemp -d)
+trap 'rm -rf "$datadir"' EXIT
 while IFS= read -r -d '' f; do
   found=$((found + 1))
   case "$f" in
     experiments/grids/*) ./target/debug/interplay grid "$f" --dry-run > /dev/null ;;
+    experiments/tasks/*InterX*) ./target/debug/interplay config check "$f" --set "data.path=$datadir" ;;
     *) ./target/debug/interplay config check "$f" ;;
   esac
 done < <(find experiments -name '*.yaml' -print0 | sort -z)

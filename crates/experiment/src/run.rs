@@ -226,7 +226,11 @@ pub fn open_run(
         (Some(_), false) => clear_run_dir(dir)?,
         (Some(old), true) if *old != new_hash => {
             let keys = changed_keys(dir, experiment);
-            let free = keys.iter().all(|k| RESUME_FREE_KEYS.contains(&k.as_str()));
+            let free = keys.iter().all(|k| {
+                RESUME_FREE_KEYS
+                    .iter()
+                    .any(|f| k.strip_prefix(f).is_some_and(|rest| rest.starts_with(':')))
+            });
             if !(free || how.force) {
                 return Err(RunDirError::Changed {
                     dir: dir.to_owned(),
@@ -303,9 +307,22 @@ fn diff_keys(prefix: &str, a: &Value, b: &Value, out: &mut Vec<String>) {
                 diff_keys(&key, x.get(k).unwrap_or(&null), y.get(k).unwrap_or(&null), out);
             }
         }
-        _ if a != b => out.push(prefix.to_owned()),
+        _ if a != b => out.push(format!("{prefix}: {} -> {}", brief(a), brief(b))),
         _ => {}
     }
+}
+
+/// A value for a message: strings in backticks, anything else as compact JSON, cut short.
+fn brief(v: &Value) -> String {
+    let text = match v {
+        Value::String(s) => s.clone(),
+        other => other.to_string(),
+    };
+    let mut short: String = text.chars().take(40).collect();
+    if short.len() < text.len() {
+        short.push('…');
+    }
+    format!("`{short}`")
 }
 
 /// Creates the run directory and writes the resolved config and its hash.

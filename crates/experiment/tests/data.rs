@@ -113,7 +113,8 @@ fn unknown_method_is_an_error_naming_file_key_and_line() {
 fn clip_folders_need_a_path_and_load_npz_clips() {
     let dir = tempfile::tempdir().unwrap();
     let f = quick(dir.path(), "data:\n  source: clips\n");
-    let text = load_clips(&load(&f, &[]).unwrap()).unwrap_err().to_string();
+    // The experiment's validation (that of `config check`) already refuses it.
+    let text = load(&f, &[]).unwrap_err().to_string();
     assert!(
         text.contains("data.source") && text.contains("data.path"),
         "{text}"

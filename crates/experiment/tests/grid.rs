@@ -139,10 +139,24 @@ fn failures_stay_in_their_cell_and_completed_cells_are_skipped_on_resume() {
     assert_eq!(again.iter().filter(|o| o.status == "skipped").count(), 6);
     assert_eq!(runner.0.load(Ordering::SeqCst), 12 + 6);
 
-    // A changed config is not the same run: it reruns.
+    // A changed config is not the same run: it does not replace the cells' runs...
     let changed = load_grid(&grid.path, &["set=[\"description=changed\"]".into()]).unwrap();
     let third = run_grid(&changed, &runner, &options);
-    assert_eq!(third.iter().filter(|o| o.status == "skipped").count(), 0);
+    assert!(third.iter().all(|o| o.status == "failed"), "{third:?}");
+    assert!(
+        third[0].detail.as_str().unwrap().contains("holds a run already"),
+        "{:?}",
+        third[0]
+    );
+    assert_eq!(runner.0.load(Ordering::SeqCst), 12 + 6, "no cell ran");
+    // ...unless forced: then every cell reruns.
+    let forced = GridOptions {
+        force: true,
+        ..options
+    };
+    let fourth = run_grid(&changed, &runner, &forced);
+    assert_eq!(fourth.iter().filter(|o| o.status == "skipped").count(), 0);
+    assert_eq!(runner.0.load(Ordering::SeqCst), 12 + 6 + 12);
 }
 
 #[test]
@@ -237,7 +251,9 @@ fn a_killed_or_failed_cell_of_the_same_config_resumes_unless_forced() {
     run_grid(&grid, &r, &options(true)); // --force starts over
     set_state("running");
     let changed = load_grid(&g, &["set=[\"description=changed\"]".into()]).unwrap();
-    run_grid(&changed, &r, &options(false)); // another config: not the same run
+    let refused = run_grid(&changed, &r, &options(false)); // another config: not replaced
+    assert_eq!(refused[0].status, "failed");
+    run_grid(&changed, &r, &options(true)); // forced: a fresh run
     run_grid(&changed, &r, &options(false)); // completed: skipped, no call
     assert_eq!(
         *r.0.lock().unwrap(),

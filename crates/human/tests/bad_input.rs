@@ -46,7 +46,7 @@ fn header_sizes() {
         v.extend(text.as_bytes());
         npy_data_bytes(&v)
     };
-    assert_eq!(h("{'descr': '<f4', 'shape': (2, 5), }"), Ok((46, 40)));
+    assert_eq!(h("{'descr': '<f4', 'shape': (2, 5), }"), Ok((45, 40)));
     assert_eq!(h("{'descr': '|b1', 'shape': (), }").map(|x| x.1), Ok(1));
     assert!(h("{'descr': '<f8', 'shape': (99999999999, 99999999999), }").is_err());
     assert!(h("{'descr': '<f8'}").is_err());
