@@ -226,7 +226,12 @@ mod tests {
         }
         let text = std::fs::read_to_string(dir.path().join("metrics.csv")).expect("csv");
         let mut r = csv::Reader::from_reader(text.as_bytes());
-        let header: Vec<String> = r.headers().expect("header").iter().map(str::to_owned).collect();
+        let header: Vec<String> = r
+            .headers()
+            .expect("header")
+            .iter()
+            .map(str::to_owned)
+            .collect();
         assert_eq!(header, vec!["iteration".to_string(), odd]);
         let rows: Vec<csv::StringRecord> = r.records().map(|x| x.expect("row")).collect();
         assert_eq!(rows.len(), 3);

@@ -299,7 +299,10 @@ where
 fn write_stdout(text: &str) -> u8 {
     use std::io::Write;
     let mut stdout = std::io::stdout().lock();
-    match stdout.write_all(text.as_bytes()).and_then(|()| stdout.flush()) {
+    match stdout
+        .write_all(text.as_bytes())
+        .and_then(|()| stdout.flush())
+    {
         Ok(()) => 0,
         Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => 0,
         Err(e) => {
@@ -320,11 +323,12 @@ fn run(cli: Cli) -> Result<String, Failure> {
     let mut printed = String::new();
     match cli.command {
         Command::Config(ConfigCommand::Show(a)) => {
-            printed.push_str(&config_cmd::show(&a.file, &a.set, a.json).map_err(Failure::input)?
-            );
+            printed.push_str(&config_cmd::show(&a.file, &a.set, a.json).map_err(Failure::input)?);
         }
         Command::Config(ConfigCommand::Check(a)) => {
-            outln(&mut printed, &config_cmd::check(&a.file, &a.set).map_err(Failure::input)?
+            outln(
+                &mut printed,
+                &config_cmd::check(&a.file, &a.set).map_err(Failure::input)?,
             );
         }
         Command::Robot(RobotCommand::Info { target, json }) => {
@@ -339,8 +343,7 @@ fn run(cli: Cli) -> Result<String, Failure> {
             outln(&mut printed, &text);
         }
         Command::Motion(MotionCommand::List { dir }) => {
-            printed.push_str(&motion_cmd::list(dir.as_deref()).map_err(Failure::input)?
-            );
+            printed.push_str(&motion_cmd::list(dir.as_deref()).map_err(Failure::input)?);
         }
         Command::Motion(MotionCommand::Info { clip }) => {
             printed.push_str(&motion_cmd::info(&clip).map_err(Failure::input)?);
@@ -431,8 +434,8 @@ fn run(cli: Cli) -> Result<String, Failure> {
             workers,
             force,
         } => {
-            let grid = train_cmd::grid(&file, &set, dry_run, workers, force)
-                .map_err(Failure::input)?;
+            let grid =
+                train_cmd::grid(&file, &set, dry_run, workers, force).map_err(Failure::input)?;
             if grid.failed > 0 {
                 // The table first (which cells failed, and why), then the exit code.
                 write_stdout(&grid.text);
@@ -444,8 +447,9 @@ fn run(cli: Cli) -> Result<String, Failure> {
             }
             printed.push_str(&grid.text);
         }
-        Command::Report { grid, summary } => printed.push_str(&train_cmd::report(&grid, summary.as_deref()).map_err(Failure::input)?
-        ),
+        Command::Report { grid, summary } => {
+            printed.push_str(&train_cmd::report(&grid, summary.as_deref()).map_err(Failure::input)?)
+        }
         Command::Bench(BenchCommand::Sim(opts)) => printed.push_str(&bench_sim::bench_sim(&opts)?),
         Command::Bench(BenchCommand::Env {
             n_envs,
@@ -456,8 +460,12 @@ fn run(cli: Cli) -> Result<String, Failure> {
             printed.push_str(&bench_env::bench_env(n_envs, steps, threads, json)?);
         }
         Command::Bench(BenchCommand::Contacts) => printed.push_str(&motion_cmd::bench_contacts()?),
-        Command::Bench(BenchCommand::Retarget) => printed.push_str(&retarget_cmd::bench_retarget()?),
-        Command::Benchmark(cmd) => printed.push_str(&benchmark_cmd::run(&cmd).map_err(Failure::input)?),
+        Command::Bench(BenchCommand::Retarget) => {
+            printed.push_str(&retarget_cmd::bench_retarget()?)
+        }
+        Command::Benchmark(cmd) => {
+            printed.push_str(&benchmark_cmd::run(&cmd).map_err(Failure::input)?)
+        }
     }
     Ok(printed)
 }

@@ -66,8 +66,8 @@ fn npz_with_lying_header(path: &Path, key: &str, shape: &str) {
     npy.extend(1.0f64.to_le_bytes());
     let file = std::fs::File::create(path).expect("create");
     let mut zip = zip::ZipWriter::new(file);
-    let opts = zip::write::SimpleFileOptions::default()
-        .compression_method(zip::CompressionMethod::Stored);
+    let opts =
+        zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored);
     zip.start_file(format!("{key}.npy"), opts).expect("member");
     zip.write_all(&npy).expect("write");
     zip.finish().expect("finish");
@@ -96,10 +96,18 @@ fn raw_clip(path: &Path, frames: usize, fps: f64, betas: f64, root: f64, name: &
     out.utf8("meta", &meta.to_string());
     out.f64("fps", &[], vec![fps]).expect("fps");
     for i in 0..2 {
-        out.f64(&format!("p{i}_root_orient"), &[frames, 3], vec![root; frames * 3])
-            .expect("root");
-        out.f64(&format!("p{i}_pose_body"), &[frames, 63], vec![0.0; frames * 63])
-            .expect("body");
+        out.f64(
+            &format!("p{i}_root_orient"),
+            &[frames, 3],
+            vec![root; frames * 3],
+        )
+        .expect("root");
+        out.f64(
+            &format!("p{i}_pose_body"),
+            &[frames, 63],
+            vec![0.0; frames * 63],
+        )
+        .expect("body");
         let trans: Vec<f64> = (0..frames)
             .flat_map(|_| [i as f64 * 0.8, 0.0, 0.9])
             .collect();
@@ -186,7 +194,10 @@ fn huge_or_deep_urdfs_are_refused_before_parsing() {
 fn a_reader_that_closes_early_is_not_a_panic() {
     // `interplay config show base.yaml | head -1`: the reader is gone before the output.
     let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../experiments/base.yaml");
-    for args in [vec!["robot", "info", "h1"], vec!["config", "show", &s(&base)]] {
+    for args in [
+        vec!["robot", "info", "h1"],
+        vec!["config", "show", &s(&base)],
+    ] {
         let mut child = Command::new(env!("CARGO_BIN_EXE_interplay"))
             .args(&args)
             .env("INTERPLAY_LOG", "warn")
@@ -217,7 +228,11 @@ fn h1_variant(dir: &Path, from: &str, to: &str) -> PathBuf {
 #[test]
 fn robot_info_rejects_impossible_physical_values() {
     let cases = [
-        ("mass value=\"17.789\"", "mass value=\"-17.789\"", "must be > 0"),
+        (
+            "mass value=\"17.789\"",
+            "mass value=\"-17.789\"",
+            "must be > 0",
+        ),
         ("mass value=\"17.789\"", "mass value=\"0\"", "must be > 0"),
         ("ixx=\"", "ixx=\"-", "must be >= 0"),
         ("effort=\"", "effort=\"-", "must be >= 0"),
@@ -238,10 +253,22 @@ fn config_check_rejects_what_train_rejects_at_the_line_that_set_it() {
         ("run:\n  n_envs: 0\n", "run.n_envs", ":3:"),
         ("env:\n  episode_s: 0\n", "env.episode_s", ":3:"),
         ("algo:\n  learning_rate: -1\n", "algo.learning_rate", ":3:"),
-        ("algo:\n  network:\n    critic_hidden: [0]\n", "algo.network.critic_hidden", ":4:"),
-        ("env:\n  rewards:\n    odd: {fn: no_such_fn, weight: 1}\n", "env.rewards.odd", ":4:"),
+        (
+            "algo:\n  network:\n    critic_hidden: [0]\n",
+            "algo.network.critic_hidden",
+            ":4:",
+        ),
+        (
+            "env:\n  rewards:\n    odd: {fn: no_such_fn, weight: 1}\n",
+            "env.rewards.odd",
+            ":4:",
+        ),
         ("run:\n  eval_episodes: 0\n", "run.eval_episodes", ":3:"),
-        ("env:\n  sim:\n    gravity: [0, 0, 1e300]\n", "env.sim.gravity", ":4:"),
+        (
+            "env:\n  sim:\n    gravity: [0, 0, 1e300]\n",
+            "env.sim.gravity",
+            ":4:",
+        ),
         ("data:\n  source: clips\n", "data.path", ":3:"),
     ];
     for (i, (yaml, key, line)) in cases.into_iter().enumerate() {
@@ -255,14 +282,19 @@ fn config_check_rejects_what_train_rejects_at_the_line_that_set_it() {
             let f = s(&f);
             args.push(&f);
             let err = assert_input_error(&args, &[key]);
-            assert!(err.contains(&format!("case{i}.yaml{line}")), "{yaml}: {err}");
+            assert!(
+                err.contains(&format!("case{i}.yaml{line}")),
+                "{yaml}: {err}"
+            );
         }
     }
     // An unknown reward parameter; a URDF with a negative mass.
     let f = write(
         dir.path(),
         "param.yaml",
-        &format!("extends: {exp}\nenv:\n  rewards:\n    extra: {{fn: action_rate_l2, weight: -1, nope: 3}}\n"),
+        &format!(
+            "extends: {exp}\nenv:\n  rewards:\n    extra: {{fn: action_rate_l2, weight: -1, nope: 3}}\n"
+        ),
     );
     assert_input_error(&["config", "check", &s(&f)], &["nope"]);
     let robot = tempfile::tempdir().expect("tmp");
@@ -304,7 +336,15 @@ fn retarget_input_errors_exit_2() {
     let dir = tempfile::tempdir().expect("tmp");
     let out = s(&dir.path().join("out"));
     assert_input_error(
-        &["retarget", "--method", "nope", "--clips", "handshake_00", "--out", &out],
+        &[
+            "retarget",
+            "--method",
+            "nope",
+            "--clips",
+            "handshake_00",
+            "--out",
+            &out,
+        ],
         &["nope"],
     );
     assert_input_error(
@@ -407,7 +447,12 @@ fn runs_are_never_overwritten_or_shared() {
     // Again with other values: refused, naming the ways out; nothing changed.
     let (code, _, stderr) = tiny_train(&out, &["--set", "algo.gamma=0.5"]);
     assert_eq!(code, 2, "{stderr}");
-    for w in ["holds a run already (completed)", "--resume", "--force", "--run-id"] {
+    for w in [
+        "holds a run already (completed)",
+        "--resume",
+        "--force",
+        "--run-id",
+    ] {
         assert!(stderr.contains(w), "{w}: {stderr}");
     }
     // A bad config with --force: refused by validation before the run is touched.
@@ -442,7 +487,10 @@ fn runs_are_never_overwritten_or_shared() {
     lock.try_lock().expect("lock");
     let (code, _, stderr) = tiny_train(&out, &["--force"]);
     assert_eq!(code, 2, "{stderr}");
-    assert!(stderr.contains("another process is writing this run"), "{stderr}");
+    assert!(
+        stderr.contains("another process is writing this run"),
+        "{stderr}"
+    );
     drop(lock);
 
     // --force replaces the run: the old checkpoints and metrics are gone first.

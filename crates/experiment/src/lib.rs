@@ -86,7 +86,10 @@ impl LoadedExperiment {
         self.robot()?;
         self.validate_run()?;
         self.validate_data()?;
-        self.experiment.env.validate().map_err(|e| self.env_error(e))?;
+        self.experiment
+            .env
+            .validate()
+            .map_err(|e| self.env_error(e))?;
         self.experiment.algo.validate().map_err(|e| match e {
             interplay_algos::error::AlgoError::Config { key, msg } => {
                 self.invalid(&format!("algo.{key}"), msg)
@@ -157,10 +160,7 @@ impl LoadedExperiment {
             };
             let dir = self.resolve("data.path", path);
             if !dir.is_dir() {
-                return Err(self.invalid(
-                    "data.path",
-                    format!("{}: not a folder", dir.display()),
-                ));
+                return Err(self.invalid("data.path", format!("{}: not a folder", dir.display())));
             }
         }
         Ok(())

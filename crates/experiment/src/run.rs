@@ -304,7 +304,12 @@ fn diff_keys(prefix: &str, a: &Value, b: &Value, out: &mut Vec<String>) {
                     format!("{prefix}.{k}")
                 };
                 let null = Value::Null;
-                diff_keys(&key, x.get(k).unwrap_or(&null), y.get(k).unwrap_or(&null), out);
+                diff_keys(
+                    &key,
+                    x.get(k).unwrap_or(&null),
+                    y.get(k).unwrap_or(&null),
+                    out,
+                );
             }
         }
         _ if a != b => out.push(format!("{prefix}: {} -> {}", brief(a), brief(b))),

@@ -144,7 +144,11 @@ fn failures_stay_in_their_cell_and_completed_cells_are_skipped_on_resume() {
     let third = run_grid(&changed, &runner, &options);
     assert!(third.iter().all(|o| o.status == "failed"), "{third:?}");
     assert!(
-        third[0].detail.as_str().unwrap().contains("holds a run already"),
+        third[0]
+            .detail
+            .as_str()
+            .unwrap()
+            .contains("holds a run already"),
         "{:?}",
         third[0]
     );

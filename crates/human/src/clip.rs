@@ -165,7 +165,10 @@ impl TwoPersonClip {
         if count > limits::MAX_FRAMES as f64 {
             return Err(HumanError::invalid(
                 format!("clip `{}`", self.name),
-                format!("resampling to {fps} fps gives more than {} frames", limits::MAX_FRAMES),
+                format!(
+                    "resampling to {fps} fps gives more than {} frames",
+                    limits::MAX_FRAMES
+                ),
             ));
         }
         let count = count as usize;

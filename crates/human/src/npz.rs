@@ -199,7 +199,11 @@ fn check_headers(path: &Path) -> Result<()> {
         };
         let size = member.size();
         let packed = member.compressed_size();
-        if size > packed.saturating_mul(MAX_DEFLATE_RATIO).saturating_add(4096) {
+        if size
+            > packed
+                .saturating_mul(MAX_DEFLATE_RATIO)
+                .saturating_add(4096)
+        {
             return Err(bad(format!(
                 "claims {size} bytes from {packed} compressed bytes"
             )));
@@ -248,9 +252,7 @@ pub fn npy_data_bytes(head: &[u8]) -> std::result::Result<(u64, u64), String> {
     if len > MAX_NPY_HEADER {
         return Err(format!("header of {len} bytes is too long"));
     }
-    let text = head
-        .get(start..start + len)
-        .ok_or("truncated header")?;
+    let text = head.get(start..start + len).ok_or("truncated header")?;
     let text = std::str::from_utf8(text).map_err(|_| "header is not text")?;
     let shape = dict_value(text, "shape").ok_or("header has no shape")?;
     let shape = shape
@@ -263,9 +265,7 @@ pub fn npy_data_bytes(head: &[u8]) -> std::result::Result<(u64, u64), String> {
         let dim: u64 = dim
             .parse()
             .map_err(|_| format!("header's shape has a bad dimension `{dim}`"))?;
-        count = count
-            .checked_mul(dim)
-            .ok_or("header's shape overflows")?;
+        count = count.checked_mul(dim).ok_or("header's shape overflows")?;
     }
     // `'<f8'` → 8 bytes per item; a dtype without a size suffix counts 1 (a lower bound).
     let descr = dict_value(text, "descr")

@@ -16,8 +16,8 @@ fn npz_member(path: &Path, key: &str, header: &str, data: &[u8]) {
     npy.extend(header.as_bytes());
     npy.extend(data);
     let mut zip = zip::ZipWriter::new(std::fs::File::create(path).expect("create"));
-    let opts = zip::write::SimpleFileOptions::default()
-        .compression_method(zip::CompressionMethod::Stored);
+    let opts =
+        zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored);
     zip.start_file(format!("{key}.npy"), opts).expect("member");
     zip.write_all(&npy).expect("write");
     zip.finish().expect("finish");
@@ -30,7 +30,10 @@ fn a_header_claiming_more_than_the_file_holds_is_an_error() {
     let header = "{'descr': '<f8', 'fortran_order': False, 'shape': (999999999999, 3), }\n";
     npz_member(&path, "x", header, &[0; 24]);
     let err = NpzIn::open(&path).err().expect("refused");
-    assert!(err.to_string().contains("needs 23999999999976 bytes"), "{err}");
+    assert!(
+        err.to_string().contains("needs 23999999999976 bytes"),
+        "{err}"
+    );
     // The same header with its data is read.
     let header = "{'descr': '<f8', 'fortran_order': False, 'shape': (1, 3), }\n";
     npz_member(&path, "x", header, &[0; 24]);
@@ -65,8 +68,12 @@ fn write_clip(path: &Path, frames: usize, fps: f64, value: f64, name: &str) {
         let n = frames * 3;
         out.f64(&format!("p{i}_root_orient"), &[frames, 3], vec![value; n])
             .expect("root");
-        out.f64(&format!("p{i}_pose_body"), &[frames, 63], vec![value; frames * 63])
-            .expect("body");
+        out.f64(
+            &format!("p{i}_pose_body"),
+            &[frames, 63],
+            vec![value; frames * 63],
+        )
+        .expect("body");
         out.f64(&format!("p{i}_trans"), &[frames, 3], vec![value; n])
             .expect("trans");
         out.f64(&format!("p{i}_betas"), &[10], vec![value; 10])

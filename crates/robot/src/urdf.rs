@@ -20,12 +20,13 @@ impl RobotModel {
     /// Loads a URDF file. Errors name the file.
     pub fn from_urdf_file(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
-        let text = interplay_core::io::read_to_string_limited(path, MAX_URDF_BYTES).map_err(
-            |source| RobotError::Io {
-                path: path.to_owned(),
-                source,
-            },
-        )?;
+        let text =
+            interplay_core::io::read_to_string_limited(path, MAX_URDF_BYTES).map_err(|source| {
+                RobotError::Io {
+                    path: path.to_owned(),
+                    source,
+                }
+            })?;
         Self::from_urdf_str(&text, &path.display().to_string())
     }
 
@@ -153,10 +154,7 @@ pub(crate) fn scan(text: &str, source_name: &str) -> Result<()> {
                 if model_element && tag.name == "link" {
                     links += 1;
                     if links > MAX_LINKS {
-                        return Err(limit(
-                            tag.line,
-                            format!("more than {MAX_LINKS} links"),
-                        ));
+                        return Err(limit(tag.line, format!("more than {MAX_LINKS} links")));
                     }
                 }
                 if model_element {

@@ -28,10 +28,10 @@ mod overrides;
 use std::fmt;
 use std::path::{Path, PathBuf};
 
+use crate::io::read_to_string_limited;
 use serde::de::DeserializeOwned;
 use serde_json::Value;
 use sha2::{Digest, Sha256};
-use crate::io::read_to_string_limited;
 
 pub use error::{ConfigError, SchemaOrigin};
 pub use overrides::Override;
@@ -348,10 +348,11 @@ fn parse_layer(text: &str, path: &Path) -> Result<(Value, Provenance), ConfigErr
 
 /// Loads `path`, resolving its `extends:` chain; `stack` holds the files being loaded.
 fn load_layered(path: &Path, stack: &mut Vec<PathBuf>) -> Result<(Value, Provenance), ConfigError> {
-    let text = read_to_string_limited(path, MAX_CONFIG_BYTES).map_err(|source| ConfigError::Io {
-        path: path.to_owned(),
-        source,
-    })?;
+    let text =
+        read_to_string_limited(path, MAX_CONFIG_BYTES).map_err(|source| ConfigError::Io {
+            path: path.to_owned(),
+            source,
+        })?;
     let (mut own, own_prov) = parse_layer(&text, path)?;
     let parents = extends_targets(&mut own, &own_prov, path)?;
     let canonical = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_owned());
