@@ -291,7 +291,7 @@ env:
     backend: rapier
     dt: 0.005                     # physics step (s), the paper's
     decimation: 4                 # physics steps per control step (50 Hz policy)
-    gravity: [0.0, 0.0, -9.81]
+    gravity: [0.0, 0.0, -9.81]    # m/s², finite, magnitude at most 100
     solver:
       substeps: 1                 # rapier substeps per step (dominates the cost)
       pgs_iterations: 4           # PGS iterations per substep
@@ -366,15 +366,15 @@ run:
   seeds: [0]
   # Root of run directories (the repository's runs/).
   output_dir: ../runs
-  # Worker threads for one run; 0 uses every core.
+  # Worker threads for one run; 0 uses every core (more than the cores are clamped to them).
   threads: 0
   # Training iterations (each collects algo.n_steps steps in every env, then updates).
   iterations: 100
-  # Parallel scenes.
+  # Parallel scenes: 1..16384, and at least 1 MiB each must fit the available memory.
   n_envs: 8
   # Save a checkpoint every this many iterations (0: only at the end).
   checkpoint_every: 0
-  # Episodes of the deterministic policy in the evaluation before and after training.
+  # Episodes of the deterministic policy in the evaluation before and after training (>= 1).
   eval_episodes: 8
   # Evaluate every this many iterations during training (0: only before and after).
   eval_every: 0
