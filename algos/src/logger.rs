@@ -126,7 +126,7 @@ impl MetricsLogger {
         }
     }
 
-    fn record(columns: &Columns, row: &BTreeMap<String, f64>) -> Vec<String> {
+    fn record(columns: &[String], row: &BTreeMap<String, f64>) -> Vec<String> {
         columns
             .iter()
             .map(|k| row.get(k).map_or(String::new(), |v| v.to_string()))

@@ -19,7 +19,7 @@ pub fn write_atomic_with(
     path: impl AsRef<Path>,
     write: impl FnOnce(&mut BufWriter<File>) -> std::io::Result<()>,
 ) -> std::io::Result<()> {
-    let mut file = AtomicFile::create(path)?;
+    let file = AtomicFile::create(path)?;
     let mut w = BufWriter::new(file.writer()?);
     write(&mut w)?;
     w.flush()?;

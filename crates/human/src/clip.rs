@@ -68,7 +68,7 @@ impl TwoPersonClip {
     /// retargeting never meet a NaN.
     pub fn validate(&self) -> Result<()> {
         let ctx = format!("clip `{}`", self.name);
-        if !(self.fps.is_finite() && self.fps >= limits::MIN_FPS && self.fps <= limits::MAX_FPS) {
+        if !(limits::MIN_FPS..=limits::MAX_FPS).contains(&self.fps) {
             return Err(HumanError::invalid(
                 ctx,
                 format!(
