@@ -102,9 +102,6 @@ pub(crate) fn ltdl(anc: &Ancestors, m: &mut [f64]) -> bool {
 pub(crate) struct Factor {
     l: Vec<f64>,
     dinv: Vec<f64>,
-    /// Workspaces of [`Factor::inverse`]: X = L⁻¹ in the layout of `l`, and one dense row.
-    x: Vec<f64>,
-    z: Vec<f64>,
 }
 
 impl Factor {
@@ -120,46 +117,43 @@ impl Factor {
         }
     }
 
-    /// The dense inverse M⁻¹ = X D⁻¹ Xᵀ with X = L⁻¹ into `out` (row-major, symmetric). X has
-    /// the tree sparsity of L, so this costs O(Σ depth²) per row instead of one full solve per
-    /// column.
-    pub(crate) fn inverse(&mut self, anc: &Ancestors, out: &mut [f64]) {
-        let nv = anc.len();
-        self.x.clear();
-        self.x.resize(self.l.len(), 0.0);
-        // Row i of X over i's ancestors p_1 (parent) … p_m (root-most):
-        // X_{i,p_t} = −L_{i,p_t} − Σ_{s<t} L_{i,p_s} X_{p_s,p_t}, and p_t is entry t−s−1 of
-        // p_s's own ancestor list (the path is a chain).
-        for i in 0..nv {
+    /// The inverse pivot 1 / D_i.
+    pub(crate) fn dinv(&self, i: usize) -> f64 {
+        self.dinv[i]
+    }
+
+    /// Lᵀ Y = B in place for `N` right-hand sides stored per DoF (`x[i][k]`: DoF i of column
+    /// k), when B is non-zero only on DoF `first` and its ancestors (a constraint on one link:
+    /// its Jacobian lives on the link's path to the root). Y stays on that path, so only the
+    /// path is visited. With Y, M⁻¹ B = L⁻¹ D⁻¹ Y and Bᵀ M⁻¹ B = Yᵀ D⁻¹ Y.
+    pub(crate) fn back_substitute_path<const N: usize>(
+        &self,
+        anc: &Ancestors,
+        first: usize,
+        x: &mut [[f64; N]],
+    ) {
+        // The path in descending order (ancestors have lower indices): y_i is final once all
+        // of i's descendants on the path were visited.
+        for i in std::iter::once(first).chain(anc.of(first).iter().copied()) {
+            let yi = x[i];
             let (a, b) = (anc.off[i], anc.off[i + 1]);
-            for t in 0..b - a {
-                let mut v = -self.l[a + t];
-                for s in 0..t {
-                    let ps = anc.flat[a + s];
-                    v -= self.l[a + s] * self.x[anc.off[ps] + (t - s - 1)];
+            for (l, &j) in self.l[a..b].iter().zip(&anc.flat[a..b]) {
+                for k in 0..N {
+                    x[j][k] -= l * yi[k];
                 }
-                self.x[a + t] = v;
             }
         }
-        self.z.clear();
-        self.z.resize(nv, 0.0);
-        for i in 0..nv {
-            // z = row i of X D⁻¹ (dense over i's path), then (M⁻¹)_{ij} = Σ_k X_jk z_k.
+    }
+
+    /// L x = z in place over every DoF (the last step of a solve).
+    pub(crate) fn forward_substitute(&self, anc: &Ancestors, x: &mut [f64]) {
+        for i in 0..anc.len() {
             let (a, b) = (anc.off[i], anc.off[i + 1]);
-            self.z.fill(0.0);
-            self.z[i] = self.dinv[i];
-            for (x, &k) in self.x[a..b].iter().zip(&anc.flat[a..b]) {
-                self.z[k] = x * self.dinv[k];
+            let mut acc = x[i];
+            for (l, &j) in self.l[a..b].iter().zip(&anc.flat[a..b]) {
+                acc -= l * x[j];
             }
-            for j in 0..=i {
-                let (c, d) = (anc.off[j], anc.off[j + 1]);
-                let mut acc = self.z[j];
-                for (x, &k) in self.x[c..d].iter().zip(&anc.flat[c..d]) {
-                    acc += x * self.z[k];
-                }
-                out[i * nv + j] = acc;
-                out[j * nv + i] = acc;
-            }
+            x[i] = acc;
         }
     }
 
@@ -182,14 +176,7 @@ impl Factor {
             *v *= d;
         }
         // L x = z
-        for i in 0..nv {
-            let (a, b) = (anc.off[i], anc.off[i + 1]);
-            let mut acc = x[i];
-            for (l, &j) in self.l[a..b].iter().zip(&anc.flat[a..b]) {
-                acc -= l * x[j];
-            }
-            x[i] = acc;
-        }
+        self.forward_substitute(anc, x);
     }
 }
 
@@ -268,7 +255,7 @@ mod tests {
 
     /// A random tree-sparse SPD matrix: M = Lᵀ D L from a random factor.
     #[test]
-    fn ltdl_factor_and_solve_invert_a_tree_sparse_matrix() {
+    fn ltdl_factor_solve_and_path_solves_match_dense_solves() {
         // Tree: 0 ← 1 ← 2, 0 ← 3 ← 4.
         let parent = [None, Some(0), Some(1), Some(0), Some(3)];
         let nv = parent.len();
@@ -300,10 +287,38 @@ mod tests {
         f.solve(&anc, &mut x);
         let r = &m * nalgebra::DVector::from_vec(x) - b;
         assert!(r.norm() < 1e-12, "residual {r}");
-        let mut inv = vec![0.0; nv * nv];
-        f.inverse(&anc, &mut inv);
-        let inv = nalgebra::DMatrix::from_row_slice(nv, nv, &inv);
-        let e = (&m * inv - nalgebra::DMatrix::<f64>::identity(nv, nv)).amax();
-        assert!(e < 1e-12, "M M⁻¹ − 1: {e}");
+        // Path solves: right-hand sides on one DoF's path to the root, checked against the
+        // dense solve by nalgebra's Cholesky (back substitution on the path, D, forward).
+        let chol = m.clone().cholesky().unwrap();
+        for first in 0..nv {
+            let mut path = vec![first];
+            let mut j = parent[first];
+            while let Some(jj) = j {
+                path.push(jj);
+                j = parent[jj];
+            }
+            let mut x = vec![[0.0; 2]; nv];
+            for (n, &i) in path.iter().enumerate() {
+                x[i] = [1.0 + n as f64, -0.5 * n as f64 + 0.25];
+            }
+            let cols: Vec<_> = (0..2)
+                .map(|k| chol.solve(&nalgebra::DVector::from_fn(nv, |i, _| x[i][k])))
+                .collect();
+            f.back_substitute_path(&anc, first, &mut x);
+            for (i, xi) in x.iter().enumerate() {
+                assert!(
+                    path.contains(&i) || xi == &[0.0; 2],
+                    "fill off the path at {i}"
+                );
+            }
+            for k in 0..2 {
+                let mut col: Vec<f64> = (0..nv).map(|i| x[i][k] * f.dinv(i)).collect();
+                f.forward_substitute(&anc, &mut col);
+                let e = (0..nv)
+                    .map(|i| (col[i] - cols[k][i]).abs())
+                    .fold(0.0, f64::max);
+                assert!(e < 1e-12, "path solve of DoF {first}, column {k}: {e}");
+            }
+        }
     }
 }
