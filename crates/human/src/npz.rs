@@ -189,7 +189,8 @@ fn check_headers(path: &Path) -> Result<()> {
     let mut archive = zip::ZipArchive::new(file).map_err(|e| npz(e.to_string()))?;
     for i in 0..archive.len() {
         let mut member = archive.by_index(i).map_err(|e| npz(e.to_string()))?;
-        let Some(key) = member.name().strip_suffix(".npy").map(str::to_owned) else {
+        let name = member.name().map_err(|e| npz(e.to_string()))?;
+        let Some(key) = name.strip_suffix(".npy").map(str::to_owned) else {
             continue; // not an array; the reader never allocates for it
         };
         let bad = |message: String| HumanError::BadArray {
