@@ -72,7 +72,7 @@ impl TwoPersonClip {
             return Err(HumanError::invalid(
                 ctx,
                 format!(
-                    "fps must be in [{}, {}], got {}",
+                    "fps must be in [{}, {}], got {:?}",
                     limits::MIN_FPS,
                     limits::MAX_FPS,
                     self.fps
@@ -97,7 +97,7 @@ impl TwoPersonClip {
                 return Err(HumanError::invalid(
                     ctx,
                     format!(
-                        "person {i}: shape parameter {b} is not within ±{}",
+                        "person {i}: shape parameter {b:?} is not within ±{}",
                         limits::MAX_BETA
                     ),
                 ));
@@ -151,7 +151,7 @@ impl TwoPersonClip {
         if !(fps.is_finite() && (limits::MIN_FPS..=limits::MAX_FPS).contains(&fps)) {
             return Err(HumanError::invalid(
                 format!("clip `{}`", self.name),
-                format!("bad target fps {fps}"),
+                format!("bad target fps {fps:?}"),
             ));
         }
         if self.num_frames() == 0 {

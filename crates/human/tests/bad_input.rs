@@ -87,7 +87,8 @@ fn implausible_clips_are_errors() {
     let dir = tempfile::tempdir().expect("tmp");
     let path = dir.path().join("c.npz");
     for (frames, fps, value, want) in [
-        (2, 30.0, 1e200, "beyond"),
+        // The value is in every array: the shape parameters are checked first.
+        (2, 30.0, 1e200, "shape parameter 1e200 is not within ±100"),
         (2, 1e-300, 0.0, "fps"),
         (2, 1e300, 0.0, "fps"),
         (0, 30.0, 0.0, "no frames"),

@@ -137,7 +137,7 @@ fn bad_number_in_collision_geometry() {
 </robot>"#;
     let msg = urdf_error(text);
     assert!(msg.contains("link 'foot' <box> attribute size"), "{msg}");
-    assert!(msg.contains("not 3 number(s)"), "{msg}");
+    assert!(msg.contains("not 3 finite number(s)"), "{msg}");
 }
 
 #[test]
