@@ -10,10 +10,10 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use crate::checkpoint::write_atomic;
+use crate::error::{AlgoError, Result};
 
 /// Columns of `metrics.csv`, in file order.
 type Columns = Vec<String>;
-use crate::error::{AlgoError, Result};
 
 /// Writes metrics of successive iterations.
 pub struct MetricsLogger {
