@@ -41,6 +41,27 @@ def test_train_then_eval(tmp_path):
         interplay.eval(run)
 
 
+def test_train_follows_the_run_directory_rules(tmp_path):
+    # As `interplay train`: a run is never overwritten unless asked to (docs/reliability.md).
+    sets = TINY_TRAIN + [f"run.output_dir={tmp_path}", "run.iterations=1"]
+    run = interplay.train("scripted", sets, run_id="r")["run_dir"]
+    with pytest.raises(interplay.TrainError, match=r"holds a run already \(completed\).*resume=True"):
+        interplay.train("scripted", sets, run_id="r")
+    # More iterations continue the run; its first config is kept beside the new one.
+    more = interplay.train("scripted", sets + ["run.iterations=2"], run_id="r", resume=True)
+    assert more["summary"]["iterations"] == 2
+    assert len((run / "metrics.jsonl").read_text().splitlines()) == 2
+    assert len(list(run.glob("config.*.yaml"))) == 2
+    # A changed network does not resume unless forced; force replaces the run.
+    with pytest.raises(interplay.TrainError, match="algo.network.actor_hidden"):
+        interplay.train("scripted", sets + ["algo.network.actor_hidden=[8]"], run_id="r", resume=True)
+    interplay.train("scripted", sets, run_id="r", force=True)
+    assert len((run / "metrics.jsonl").read_text().splitlines()) == 1
+    assert [p.name for p in run.glob("config.*.yaml")] == ["config.resolved.yaml"]
+    with pytest.raises(interplay.ConfigError, match="run id"):
+        interplay.train("scripted", sets, run_id="../x")
+
+
 def _grid(tmp_path):
     grid = tmp_path / "tiny.grid.yaml"
     exp = os.path.abspath("experiments/scripted.yaml")

@@ -16,6 +16,8 @@ def train(
     config: Optional[PathLike] = None,
     overrides: Overrides = None,
     run_id: Optional[str] = None,
+    resume: bool = False,
+    force: bool = False,
     **kw_overrides: Any,
 ) -> Dict[str, Any]:
     """Trains an experiment (preset name, task id or YAML path) into
@@ -23,10 +25,15 @@ def train(
     ``run.output_dir`` is ``interplay.data_dir() / "runs"``), evaluates the final
     policy, and returns ``{"run_dir": Path, "summary": {...}}``. The GIL is released while
     training; ``run.threads`` sizes the thread pool. The run directory also gets a TensorBoard
-    event file (``out["tensorboard"]``, see :mod:`interplay.tensorboard`)."""
+    event file (``out["tensorboard"]``, see :mod:`interplay.tensorboard`).
+
+    The run-directory rules of ``interplay train`` apply (``docs/reliability.md``): a
+    directory that already holds a run raises :class:`interplay.TrainError` unless
+    ``resume=True`` (continue it from its newest checkpoint) or ``force=True`` (replace it;
+    with ``resume``, continue it although its config changed)."""
     path = resolve_experiment(config)
     sets = location_overrides(path) + override_strings(overrides, **kw_overrides)
-    out = json.loads(_core.train(str(path), sets, run_id))
+    out = json.loads(_core.train(str(path), sets, run_id, bool(resume), bool(force)))
     out["run_dir"] = Path(out["run_dir"])
     from interplay import tensorboard
 

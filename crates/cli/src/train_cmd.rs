@@ -4,8 +4,8 @@ use std::path::Path;
 
 use anyhow::Context;
 use interplay_experiment::report::{ReportSpec, write_plots, write_report};
-use interplay_experiment::run::{OpenRun, RunState, RunStatus, open_run, run_dir, write_status};
-use interplay_experiment::train::{TrainSettings, train_experiment_with};
+use interplay_experiment::run::{OpenRun, clamp_threads, run_dir_for};
+use interplay_experiment::train::train_run;
 use interplay_experiment::{GridOptions, load_grid, run_grid};
 
 /// Trains one experiment (or, with `resume`, continues a killed run); returns where the run
@@ -18,9 +18,6 @@ pub fn train(
     resume: Option<&Path>,
     force: bool,
 ) -> anyhow::Result<String> {
-    if let Some(id) = run_id {
-        interplay_core::io::check_name(id).map_err(|e| anyhow::anyhow!("--run-id {e}"))?;
-    }
     let (exp, dir) = match (file, resume) {
         (_, Some(d)) if !d.as_os_str().is_empty() => {
             let cfg = d.join("config.resolved.yaml");
@@ -38,9 +35,7 @@ pub fn train(
         }
         (Some(f), _) => {
             let exp = interplay_experiment::load(f, overrides)?;
-            let seed = exp.experiment.run.seeds[0];
-            let id = run_id.map_or_else(|| format!("seed{seed}"), str::to_owned);
-            let dir = run_dir(&exp, &id);
+            let dir = run_dir_for(&exp, run_id)?;
             (exp, dir)
         }
         (None, _) => anyhow::bail!("give an experiment YAML, or --resume <run-dir>"),
@@ -48,39 +43,18 @@ pub fn train(
     // A benchmark task file trains on its train split and ends with the task's protocol.
     let task = interplay_benchmark::runner::as_task(&exp)?;
     let exp = task.as_ref().map_or(exp, |t| t.train.clone());
-    // The experiment validated above; only now is the run directory touched.
     let how = OpenRun {
         resume: resume.is_some(),
         force,
     };
-    let _lock = open_run(&exp, &dir, how)?;
-    let settings = TrainSettings {
-        progress: std::io::IsTerminal::is_terminal(&std::io::stderr()),
-        resume: resume.is_some(),
-    };
-    let threads = interplay_experiment::run::clamp_threads(exp.experiment.run.threads);
+    let progress = std::io::IsTerminal::is_terminal(&std::io::stderr());
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
+        .num_threads(clamp_threads(exp.experiment.run.threads))
         .build()?;
-    // status.json as a grid cell has it, so a later grid or train sees how the run ended.
-    let start = std::time::Instant::now();
-    let status = |state| RunStatus {
-        config_hash: exp.config.hash(),
-        seconds: start.elapsed().as_secs_f64(),
-        state,
-    };
-    write_status(&dir, &status(RunState::Running))?;
-    let result = pool.install(|| train_experiment_with(&exp, &dir, &settings));
-    let state = match &result {
-        Ok(summary) => RunState::Completed {
-            summary: summary.clone(),
-        },
-        Err(e) => RunState::Failed {
-            error: e.to_string(),
-        },
-    };
-    write_status(&dir, &status(state))?;
-    let mut summary = result.map_err(|e| anyhow::anyhow!("{e}"))?;
+    // The experiment validated above; only now is the run directory touched.
+    let (mut summary, _lock) = pool
+        .install(|| train_run(&exp, &dir, how, progress))
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
     if let Some(t) = &task {
         let result = pool.install(|| interplay_benchmark::runner::evaluate_run(t, &dir))?;
         if let Some(obj) = summary.as_object_mut() {

@@ -117,6 +117,32 @@ pub fn run_dir(experiment: &LoadedExperiment, run_id: &str) -> PathBuf {
         .join(run_id)
 }
 
+/// [`run_dir`] for a run id a user gave (default `seed<first seed>`), refused unless it is one
+/// plain name ([`interplay_core::io::check_name`]): `../x`, `/abs` or `""` would put the run
+/// outside `<run.output_dir>/<name>/`.
+pub fn run_dir_for(
+    experiment: &LoadedExperiment,
+    run_id: Option<&str>,
+) -> Result<PathBuf, RunDirError> {
+    let id = match run_id {
+        Some(id) => {
+            interplay_core::io::check_name(id).map_err(|message| RunDirError::BadId { message })?;
+            id.to_owned()
+        }
+        None => format!(
+            "seed{}",
+            experiment
+                .experiment
+                .run
+                .seeds
+                .first()
+                .copied()
+                .unwrap_or(0)
+        ),
+    };
+    Ok(run_dir(experiment, &id))
+}
+
 /// Keys a resume may change without `--force`: they do not change what the run computed so
 /// far (more iterations continue the same run; thread counts do not change the numbers).
 pub const RESUME_FREE_KEYS: [&str; 2] = ["run.iterations", "run.threads"];
@@ -139,6 +165,12 @@ pub struct RunLock {
 /// Why a run directory cannot be opened.
 #[derive(Debug, thiserror::Error)]
 pub enum RunDirError {
+    /// The run id is not one plain name.
+    #[error("run id (--run-id) {message}")]
+    BadId {
+        /// What is wrong with it.
+        message: String,
+    },
     /// Creating, locking, reading or clearing the directory failed.
     #[error("{}: {source}", path.display())]
     Io {
@@ -154,7 +186,7 @@ pub enum RunDirError {
         dir: PathBuf,
     },
     /// The directory holds a run and neither resume nor force was asked for.
-    #[error("{}: holds a run already ({state}); `--resume` continues it, `--force` replaces it, or choose another `--run-id`", dir.display())]
+    #[error("{}: holds a run already ({state}); `--resume` continues it, `--force` replaces it, or choose another `--run-id` (Python's `train`: `resume=True`, `force=True`, `run_id=`)", dir.display())]
     Exists {
         /// The run directory.
         dir: PathBuf,
@@ -162,7 +194,7 @@ pub enum RunDirError {
         state: String,
     },
     /// A resume whose config changed in keys that matter.
-    #[error("{}: the config changed since the run started ({keys}); its checkpoints do not match it. `--force` resumes anyway (the run then keeps both configs), or start a new run with another `--run-id`", dir.display())]
+    #[error("{}: the config changed since the run started ({keys}); its checkpoints do not match it. `--force` resumes anyway (the run then keeps both configs), or start a new run with another `--run-id` (Python's `train`: `force=True`, `run_id=`)", dir.display())]
     Changed {
         /// The run directory.
         dir: PathBuf,
@@ -330,8 +362,9 @@ fn brief(v: &Value) -> String {
     format!("`{short}`")
 }
 
-/// Creates the run directory and writes the resolved config and its hash.
-pub fn prepare_run_dir(experiment: &LoadedExperiment, dir: &Path) -> std::io::Result<()> {
+/// Creates the run directory and writes the resolved config and its hash (only through
+/// [`open_run`], which decides whether an existing run may be written).
+fn prepare_run_dir(experiment: &LoadedExperiment, dir: &Path) -> std::io::Result<()> {
     std::fs::create_dir_all(dir)?;
     let hash = experiment.config.hash();
     let yaml = format!("# config hash: {hash}\n{}", experiment.config.to_yaml());

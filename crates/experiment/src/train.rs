@@ -25,7 +25,9 @@ use crate::eval::{
     Evaluation, InitialEval, VideoOptions, VideoRecorder, eval_json, summary_metrics,
 };
 use crate::learner::{Learner, LearnerInit, learner_kind};
-use crate::run::{Runner, RunnerError};
+use crate::run::{
+    OpenRun, RunLock, RunState, RunStatus, Runner, RunnerError, open_run, write_status,
+};
 
 /// How [`train_experiment_with`] runs.
 #[derive(Debug, Clone, Default)]
@@ -47,6 +49,48 @@ pub fn train_experiment(
         resume: false,
     };
     train_experiment_with(exp, run_dir, &settings)
+}
+
+/// Trains `experiment` into `dir` under the run-directory rules (`docs/reliability.md`):
+/// [`open_run`] (the lock; an existing run refused, replaced with `how.force` or continued
+/// with `how.resume`), `status.json` as a grid cell writes it (`running`, then `completed` or
+/// `failed`), then [`train_experiment_with`]. The one way `interplay train` and Python's
+/// `train()` start a run; call it in a pool of [`clamp_threads`]`(run.threads)` threads.
+/// Returns the summary and the lock, which keeps other writers out until it is dropped.
+///
+/// [`clamp_threads`]: crate::run::clamp_threads
+pub fn train_run(
+    experiment: &LoadedExperiment,
+    dir: &Path,
+    how: OpenRun,
+    progress: bool,
+) -> Result<(Value, RunLock), RunnerError> {
+    let lock = open_run(experiment, dir, how)?;
+    let start = std::time::Instant::now();
+    let status = |state| RunStatus {
+        config_hash: experiment.config.hash(),
+        seconds: start.elapsed().as_secs_f64(),
+        state,
+    };
+    let cannot = |e: std::io::Error| format!("{}: cannot write status.json: {e}", dir.display());
+    write_status(dir, &status(RunState::Running)).map_err(cannot)?;
+    let settings = TrainSettings {
+        progress,
+        resume: how.resume,
+    };
+    let result = train_experiment_with(experiment, dir, &settings);
+    let state = match &result {
+        Ok(summary) => RunState::Completed {
+            summary: summary.clone(),
+        },
+        Err(e) => RunState::Failed {
+            error: e.to_string(),
+        },
+    };
+    let written = write_status(dir, &status(state));
+    let summary = result?;
+    written.map_err(cannot)?;
+    Ok((summary, lock))
 }
 
 /// [`train_experiment`] with resume.

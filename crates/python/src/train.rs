@@ -9,10 +9,8 @@ use interplay_algos::trainer::Algorithm;
 use interplay_core::env::VecMultiAgentEnv;
 use interplay_envs::InteractionEnv;
 use interplay_experiment::learner::{Learner, load_for_eval};
-use interplay_experiment::run::{prepare_run_dir, run_dir};
-use interplay_experiment::train::{
-    build_env, evaluate, new_learner, resume_learner, train_experiment,
-};
+use interplay_experiment::run::{OpenRun, clamp_threads, run_dir_for};
+use interplay_experiment::train::{build_env, evaluate, new_learner, resume_learner, train_run};
 use interplay_experiment::{GridOptions, LoadedExperiment, load_grid, run_grid};
 use pyo3::prelude::*;
 use serde_json::{Value, json};
@@ -20,10 +18,10 @@ use serde_json::{Value, json};
 use crate::errors;
 use crate::vecenv::load_experiment;
 
-/// A rayon pool of `threads` workers (0: every core).
+/// A rayon pool of `threads` workers (0: every core; more than the cores are clamped to them).
 fn pool(threads: usize) -> PyResult<rayon::ThreadPool> {
     rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
+        .num_threads(clamp_threads(threads))
         .build()
         .map_err(errors::train)
 }
@@ -33,24 +31,26 @@ fn to_json(v: &Value) -> PyResult<String> {
 }
 
 /// Trains the experiment at `path` into `<run.output_dir>/<name>/<run_id>` (default
-/// `seed<first seed>`); returns a JSON object with `run_dir` and the run's summary.
+/// `seed<first seed>`) under the run-directory rules of `interplay train`: a directory that
+/// holds a run is refused unless `resume` (continue it) or `force` (replace it; with `resume`,
+/// continue it although its config changed). Returns a JSON object with `run_dir` and the
+/// run's summary.
 #[pyfunction]
-#[pyo3(signature = (path, overrides = Vec::new(), run_id = None))]
+#[pyo3(signature = (path, overrides = Vec::new(), run_id = None, resume = false, force = false))]
 pub fn train(
     py: Python<'_>,
     path: PathBuf,
     overrides: Vec<String>,
     run_id: Option<String>,
+    resume: bool,
+    force: bool,
 ) -> PyResult<String> {
     let exp = load_experiment(&path, &overrides)?;
-    let seed = exp.experiment.run.seeds.first().copied().unwrap_or(0);
-    let id = run_id.unwrap_or_else(|| format!("seed{seed}"));
-    let dir = run_dir(&exp, &id);
-    prepare_run_dir(&exp, &dir)
-        .map_err(|e| errors::train(format!("cannot write run directory {}: {e}", dir.display())))?;
+    let dir = run_dir_for(&exp, run_id.as_deref()).map_err(errors::config)?;
     let pool = pool(exp.experiment.run.threads)?;
-    let summary = py
-        .detach(|| pool.install(|| train_experiment(&exp, &dir, false)))
+    let how = OpenRun { resume, force };
+    let (summary, _lock) = py
+        .detach(|| pool.install(|| train_run(&exp, &dir, how, false)))
         .map_err(errors::train)?;
     to_json(&json!({"run_dir": dir, "summary": summary}))
 }
