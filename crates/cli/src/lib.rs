@@ -79,8 +79,10 @@ enum Command {
         file: Option<PathBuf>,
         /// Continue a killed run from its newest valid checkpoint: `--resume <run-dir>`, or
         /// a bare `--resume` for the run directory of FILE and `--run-id`.
-        #[arg(long, num_args = 0..=1, default_missing_value = "", value_name = "RUN_DIR")]
-        resume: Option<PathBuf>,
+        // Option<Option<_>>: clap's "flag with an optional value" (an empty default value
+        // would be refused by the path parser, so a bare `--resume` never parsed).
+        #[arg(long, num_args = 0..=1, value_name = "RUN_DIR")]
+        resume: Option<Option<PathBuf>>,
         /// Override a key: `--set run.iterations=10` (value parsed as YAML).
         #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
         set: Vec<String>,
@@ -389,7 +391,7 @@ fn run(cli: Cli) -> Result<String, Failure> {
                 file.as_deref(),
                 &set,
                 run_id.as_deref(),
-                resume.as_deref(),
+                resume.as_ref().map(Option::as_deref),
                 force,
             )
             .map_err(Failure::input)?;

@@ -9,17 +9,18 @@ use interplay_experiment::train::train_run;
 use interplay_experiment::{GridOptions, load_grid, run_grid};
 
 /// Trains one experiment (or, with `resume`, continues a killed run); returns where the run
-/// went and its final evaluation. `resume`: `Some("")` resumes the run directory of `file` and
-/// `run_id`; `Some(dir)` resumes `dir` from its own `config.resolved.yaml` (`file` optional).
+/// went and its final evaluation. `resume`: `Some(None)` (a bare `--resume`) resumes the run
+/// directory of `file` and `run_id`; `Some(Some(dir))` resumes `dir` from its own
+/// `config.resolved.yaml` (`file` optional).
 pub fn train(
     file: Option<&Path>,
     overrides: &[String],
     run_id: Option<&str>,
-    resume: Option<&Path>,
+    resume: Option<Option<&Path>>,
     force: bool,
 ) -> anyhow::Result<String> {
     let (exp, dir) = match (file, resume) {
-        (_, Some(d)) if !d.as_os_str().is_empty() => {
+        (_, Some(Some(d))) => {
             let cfg = d.join("config.resolved.yaml");
             if !cfg.is_file() {
                 anyhow::bail!(

@@ -478,6 +478,27 @@ fn runs_are_never_overwritten_or_shared() {
     assert_eq!(code, 0, "{stderr}");
     let old = format!("config.{}.yaml", &hash.trim()[..12]);
     assert!(run.join(&old).is_file(), "previous config kept as {old}");
+    // Any other change resumes only when forced, and the run keeps both configs (an env
+    // change takes effect; the learner's own settings come from its checkpoint).
+    let hash2 = std::fs::read_to_string(run.join("config.hash")).expect("hash");
+    let longer = [
+        "--resume",
+        "--set",
+        "run.iterations=3",
+        "--set",
+        "env.episode_s=0.3",
+    ];
+    let (code, _, stderr) = tiny_train(&out, &longer);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("env.episode_s: `0.2` -> `0.3`"), "{stderr}");
+    let (code, _, stderr) = tiny_train(&out, &[&longer[..], &["--force"]].concat());
+    assert_eq!(code, 0, "{stderr}");
+    let rows = std::fs::read_to_string(run.join("metrics.jsonl")).expect("metrics");
+    assert_eq!(rows.lines().count(), 3, "resumed, not restarted: {rows}");
+    let kept = format!("config.{}.yaml", &hash2.trim()[..12]);
+    assert!(run.join(&old).is_file() && run.join(&kept).is_file());
+    let resolved = std::fs::read_to_string(run.join("config.resolved.yaml")).expect("config");
+    assert!(resolved.contains("episode_s: 0.3"), "{resolved}");
 
     // A second writer fails at once while the first holds the lock.
     let lock = std::fs::OpenOptions::new()
