@@ -77,13 +77,15 @@ pub fn bench_env(opts: &BenchEnvOpts) -> anyhow::Result<String> {
     if !(opts.seconds.is_finite() && opts.seconds >= 0.0) {
         bail!("--seconds must be finite and >= 0, got {}", opts.seconds);
     }
-    let exp = interplay_experiment::load(&opts.file, &opts.set)?;
-    let n_envs = opts.n_envs.unwrap_or(exp.experiment.run.n_envs);
-    if n_envs == 0 {
-        bail!("--n-envs must be >= 1");
-    }
+    // `--n-envs` as an override, so the experiment's own limits on run.n_envs check it.
+    let mut set = opts.set.clone();
+    set.extend(opts.n_envs.map(|n| format!("run.n_envs={n}")));
+    let exp = interplay_experiment::load(&opts.file, &set)?;
+    let n_envs = exp.experiment.run.n_envs;
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(opts.threads.unwrap_or(0))
+        .num_threads(interplay_experiment::run::clamp_threads(
+            opts.threads.unwrap_or(0),
+        ))
         .build()?;
     let threads = pool.current_num_threads();
     let robot = exp.robot()?;
