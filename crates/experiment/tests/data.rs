@@ -163,3 +163,34 @@ fn evaluation_starts_at_frame_zero_collides_and_observes_without_noise() {
     assert!(eval.sim.robot_collision);
     assert_eq!(eval.rewards, train.rewards);
 }
+
+#[test]
+fn a_clip_named_like_a_path_stays_inside_the_cache() {
+    // The retarget cache names a folder after the clip's meta name (issue 18: `../../../x`
+    // wrote outside the cache); it is made one safe file name.
+    let dir = tempfile::tempdir().unwrap();
+    let clips = dir.path().join("clips");
+    std::fs::create_dir_all(&clips).unwrap();
+    let mut clip = interplay_human::library::by_name("push_03").unwrap();
+    clip.name = "../../../escaped".into();
+    interplay_human::loaders::clip_npz::save_clip(&clip, &clips.join("push_99.npz")).unwrap();
+    let f = quick(
+        dir.path(),
+        "data:\n  source: clips\n  path: clips\n  clips: [push]\nretarget:\n  method: direct_copy\n  cache_dir: a/b/cache\n",
+    );
+    let exp = load(&f, &[]).unwrap();
+    references(&exp, &exp.robot().unwrap()).unwrap();
+    let cache = dir.path().join("a/b/cache");
+    let files = cache_files(&cache);
+    assert!(!files.is_empty());
+    assert!(
+        files
+            .iter()
+            .all(|f| f.starts_with(cache.join("___.._.._escaped"))),
+        "{files:?}"
+    );
+    assert!(
+        !dir.path().join("escaped").exists(),
+        "where `a/b/cache/../../../escaped` is"
+    );
+}
