@@ -29,6 +29,8 @@ def test_train_then_eval(tmp_path):
     scalars = tensorboard.read_scalars(out["tensorboard"])
     assert len(scalars["losses/approx_kl"]) == 2 and len(scalars["charts/SPS"]) == 2
     assert scalars["charts/episodic_return"], "logged in the iterations where an episode ended"
+    with pytest.raises(interplay.ConfigError, match="episodes must be >= 1"):
+        interplay.eval(run, episodes=0)
     report = interplay.eval(run, episodes=1)
     assert report["iteration"] == 2 and report["episodes"] == 1
     assert report["checkpoint"].endswith("iter_000002.safetensors")

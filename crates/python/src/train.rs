@@ -55,6 +55,18 @@ pub fn train(
     to_json(&json!({"run_dir": dir, "summary": summary}))
 }
 
+/// `episodes`, or the experiment's `run.eval_episodes`; 0 is an error as in `interplay eval`
+/// (it was silently raised to 1).
+fn eval_episodes(episodes: Option<usize>, exp: &LoadedExperiment) -> PyResult<usize> {
+    match episodes {
+        Some(0) => Err(errors::config(
+            "episodes must be >= 1 (an evaluation of no episodes has no success rate)",
+        )),
+        Some(n) => Ok(n),
+        None => Ok(exp.experiment.run.eval_episodes),
+    }
+}
+
 /// The newest valid `checkpoints/iter_*.safetensors` of a run directory (corrupt or partial
 /// newer files are skipped, as a resumed run does).
 fn latest_checkpoint(run: &Path) -> PyResult<PathBuf> {
@@ -93,7 +105,7 @@ pub fn evaluate_run(
         None => latest_checkpoint(&run)?,
     };
     let seed = exp.experiment.run.seeds.first().copied().unwrap_or(0);
-    let episodes = episodes.unwrap_or(exp.experiment.run.eval_episodes).max(1);
+    let episodes = eval_episodes(episodes, &exp)?;
     let pool = pool(exp.experiment.run.threads)?;
     let report = py
         .detach(|| {
@@ -288,9 +300,7 @@ impl Trainer {
     /// `run.eval_episodes`); returns the report as JSON.
     #[pyo3(signature = (episodes = None))]
     fn evaluate(&mut self, py: Python<'_>, episodes: Option<usize>) -> PyResult<String> {
-        let episodes = episodes
-            .unwrap_or(self.exp.experiment.run.eval_episodes)
-            .max(1);
+        let episodes = eval_episodes(episodes, &self.exp)?;
         let (pool, seed) = (&self.pool, self.seed);
         let st = self.state.get_mut().unwrap_or_else(|p| p.into_inner());
         // Moved in as `&mut` (Send for a Send learner; a shared borrow would need Sync).
