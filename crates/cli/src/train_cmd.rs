@@ -4,21 +4,23 @@ use std::path::Path;
 
 use anyhow::Context;
 use interplay_experiment::report::{ReportSpec, write_plots, write_report};
-use interplay_experiment::run::{prepare_run_dir, run_dir};
-use interplay_experiment::train::{TrainSettings, train_experiment_with};
+use interplay_experiment::run::{OpenRun, clamp_threads, run_dir_for};
+use interplay_experiment::train::train_run;
 use interplay_experiment::{GridOptions, load_grid, run_grid};
 
 /// Trains one experiment (or, with `resume`, continues a killed run); returns where the run
-/// went and its final evaluation. `resume`: `Some("")` resumes the run directory of `file` and
-/// `run_id`; `Some(dir)` resumes `dir` from its own `config.resolved.yaml` (`file` optional).
+/// went and its final evaluation. `resume`: `Some(None)` (a bare `--resume`) resumes the run
+/// directory of `file` and `run_id`; `Some(Some(dir))` resumes `dir` from its own
+/// `config.resolved.yaml` (`file` optional).
 pub fn train(
     file: Option<&Path>,
     overrides: &[String],
     run_id: Option<&str>,
-    resume: Option<&Path>,
+    resume: Option<Option<&Path>>,
+    force: bool,
 ) -> anyhow::Result<String> {
     let (exp, dir) = match (file, resume) {
-        (_, Some(d)) if !d.as_os_str().is_empty() => {
+        (_, Some(Some(d))) => {
             let cfg = d.join("config.resolved.yaml");
             if !cfg.is_file() {
                 anyhow::bail!(
@@ -34,9 +36,7 @@ pub fn train(
         }
         (Some(f), _) => {
             let exp = interplay_experiment::load(f, overrides)?;
-            let seed = exp.experiment.run.seeds[0];
-            let id = run_id.map_or_else(|| format!("seed{seed}"), str::to_owned);
-            let dir = run_dir(&exp, &id);
+            let dir = run_dir_for(&exp, run_id)?;
             (exp, dir)
         }
         (None, _) => anyhow::bail!("give an experiment YAML, or --resume <run-dir>"),
@@ -44,19 +44,17 @@ pub fn train(
     // A benchmark task file trains on its train split and ends with the task's protocol.
     let task = interplay_benchmark::runner::as_task(&exp)?;
     let exp = task.as_ref().map_or(exp, |t| t.train.clone());
-    warn_if_config_changed(&exp, &dir, resume.is_some());
-    prepare_run_dir(&exp, &dir)
-        .with_context(|| format!("cannot write run directory {}", dir.display()))?;
-    let settings = TrainSettings {
-        progress: std::io::IsTerminal::is_terminal(&std::io::stderr()),
+    let how = OpenRun {
         resume: resume.is_some(),
+        force,
     };
-    let threads = exp.experiment.run.threads;
+    let progress = std::io::IsTerminal::is_terminal(&std::io::stderr());
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
+        .num_threads(clamp_threads(exp.experiment.run.threads))
         .build()?;
-    let mut summary = pool
-        .install(|| train_experiment_with(&exp, &dir, &settings))
+    // The experiment validated above; only now is the run directory touched.
+    let (mut summary, _lock) = pool
+        .install(|| train_run(&exp, &dir, how, progress))
         .map_err(|e| anyhow::anyhow!("{e}"))?;
     if let Some(t) = &task {
         let result = pool.install(|| interplay_benchmark::runner::evaluate_run(t, &dir))?;
@@ -80,19 +78,14 @@ pub fn train(
     ))
 }
 
-/// A resumed run whose config hash changed (e.g. more iterations) still resumes; say so.
-fn warn_if_config_changed(exp: &interplay_experiment::LoadedExperiment, dir: &Path, resume: bool) {
-    let Ok(old) = std::fs::read_to_string(dir.join("config.hash")) else {
-        return;
-    };
-    let new = exp.config.hash();
-    if resume && old.trim() != new {
-        tracing::warn!(
-            "{}: the config changed since the run started (hash {} -> {new}); resuming anyway",
-            dir.display(),
-            old.trim()
-        );
-    }
+/// What `interplay grid` prints, and how many cells failed (dry run: were invalid).
+pub struct GridText {
+    /// One line per cell (and the report table after a run).
+    pub text: String,
+    /// Cells in the grid.
+    pub cells: usize,
+    /// Cells that failed or (dry run) did not validate.
+    pub failed: usize,
 }
 
 /// Lists (dry run) or runs a grid; returns one line per cell.
@@ -102,18 +95,26 @@ pub fn grid(
     dry_run: bool,
     workers: usize,
     force: bool,
-) -> anyhow::Result<String> {
+) -> anyhow::Result<GridText> {
     let grid = load_grid(file, overrides)?;
     let mut out = format!("grid `{}`: {} cells\n", grid.spec.name, grid.cells.len());
+    let mut failed = 0;
     if dry_run {
         for cell in &grid.cells {
             let check = match grid.load_cell(cell) {
                 Ok(_) => "ok".to_string(),
-                Err(e) => format!("INVALID: {e}"),
+                Err(e) => {
+                    failed += 1;
+                    format!("INVALID: {e}")
+                }
             };
             out.push_str(&format!("  {:<48} {check}\n", cell.id));
         }
-        return Ok(out);
+        return Ok(GridText {
+            text: out,
+            cells: grid.cells.len(),
+            failed,
+        });
     }
     let options = GridOptions {
         workers,
@@ -122,6 +123,7 @@ pub fn grid(
     };
     let outcomes = run_grid(&grid, &interplay_benchmark::BenchmarkRunner, &options);
     for o in &outcomes {
+        failed += usize::from(o.status == "failed");
         out.push_str(&format!(
             "  {:<48} {:<9} {:>8.1} s\n",
             o.id, o.status, o.seconds
@@ -139,7 +141,11 @@ pub fn grid(
             out.push_str(&table.to_markdown());
         }
     }
-    Ok(out)
+    Ok(GridText {
+        text: out,
+        cells: grid.cells.len(),
+        failed,
+    })
 }
 
 /// Writes `<grid>.report.md` / `.csv` and the `.curves.png` / `.success.png` plots beside a
