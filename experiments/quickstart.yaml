@@ -50,7 +50,10 @@ algo:
   network:
     init_std: 0.3
 run:
-  iterations: 550
+  # 400 × 64 envs × 24 steps (614 k env steps): on a quiet 2-core machine 550 iterations took
+  # 11 min 17 s with retargeting, over the 10-minute budget; at 400 all three seeds still go
+  # through the clip (docs/training.md, "The main job now").
+  iterations: 400
   # 64 envs × 24 steps: the articulated backend affords twice the old batch in the budget.
   n_envs: 64
   eval_episodes: 4
