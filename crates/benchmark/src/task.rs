@@ -100,6 +100,27 @@ pub const TASKS: &[TaskInfo] = &[
         frozen_hash: "e3b00fe3b9580415164873652ff57ee7dc9e1f6642cad892ecceb0c348a62610",
     },
     TaskInfo {
+        id: "Hug-H1-v1",
+        summary: "hugs on the main job's env (5 train / 2 test clips)",
+        yaml: include_str!("../../../experiments/tasks/Hug-H1-v1.yaml"),
+        test: TestSplit::Clips(&["hug_05", "hug_06"]),
+        protocol: PROTOCOL,
+        frozen_hash: "4348f6805d3ba9f4adefa2212f4d1ac518173309502486dbf4014e80d4337f45",
+    },
+    TaskInfo {
+        id: "Handshake-H1-v1",
+        summary: "handshakes and high fives on the main job's env (10 train / 4 test clips)",
+        yaml: include_str!("../../../experiments/tasks/Handshake-H1-v1.yaml"),
+        test: TestSplit::Clips(&[
+            "handshake_05",
+            "handshake_06",
+            "high_five_05",
+            "high_five_06",
+        ]),
+        protocol: PROTOCOL,
+        frozen_hash: "8ddfde99bbec7c9122c35d54f64b4e0bb44ce5eecc1d6804f0d08dabae2d09c7",
+    },
+    TaskInfo {
         id: "LinkArms-H1-v0",
         summary: "side by side: linked arms and shoulder to shoulder (10 train / 4 test clips)",
         yaml: include_str!("../../../experiments/tasks/LinkArms-H1-v0.yaml"),

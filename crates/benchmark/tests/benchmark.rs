@@ -22,7 +22,11 @@ fn ids_are_unique_versioned_and_unknown_ids_are_named() {
     let ids: BTreeSet<&str> = TASKS.iter().map(|t| t.id).collect();
     assert_eq!(ids.len(), TASKS.len());
     for id in &ids {
-        assert!(id.ends_with("-v0"), "{id}");
+        let version = id.rsplit_once("-v").map(|(_, v)| v).unwrap_or("");
+        assert!(
+            !version.is_empty() && version.bytes().all(|b| b.is_ascii_digit()),
+            "{id}"
+        );
     }
     for want in [
         "InteractionTrack-H1-v0",
@@ -31,6 +35,8 @@ fn ids_are_unique_versioned_and_unknown_ids_are_named() {
         "LinkArms-H1-v0",
         "Dance-H1-v0",
         "InteractionTrack-InterX-H1-v0",
+        "Hug-H1-v1",
+        "Handshake-H1-v1",
     ] {
         assert!(ids.contains(want), "{want}");
     }
@@ -439,4 +445,28 @@ fn the_leaderboard_has_protocol_baselines_for_every_task_at_its_frozen_definitio
         board.to_markdown(),
         "leaderboard.md is generated from leaderboard.json"
     );
+}
+
+/// The -v1 tasks are the README main job's env on their clips: everything the main job
+/// (`experiments/quickstart.yaml`) sets for the robot, the retargeting and the env, except its
+/// 4 s episodes of the first 120 frames of one clip.
+#[test]
+fn the_v1_tasks_are_the_main_jobs_env_on_their_clips() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let main_job = interplay_experiment::load(&root.join("experiments/quickstart.yaml"), &[])
+        .expect("quickstart loads");
+    let main_job = &main_job.experiment;
+    for id in ["Handshake-H1-v1", "Hug-H1-v1"] {
+        let t = task(id).expect("registered").load(&[]).expect("loads");
+        let e = &t.train.experiment;
+        assert_eq!(e.robot, main_job.robot, "{id}: robot");
+        let mut retarget = e.retarget.clone();
+        retarget.cache_dir = main_job.retarget.cache_dir.clone();
+        assert_eq!(retarget, main_job.retarget, "{id}: retargeting");
+        let mut env = e.env.clone();
+        assert_eq!(env.episode_s, 10.0, "{id}: whole clips");
+        env.episode_s = main_job.env.episode_s;
+        assert_eq!(env, main_job.env, "{id}: env");
+        assert_eq!(e.data.max_frames, None, "{id}: whole clips");
+    }
 }
