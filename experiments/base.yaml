@@ -128,6 +128,9 @@ env:
     # reference: the reference joint pose of the frame the step is judged against (PHC's
     #            residual action: a zero action already tracks the reference joints).
     offset: default
+    # The Python envs (VecEnv, PettingZoo, TorchRL, BenchMARL) clip actions to ±clip and
+    # report it as their action Box (default 10; the native learner does not read it):
+    # clip: 10.0
   # Observation groups: lists of terms, `NAME` or {term: NAME, noise: U(±noise)}.
   # Terms: base_ang_vel, base_lin_vel, projected_gravity, joint_pos_rel, joint_vel,
   # last_action, ref_joint_pos, ref_joint_vel, ref_anchor_pos_b, ref_anchor_ori_b,
@@ -179,6 +182,10 @@ env:
     # Per-agent terms whose concatenation over both agents is the global state of the
     # centralized critic; null: the critic terms.
     state: null
+    # The Python envs clip every observation array to ±clip and report it as their Box
+    # bounds (default 100, legged_gym's clip_observations; the native learner clips its
+    # normalized observations at algo.obs_clip instead):
+    # clip: 100.0
   # Reward terms by instance name: {fn, weight, group?, params...}; null removes a term,
   # weight 0 disables it. This map REPLACES the built-in table once a file sets it, so
   # every default term is listed here and presets delete or change them.

@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # Third-party MARL clients on the interplay env, as a new user runs them: installs torch and
-# the clients into a separate venv (.venv-clients), installs interplay from this checkout
-# (a release build of the wheel), then runs every example in examples/ for a few iterations
-# from a temporary directory outside the checkout with INTERPLAY_ROOT unset, and prints one
-# RESULT line per client. NOT part of CI: torch alone is ~5 GB with the default PyPI wheels
-# (CUDA libraries included; PyPI has no CPU-only build).
+# the clients into separate venvs (.venv-clients; BenchMARL into .venv-benchmarl, since
+# benchmarl 1.5.2 needs torchrl < 0.12 and the other examples use torchrl 0.14.1), installs
+# interplay from this checkout (a release build of the wheel) into each, then runs every
+# example in examples/ for a few iterations from a temporary directory outside the checkout
+# with INTERPLAY_ROOT unset, and prints one RESULT line per client. NOT part of CI: torch
+# alone is ~5 GB with the default PyPI wheels (CUDA libraries included; PyPI has no CPU-only
+# build).
 #
 #   scripts/clients.sh               # install what is missing, then run every client
 #   CLIENTS="sb3 cleanrl" scripts/clients.sh
@@ -12,23 +14,41 @@
 set -uo pipefail
 cd "$(dirname "$0")/.."
 repo="$PWD"
+clients="${CLIENTS:-sb3 rllib torchrl torchrl-native cleanrl tensorboard benchmarl}"
+
+# setup_venv DIR PACKAGE...: creates the venv if missing, installs the packages and interplay.
+setup_venv() {
+  local venv="$1"
+  shift
+  local py="$venv/bin/python"
+  if [ ! -x "$py" ]; then
+    python3 -m venv "$venv"
+    "$py" -m pip install --quiet --upgrade pip
+  fi
+  echo "== client packages (into $venv) =="
+  "$py" -m pip install --quiet "$@" || { echo "pip install of the clients failed"; exit 1; }
+  echo "== interplay (release wheel, into $venv) =="
+  if [ -n "${INTERPLAY_WHEEL:-}" ]; then
+    # shellcheck disable=SC2086  # a glob is allowed
+    "$py" -m pip install --quiet --force-reinstall --no-deps $INTERPLAY_WHEEL || exit 1
+  else
+    "$py" -m pip install --quiet --force-reinstall --no-deps "$repo" || exit 1
+  fi
+}
+
 venv="${CLIENTS_VENV:-$repo/.venv-clients}"
 py="$venv/bin/python"
-clients="${CLIENTS:-sb3 rllib torchrl torchrl-native cleanrl tensorboard}"
-
-if [ ! -x "$py" ]; then
-  python3 -m venv "$venv"
-  "$py" -m pip install --quiet --upgrade pip
+bm_venv="${BENCHMARL_VENV:-$repo/.venv-benchmarl}"
+bm_py="$bm_venv/bin/python"
+if [ -n "$(printf '%s\n' $clients | grep -vx benchmarl)" ]; then
+  setup_venv "$venv" torch "stable-baselines3==2.9.2" "supersuit==3.11.0" "pettingzoo==1.27.0" \
+    "torchrl==0.14.1" "ray[rllib]" tensorboard
 fi
-echo "== client packages (into $venv) =="
-"$py" -m pip install --quiet torch "stable-baselines3==2.9.2" "supersuit==3.11.0" "pettingzoo==1.27.0" \
-  "torchrl==0.14.1" "ray[rllib]" tensorboard || { echo "pip install of the clients failed"; exit 1; }
-echo "== interplay (release wheel) =="
-if [ -n "${INTERPLAY_WHEEL:-}" ]; then
-  "$py" -m pip install --quiet --force-reinstall --no-deps $INTERPLAY_WHEEL || exit 1
-else
-  "$py" -m pip install --quiet --force-reinstall --no-deps "$repo" || exit 1
-fi
+case " $clients " in
+  *" benchmarl "*)
+    setup_venv "$bm_venv" "benchmarl==1.5.2" "torchrl==0.11.1" "tensordict==0.11.0" "torch==2.15.0"
+    ;;
+esac
 
 work="$(mktemp -d)"
 cp "$repo"/examples/*.py "$work"/
@@ -63,6 +83,7 @@ for c in $clients; do
     torchrl) run torchrl "$py" torchrl_mappo.py --iterations 3 --frames 500 ;;
     torchrl-native) run torchrl-native "$py" torchrl_mappo.py --iterations 3 --frames 2000 --native 8 ;;
     cleanrl) run cleanrl "$py" cleanrl_ppo.py --iterations 3 --n-envs 8 --n-steps 64 ;;
+    benchmarl) run benchmarl "$bm_py" benchmarl_mappo.py --iterations 3 --frames 2000 --n-envs 8 ;;
     tensorboard)
       run tensorboard "$py" - <<'EOF'
 import interplay, tempfile
@@ -77,7 +98,7 @@ print(f"RESULT tensorboard: EventAccumulator read {len(tags)} scalar tags from {
       f"losses/approx_kl (step, value) {kl}")
 EOF
       ;;
-    *) echo "unknown client $c (sb3 rllib torchrl torchrl-native cleanrl tensorboard)"; status=1 ;;
+    *) echo "unknown client $c (sb3 rllib torchrl torchrl-native cleanrl tensorboard benchmarl)"; status=1 ;;
   esac
 done
 echo "== summary =="

@@ -140,6 +140,29 @@ def test_actions_beyond_the_bound_are_clipped_and_clips_are_configurable():
         small.step({ag: np.full(19, np.nan, np.float32) for ag in small.agents})
 
 
+def test_clip_keys_from_the_experiment_yaml_reach_the_boxes(tmp_path):
+    yaml = tmp_path / "clipped.yaml"
+    yaml.write_text(
+        f"extends: {json.dumps(str(REPO / 'experiments/scripted.yaml'))}\n"
+        "env:\n  episode_s: 0.5\n  action: {clip: 2.0}\n  observations: {clip: 5.0}\n"
+    )
+    env = interplay.parallel_env(str(yaml))
+    assert env.action_space("humanoid_0").high.max() == 2.0 and env.action_space("humanoid_0").low.min() == -2.0
+    assert env.observation_space("humanoid_0").high.max() == 5.0 and env.state_space.high.max() == 5.0
+    obs, _ = env.reset(seed=0)
+    assert max(np.abs(o).max() for o in obs.values()) <= 5.0
+    assert pickle.loads(pickle.dumps(env)).action_space("humanoid_0").high.max() == 2.0
+    vec = interplay.VecEnv(1, str(yaml))
+    assert (vec.action_clip, vec.obs_clip) == (2.0, 5.0)
+    assert interplay.VecEnv(1, str(yaml), action_clip=3.0).action_clip == 3.0  # the argument wins
+    # the same keys as overrides; the defaults when the YAML has none
+    over = make_parallel(overrides={**SHORT, "env.action.clip": 4.0})
+    assert over.action_space("humanoid_0").high.max() == 4.0
+    assert make_parallel().observation_space("humanoid_0").high.max() == interplay.vec_env.DEFAULT_OBS_CLIP
+    with pytest.raises(interplay.ConfigError, match="action.clip"):
+        make_parallel(overrides={**SHORT, "env.action.clip": -1.0})
+
+
 # ---------------------------------------------------------------- episode-end rule
 
 
@@ -246,6 +269,36 @@ def test_presets_found_from_a_temporary_directory(tmp_path):
     assert Path(out["path"]).is_file() and out["path"].endswith("scripted.yaml")
     assert "quickstart" in out["presets"] and "Dance-H1-v0" in out["tasks"]
     assert out["agents"] == ["humanoid_0", "humanoid_1"]
+
+
+def test_grids_by_name_from_a_temporary_directory(tmp_path):
+    env = {k: v for k, v in os.environ.items() if k != "INTERPLAY_ROOT"}
+    env["INTERPLAY_CACHE_DIR"] = str(tmp_path / "cache")
+    env["INTERPLAY_DATA_DIR"] = str(tmp_path / "data")
+    code = (
+        "import interplay, json;"
+        "from interplay import cli;"
+        "spec = interplay.grid_cells('table1');"
+        "print(json.dumps({'grids': interplay.grids(), 'path': str(interplay.resolve_grid('table1')),"
+        " 'cells': spec['cells'], 'args': cli._resolve_names(['grid', 'table1', '--dry-run']),"
+        " 'dry_run': cli.main(['grid', 'table1', '--dry-run'])}))"
+    )
+    run = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env, capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    out = json.loads(run.stdout.strip().splitlines()[-1])
+    assert {"table1", "table3", "benchmark"} <= set(out["grids"])
+    bundle = tmp_path / "cache"
+    assert Path(out["path"]).is_relative_to(bundle) and out["path"].endswith("grids/table1.yaml")
+    assert len(out["cells"]) == 9  # 3 experiments x 3 seeds
+    runs = f"run.output_dir={json.dumps(str(tmp_path / 'data' / 'runs'))}"
+    for cell in out["cells"]:
+        assert Path(cell["experiment"]).resolve().is_relative_to(bundle.resolve())
+        assert cell["overrides"][0] == runs and cell["overrides"][-1] == f"run.seeds=[{cell['seed']}]"
+    args = out["args"]
+    assert args[1] == out["path"] and args[2] == "--set" and args[3].startswith("set=") and args[-1] == "--dry-run"
+    assert out["dry_run"] == 0
+    with pytest.raises(FileNotFoundError, match="table1"):
+        interplay.resolve_grid("no_such_grid")
 
 
 # ---------------------------------------------------------------- TensorBoard

@@ -37,6 +37,14 @@ pub enum ClipSelection {
     Names(Vec<String>),
 }
 
+/// Default `env.observations.clip`: the bound of the Python envs' observation Boxes (legged_gym's
+/// `clip_observations`). Raw terms stay far inside it in normal motion.
+pub const DEFAULT_OBS_CLIP: f64 = 100.0;
+
+/// Default `env.action.clip`: the bound of the Python envs' action Boxes. With H1's
+/// `action_scale` 0.25 a PD target offset of ±2.5 rad, about every joint's full range.
+pub const DEFAULT_ACTION_CLIP: f64 = 10.0;
+
 /// Observation groups.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -48,6 +56,20 @@ pub struct ObservationsConfig {
     /// Per-agent terms whose concatenation over both agents is the global state; `None` uses
     /// the critic terms.
     pub state: Option<Vec<ObsTermSpec>>,
+    /// The Python envs (`interplay.VecEnv`, PettingZoo, TorchRL) clip every observation array
+    /// to `±clip` and report it as their Box bounds; default [`DEFAULT_OBS_CLIP`]. The native
+    /// learner does not read it (it clips normalized observations at `algo.obs_clip`). Not
+    /// serialized at its default, so frozen task hashes do not move.
+    #[serde(skip_serializing_if = "is_default_obs_clip")]
+    pub clip: f64,
+}
+
+fn is_default_obs_clip(clip: &f64) -> bool {
+    *clip == DEFAULT_OBS_CLIP
+}
+
+fn is_default_action_clip(clip: &f64) -> bool {
+    *clip == DEFAULT_ACTION_CLIP
 }
 
 fn terms(names: &[&str]) -> Vec<ObsTermSpec> {
@@ -106,6 +128,7 @@ impl Default for ObservationsConfig {
             policy,
             critic,
             state: None,
+            clip: DEFAULT_OBS_CLIP,
         }
     }
 }
@@ -139,11 +162,25 @@ pub enum ActionOffset {
 }
 
 /// How policy actions become PD targets.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ActionConfig {
     /// What a zero action holds (`default` or `reference`).
     pub offset: ActionOffset,
+    /// The Python envs clip actions to `±clip` before they reach the Rust env and report it
+    /// as their action Box; default [`DEFAULT_ACTION_CLIP`]. The native learner does not read
+    /// it. Not serialized at its default.
+    #[serde(skip_serializing_if = "is_default_action_clip")]
+    pub clip: f64,
+}
+
+impl Default for ActionConfig {
+    fn default() -> Self {
+        ActionConfig {
+            offset: ActionOffset::default(),
+            clip: DEFAULT_ACTION_CLIP,
+        }
+    }
 }
 
 impl ActionConfig {
@@ -288,6 +325,17 @@ impl EnvConfig {
                 "episode_s",
                 format!("must be finite and > 0, got {}", self.episode_s),
             ));
+        }
+        for (key, clip) in [
+            ("action.clip", self.action.clip),
+            ("observations.clip", self.observations.clip),
+        ] {
+            if !(clip.is_finite() && clip > 0.0) {
+                return Err(EnvsError::config(
+                    key,
+                    format!("must be finite and > 0, got {clip}"),
+                ));
+            }
         }
         if !(self.contact.threshold.is_finite() && self.contact.threshold >= 0.0) {
             return Err(EnvsError::config(

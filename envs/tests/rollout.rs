@@ -276,7 +276,10 @@ fn action_offset_sets_targets_around_the_default_pose_or_the_reference() {
     let scale = robot.config.action_scale;
     for offset in [ActionOffset::Default, ActionOffset::Reference] {
         let cfg = EnvConfig {
-            action: ActionConfig { offset },
+            action: ActionConfig {
+                offset,
+                ..ActionConfig::default()
+            },
             reset: interplay_envs::sampling::ResetConfig {
                 sampling: PhaseSampling::Start,
                 ..Default::default()

@@ -7,8 +7,8 @@ the PettingZoo env, the numpy ``VecEnv``, and the training / grid entry points.
 - :func:`parallel_env` / :func:`env` / :func:`make`: the PettingZoo env (registered as
   ``interplay/InteractionTrack-H1-v0`` for ``pettingzoo.make``);
 - :func:`train`, :func:`eval`, :func:`grid`: runs, evaluation, grids (local or Ray Tune);
-- :func:`presets`, :func:`tasks`: the experiment presets and benchmark tasks bundled with the
-  package (usable by name without a checkout); :func:`asset_path`, :func:`cache_dir`,
+- :func:`presets`, :func:`tasks`, :func:`grids`: the experiment presets, benchmark tasks and
+  grids bundled with the package (usable by name without a checkout); :func:`asset_path`, :func:`cache_dir`,
   :func:`data_dir`: bundled robot files and the user locations of caches and runs;
 - errors: :class:`InterplayError` and its subclasses :class:`ConfigError`,
   :class:`EnvError`, :class:`TrainError`, :class:`RenderError`.
@@ -29,9 +29,11 @@ from interplay._paths import (
     asset_path,
     cache_dir,
     data_dir,
+    grids,
     override_strings,
     presets,
     resolve_experiment,
+    resolve_grid,
     tasks,
 )
 from interplay.benchmark import evaluate
@@ -93,11 +95,13 @@ __all__ = [
     "evaluate",
     "grid",
     "grid_cells",
+    "grids",
     "make",
     "override_strings",
     "parallel_env",
     "presets",
     "resolve_experiment",
+    "resolve_grid",
     "tasks",
     "train",
     "version",

@@ -116,6 +116,12 @@ def tasks() -> List[str]:
     return _bundled_names("tasks")
 
 
+def grids() -> List[str]:
+    """Names of the bundled experiment grids (``experiments/grids/<name>.yaml``, e.g.
+    ``table1``), for :func:`interplay.grid` and ``interplay grid <name>``."""
+    return _bundled_names("grids")
+
+
 def _checkout_roots() -> Iterable[Path]:
     """Directories that may hold an ``experiments/`` folder, in search order:
     ``$INTERPLAY_ROOT``, the current directory and its parents, then the repository of an
@@ -139,7 +145,7 @@ def _candidates(name: str, dirs: Sequence[str]) -> List[Path]:
     return rels
 
 
-def _find(name: str, dirs: Sequence[str], what: str) -> Path:
+def _find(name: str, dirs: Sequence[str], what: str, listed: Optional[List[str]] = None) -> Path:
     rels = _candidates(name, dirs)
     for root in _checkout_roots():
         for rel in rels:
@@ -149,10 +155,10 @@ def _find(name: str, dirs: Sequence[str], what: str) -> Path:
     for rel in rels:
         if (bundle / rel).is_file():
             return (bundle / rel).resolve()
-    listed = ", ".join(presets() + tasks())
+    names = ", ".join(presets() + tasks() if listed is None else listed)
     raise FileNotFoundError(
         f"unknown {what} {name!r}: not in the checkout ($INTERPLAY_ROOT, the current directory or "
-        f"their parents) nor in the installed package. Bundled {what}s: {listed}. "
+        f"their parents) nor in the installed package. Bundled {what}s: {names}. "
         "Or pass a path to a YAML file."
     )
 
@@ -179,6 +185,18 @@ def resolve_experiment(preset_or_yaml: Optional[PathLike] = None) -> Path:
     if _looks_like_path(target):
         raise FileNotFoundError(f"experiment file not found: {target}")
     return _find(target, _NAME_DIRS, "preset")
+
+
+def resolve_grid(name_or_yaml: PathLike) -> Path:
+    """The grid file for a grid name (``table1``: ``experiments/grids/table1.yaml``, in a
+    checkout first, then in the bundle, like :func:`resolve_experiment`) or a path."""
+    target = os.fspath(name_or_yaml)
+    path = Path(target).expanduser()
+    if path.is_file():
+        return path.resolve()
+    if _looks_like_path(target) or "/" in target.replace(os.sep, "/"):
+        raise FileNotFoundError(f"grid file not found: {target}")
+    return _find(target, ("grids",), "grid", grids())
 
 
 def asset_path(rel: str) -> Path:

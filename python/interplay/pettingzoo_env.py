@@ -14,7 +14,7 @@ from pettingzoo import ParallelEnv
 from pettingzoo.utils.conversions import parallel_to_aec
 
 from interplay._paths import PathLike
-from interplay.vec_env import DEFAULT_ACTION_CLIP, DEFAULT_OBS_CLIP, VecEnv
+from interplay.vec_env import VecEnv
 
 #: The id under which the env is registered with ``pettingzoo.register``.
 ENV_ID = "interplay/InteractionTrack-H1-v0"
@@ -29,8 +29,9 @@ class InteractionTrackEnv(ParallelEnv):
 
     Observations are the ``policy`` group (float32, ``observation_space(agent)``, clipped to
     ``+-obs_clip``), actions one PD target offset per joint (``action_space(agent)``,
-    ``+-action_clip``; see :data:`interplay.vec_env.DEFAULT_ACTION_CLIP` and
-    :data:`~interplay.vec_env.DEFAULT_OBS_CLIP`), ``state()`` the global state of a
+    ``+-action_clip``; the config keys ``env.action.clip`` and ``env.observations.clip``, defaults
+    :data:`interplay.vec_env.DEFAULT_ACTION_CLIP` and :data:`~interplay.vec_env.DEFAULT_OBS_CLIP`;
+    the constructor arguments override them), ``state()`` the global state of a
     centralized critic (``state_space``).
 
     **Episode-end rule.** The two robots' episode always ends in the same step, with the same
@@ -71,8 +72,8 @@ class InteractionTrackEnv(ParallelEnv):
         max_cycles: Optional[int] = None,
         overrides: Union[Mapping[str, Any], Sequence[str], None] = None,
         render_size: Sequence[int] = (320, 240),
-        action_clip: float = DEFAULT_ACTION_CLIP,
-        obs_clip: float = DEFAULT_OBS_CLIP,
+        action_clip: Optional[float] = None,
+        obs_clip: Optional[float] = None,
         **kw_overrides: Any,
     ) -> None:
         super().__init__()

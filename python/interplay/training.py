@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Union
 
 from interplay import _core
-from interplay._paths import PathLike, location_overrides, override_strings, resolve_experiment
+from interplay._paths import PathLike, location_overrides, override_strings, resolve_experiment, resolve_grid
 
 Overrides = Union[Mapping[str, Any], Sequence[str], None]
 
@@ -57,7 +57,9 @@ def grid(
     force: bool = False,
     **ray_options: Any,
 ) -> List[Dict[str, Any]]:
-    """Runs every cell of a grid file.
+    """Runs every cell of a grid: a grid file or the name of a bundled grid (``"table1"``,
+    :func:`interplay.grids`; found in a checkout first, like a preset). The runs of a bundled
+    grid go to ``interplay.data_dir() / "runs"`` like a bundled preset's.
 
     ``backend="local"``: the Rust scheduler (``workers`` cells at a time sharing ``threads``
     threads, 0 = every core; completed cells with an unchanged config are skipped unless
@@ -65,19 +67,23 @@ def grid(
     :func:`interplay.ray_backend.run_grid`; ``ray_options`` go there). Returns one dict per
     cell (``id``, ``status``, ``detail``/metrics, ...).
     """
+    path = resolve_grid(grid_yaml)
     sets = override_strings(overrides)
     if backend == "local":
         if ray_options:
             raise TypeError(f"unexpected options for the local backend: {sorted(ray_options)}")
-        return json.loads(_core.grid_local(str(grid_yaml), sets, int(workers), int(threads), bool(force)))
+        cell_sets = location_overrides(path)
+        return json.loads(_core.grid_local(str(path), sets, int(workers), int(threads), bool(force), cell_sets))
     if backend == "ray":
         from interplay import ray_backend
 
-        return ray_backend.run_grid(grid_yaml, overrides=sets, **ray_options)
+        return ray_backend.run_grid(path, overrides=sets, **ray_options)
     raise ValueError(f"unknown grid backend {backend!r}: expected 'local' or 'ray'")
 
 
 def grid_cells(grid_yaml: PathLike, overrides: Overrides = None) -> Dict[str, Any]:
-    """The expanded cells of a grid file: ``{"name", "cells": [{id, experiment, overrides,
-    seed, axis_values}]}``."""
-    return json.loads(_core.grid_cells(str(grid_yaml), override_strings(overrides)))
+    """The expanded cells of a grid file or bundled grid name: ``{"name", "set", "cells": [{id,
+    experiment, overrides, seed, axis_values}]}`` (a bundled grid's cells start with the
+    user-location overrides of :func:`interplay.train`)."""
+    path = resolve_grid(grid_yaml)
+    return json.loads(_core.grid_cells(str(path), override_strings(overrides), location_overrides(path)))

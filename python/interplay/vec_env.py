@@ -10,12 +10,14 @@ import numpy as np
 from interplay import _core
 from interplay._paths import PathLike, location_overrides, override_strings, resolve_experiment
 
-#: Default ``action_clip``: actions are clipped to ``[-10, 10]`` before they reach the Rust env.
+#: Default ``action_clip`` (the config key ``env.action.clip``): actions are clipped to
+#: ``[-10, 10]`` before they reach the Rust env.
 #: With H1's ``action_scale`` 0.25 that is a PD target offset of +-2.5 rad from the default
 #: pose, about the full range of every H1 joint; larger actions only push the target past the
 #: joint limit.
 DEFAULT_ACTION_CLIP = 10.0
-#: Default ``obs_clip``: observations are clipped to ``[-100, 100]`` (legged_gym's
+#: Default ``obs_clip`` (the config key ``env.observations.clip``): observations are clipped
+#: to ``[-100, 100]`` (legged_gym's
 #: ``clip_observations``). Raw terms stay far inside it in normal motion (joint velocities in
 #: rad/s, contact forces in units of 100 N); it bounds the Box and guards against a diverging
 #: scene. The native learner's own clip of *normalized* observations is ``algo.obs_clip``.
@@ -54,9 +56,10 @@ class VecEnv:
     The PettingZoo env maps this to its own rule (both ``terminated``; see
     :class:`interplay.pettingzoo_env.InteractionTrackEnv`).
 
-    Actions are clipped to ``+-action_clip`` and every observation array to ``+-obs_clip``
-    (:data:`DEFAULT_ACTION_CLIP`, :data:`DEFAULT_OBS_CLIP`); :meth:`bounds` reports those
-    bounds. ``pickle`` and ``copy.deepcopy`` rebuild the env from its resolved config; reset
+    Actions are clipped to ``+-action_clip`` and every observation array to ``+-obs_clip``:
+    the experiment's ``env.action.clip`` and ``env.observations.clip`` (defaults
+    :data:`DEFAULT_ACTION_CLIP`, :data:`DEFAULT_OBS_CLIP`), or the constructor arguments
+    where given; :meth:`bounds` reports those bounds. ``pickle`` and ``copy.deepcopy`` rebuild the env from its resolved config; reset
     a copy before stepping it.
     """
 
@@ -66,8 +69,8 @@ class VecEnv:
         preset_or_yaml: Optional[PathLike] = None,
         overrides: Union[Mapping[str, Any], Sequence[str], None] = None,
         eval: bool = False,
-        action_clip: float = DEFAULT_ACTION_CLIP,
-        obs_clip: float = DEFAULT_OBS_CLIP,
+        action_clip: Optional[float] = None,
+        obs_clip: Optional[float] = None,
         **kw_overrides: Any,
     ) -> None:
         self.path = resolve_experiment(preset_or_yaml)
@@ -75,8 +78,10 @@ class VecEnv:
         core = _core.VecEnv(str(self.path), int(n_envs), sets, eval)
         self._setup(core, eval, action_clip, obs_clip)
 
-    def _setup(self, core: Any, eval: bool, action_clip: float, obs_clip: float) -> None:
-        action_clip, obs_clip = float(action_clip), float(obs_clip)
+    def _setup(self, core: Any, eval: bool, action_clip: Optional[float], obs_clip: Optional[float]) -> None:
+        # None: the config's env.action.clip / env.observations.clip
+        action_clip = float(core.action_clip if action_clip is None else action_clip)
+        obs_clip = float(core.obs_clip if obs_clip is None else obs_clip)
         if not (np.isfinite(action_clip) and action_clip > 0 and np.isfinite(obs_clip) and obs_clip > 0):
             raise ValueError(
                 f"action_clip ({action_clip}) and obs_clip ({obs_clip}) must be finite and positive"

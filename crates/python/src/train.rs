@@ -115,10 +115,25 @@ pub fn evaluate_run(
     to_json(&report)
 }
 
+/// Loads a grid file (`overrides`: keys of the grid file) and puts `cell_overrides` before
+/// every cell's own overrides (so the grid's `set`, its axes and the seed still win): the
+/// user locations of a bundled grid's runs.
+fn load_grid_with(
+    path: &Path,
+    overrides: &[String],
+    cell_overrides: &[String],
+) -> PyResult<interplay_experiment::Grid> {
+    let mut grid = load_grid(path, overrides).map_err(errors::config)?;
+    for cell in &mut grid.cells {
+        cell.overrides.splice(0..0, cell_overrides.iter().cloned());
+    }
+    Ok(grid)
+}
+
 /// Runs a grid file on local workers (the Rust scheduler: resume, failure isolation);
 /// returns the cell outcomes as a JSON list.
 #[pyfunction]
-#[pyo3(signature = (path, overrides = Vec::new(), workers = 1, threads = 0, force = false))]
+#[pyo3(signature = (path, overrides = Vec::new(), workers = 1, threads = 0, force = false, cell_overrides = Vec::new()))]
 pub fn grid_local(
     py: Python<'_>,
     path: PathBuf,
@@ -126,8 +141,9 @@ pub fn grid_local(
     workers: usize,
     threads: usize,
     force: bool,
+    cell_overrides: Vec<String>,
 ) -> PyResult<String> {
-    let grid = load_grid(&path, &overrides).map_err(errors::config)?;
+    let grid = load_grid_with(&path, &overrides, &cell_overrides)?;
     let options = GridOptions {
         workers,
         threads,
@@ -137,12 +153,16 @@ pub fn grid_local(
     to_json(&serde_json::to_value(&outcomes).map_err(errors::train)?)
 }
 
-/// Expands a grid file into its cells (JSON list of `{id, experiment, overrides, seed,
-/// axis_values}`), for schedulers outside Rust such as Ray Tune.
+/// Expands a grid file into its cells (JSON `{name, set, cells: [{id, experiment, overrides,
+/// seed, axis_values}]}`), for schedulers outside Rust such as Ray Tune.
 #[pyfunction]
-#[pyo3(signature = (path, overrides = Vec::new()))]
-pub fn grid_cells(path: PathBuf, overrides: Vec<String>) -> PyResult<String> {
-    let grid = load_grid(&path, &overrides).map_err(errors::config)?;
+#[pyo3(signature = (path, overrides = Vec::new(), cell_overrides = Vec::new()))]
+pub fn grid_cells(
+    path: PathBuf,
+    overrides: Vec<String>,
+    cell_overrides: Vec<String>,
+) -> PyResult<String> {
+    let grid = load_grid_with(&path, &overrides, &cell_overrides)?;
     let cells: Vec<Value> = grid
         .cells
         .iter()
@@ -156,7 +176,7 @@ pub fn grid_cells(path: PathBuf, overrides: Vec<String>) -> PyResult<String> {
             })
         })
         .collect();
-    to_json(&json!({"name": grid.spec.name, "cells": cells}))
+    to_json(&json!({"name": grid.spec.name, "set": grid.spec.set, "cells": cells}))
 }
 
 struct TrainerState {

@@ -246,6 +246,18 @@ impl VecEnv {
         self.max_episode_steps
     }
 
+    /// `env.action.clip`: the bound the Python envs clip actions to.
+    #[getter]
+    fn action_clip(&self) -> f64 {
+        self.exp.experiment.env.action.clip
+    }
+
+    /// `env.observations.clip`: the bound the Python envs clip observations to.
+    #[getter]
+    fn obs_clip(&self) -> f64 {
+        self.exp.experiment.env.observations.clip
+    }
+
     /// The experiment name.
     #[getter]
     fn name(&self) -> String {
