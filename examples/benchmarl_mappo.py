@@ -85,8 +85,8 @@ def main() -> None:
     t0 = time.time()
     experiment.run()
     seconds = time.time() - t0
-    train = last_value(out, "collection_humanoid_reward_episode_reward_mean")
-    evaluation = last_value(out, "eval_humanoid_reward_episode_reward_mean")
+    train = last_value(out, "collection/humanoid/reward/episode_reward_mean")
+    evaluation = last_value(out, "eval/humanoid/reward/episode_reward_mean")
     fmt = lambda v: "n/a" if v is None else f"{v:.1f}"  # noqa: E731
     print(
         f"RESULT benchmarl: {args.algorithm} {experiment.n_iters_performed} iterations x {args.frames} frames "

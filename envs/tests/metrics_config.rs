@@ -157,8 +157,17 @@ fn clip_keys_are_read_checked_and_kept_out_of_default_definitions() {
     assert_eq!((cfg.action.clip, cfg.observations.clip), (2.0, 5.0));
     cfg.validate().expect("valid");
     let json = serde_json::to_value(&cfg).expect("serializes");
-    assert_eq!((json["action"]["clip"].as_f64(), json["observations"]["clip"].as_f64()), (Some(2.0), Some(5.0)));
-    assert_eq!(serde_json::from_value::<EnvConfig>(json).expect("round trip"), cfg);
+    assert_eq!(
+        (
+            json["action"]["clip"].as_f64(),
+            json["observations"]["clip"].as_f64()
+        ),
+        (Some(2.0), Some(5.0))
+    );
+    assert_eq!(
+        serde_json::from_value::<EnvConfig>(json).expect("round trip"),
+        cfg
+    );
     let bad: EnvConfig = serde_saphyr::from_str("observations: {clip: 0.0}\n").expect("parses");
     let err = bad.validate().expect_err("zero clip").to_string();
     assert!(err.contains("observations.clip"), "{err}");
