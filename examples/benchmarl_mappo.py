@@ -32,7 +32,8 @@ ALGORITHMS = {"mappo": MappoConfig, "ippo": IppoConfig, "masac": MasacConfig}
 
 
 def last_value(folder: Path, name: str):
-    """The last value of a scalar in BenchMARL's CSV log (`<folder>/**/scalars/<name>.csv`)."""
+    """The last value of a scalar in BenchMARL's CSV log (`<folder>/**/scalars/<name>.csv`, the
+    metric name with `_` for `/`)."""
     for path in folder.rglob(f"scalars/{name}.csv"):
         rows = list(csv.reader(path.open()))
         if rows:
@@ -85,8 +86,8 @@ def main() -> None:
     t0 = time.time()
     experiment.run()
     seconds = time.time() - t0
-    train = last_value(out, "collection/humanoid/reward/episode_reward_mean")
-    evaluation = last_value(out, "eval/humanoid/reward/episode_reward_mean")
+    train = last_value(out, "collection_humanoid_reward_episode_reward_mean")
+    evaluation = last_value(out, "eval_humanoid_reward_episode_reward_mean")
     fmt = lambda v: "n/a" if v is None else f"{v:.1f}"  # noqa: E731
     print(
         f"RESULT benchmarl: {args.algorithm} {experiment.n_iters_performed} iterations x {args.frames} frames "
