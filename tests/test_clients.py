@@ -288,7 +288,7 @@ def test_grids_by_name_from_a_temporary_directory(tmp_path):
     out = json.loads(run.stdout.strip().splitlines()[-1])
     assert {"table1", "table3", "benchmark"} <= set(out["grids"])
     bundle = tmp_path / "cache"
-    assert Path(out["path"]).is_relative_to(bundle) and out["path"].endswith("grids/table1.yaml")
+    assert Path(out["path"]).is_relative_to(bundle.resolve()) and out["path"].endswith("grids/table1.yaml")
     assert len(out["cells"]) == 9  # 3 experiments x 3 seeds
     runs = f"run.output_dir={json.dumps(str(tmp_path / 'data' / 'runs'))}"
     for cell in out["cells"]:

@@ -125,7 +125,8 @@ fn load_grid_with(
 ) -> PyResult<interplay_experiment::Grid> {
     let mut grid = load_grid(path, overrides).map_err(errors::config)?;
     for cell in &mut grid.cells {
-        cell.overrides.splice(0..0, cell_overrides.iter().cloned());
+        let own = std::mem::take(&mut cell.overrides);
+        cell.overrides = cell_overrides.iter().cloned().chain(own).collect();
     }
     Ok(grid)
 }
