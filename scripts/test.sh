@@ -12,10 +12,14 @@ cargo test --workspace --locked
 echo "== Experiment configs =="
 cargo build --locked -p interplay-cli
 found=0
+# Tasks on a user's dataset (Inter-X) name no data.path; check them against an empty folder.
+datadir=$(mktemp -d)
+trap 'rm -rf "$datadir"' EXIT
 while IFS= read -r -d '' f; do
   found=$((found + 1))
   case "$f" in
     experiments/grids/*) ./target/debug/interplay grid "$f" --dry-run > /dev/null ;;
+    experiments/tasks/*InterX*) ./target/debug/interplay config check "$f" --set "data.path=$datadir" ;;
     *) ./target/debug/interplay config check "$f" ;;
   esac
 done < <(find experiments -name '*.yaml' -print0 | sort -z)
@@ -27,6 +31,11 @@ echo "== Benchmark baselines =="
 # Release build: the retargeting of the 16 test clips at paper settings takes ~1 min there.
 cargo build --release --locked -p interplay-cli
 ./target/release/interplay benchmark baselines --check
+
+echo "== Learning regression =="
+# A short clip where the untrained policy falls and 150 PPO iterations make both robots
+# go through (experiments/regression/learning.yaml).
+scripts/learning_check.sh
 
 echo "== Python package =="
 python3 -m venv .venv

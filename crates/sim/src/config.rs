@@ -12,27 +12,20 @@ use crate::error::SimError;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum BackendKind {
-    /// rapier3d's reduced-coordinate multibodies (the reference).
-    #[default]
+    /// rapier3d's reduced-coordinate multibodies (the reference the articulated backend is
+    /// tested against; the backend of every `-v0` benchmark task).
     Rapier,
-    /// Our tree-sparse articulated dynamics with rapier's collision pipeline.
+    /// Our tree-sparse articulated dynamics with parry's contact generation (the default:
+    /// about 7× faster than `rapier` on two touching H1, `benchmarks/README.md`).
+    #[default]
     Articulated,
-}
-
-impl BackendKind {
-    /// True for the default (`rapier`).
-    pub fn is_default(&self) -> bool {
-        *self == BackendKind::default()
-    }
 }
 
 /// Configuration of one scene.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SimConfig {
-    /// Physics backend (`rapier` | `articulated`). Not serialised at its default, so the
-    /// frozen benchmark task definitions written before the key existed keep their hashes.
-    #[serde(skip_serializing_if = "BackendKind::is_default")]
+    /// Physics backend (`articulated` | `rapier`).
     pub backend: BackendKind,
     /// Physics time step (s).
     pub dt: f64,
@@ -113,7 +106,7 @@ pub struct HealthLimits {
 impl Default for SimConfig {
     fn default() -> Self {
         SimConfig {
-            backend: BackendKind::Rapier,
+            backend: BackendKind::Articulated,
             dt: 0.005,
             decimation: 4,
             gravity: [0.0, 0.0, -9.81],
@@ -166,6 +159,10 @@ impl Default for HealthLimits {
     }
 }
 
+/// The largest gravity magnitude accepted, m/s² (about 10 g: beyond it every episode ends
+/// in its first step and training learns nothing).
+pub const MAX_GRAVITY: f64 = 100.0;
+
 impl SimConfig {
     /// Checks ranges; names the offending key.
     pub fn validate(&self) -> Result<(), SimError> {
@@ -200,8 +197,15 @@ impl SimConfig {
                 return Err(SimError::param(key, "must be >= 1"));
             }
         }
-        if !self.gravity.iter().all(|g| g.is_finite()) {
-            return Err(SimError::param("sim.gravity", "must be finite"));
+        let g = self.gravity.iter().map(|g| g * g).sum::<f64>().sqrt();
+        if !(self.gravity.iter().all(|g| g.is_finite()) && g <= MAX_GRAVITY) {
+            return Err(SimError::param(
+                "sim.gravity",
+                format!(
+                    "must be finite with a magnitude of at most {MAX_GRAVITY} m/s², got {:?}",
+                    self.gravity
+                ),
+            ));
         }
         positive(
             "sim.solver.contact_natural_frequency",

@@ -1,10 +1,17 @@
 //! Contacts, friction and joint limits as soft constraints in joint space, solved by projected
 //! Gauss–Seidel on impulses with warm starting.
 //!
-//! Each constraint row is a sparse Jacobian J (non-zero only on the DoFs between the touched
-//! link and its robot's root, one block per robot side) and its response W = M̃⁻¹ Jᵀ, computed
-//! by one sparse L^T D L solve, where M̃ = M + h D + h² K is the implicit-PD mass matrix of
-//! [`super::dynamics`]. A PGS update of a row costs two length-nv dot/axpy per side.
+//! Each constraint row is a sparse Jacobian J, non-zero only on the DoFs between the touched
+//! link and its robot's root (one block per robot side). With M̃ = Lᵀ D L the factor of the
+//! implicit-PD mass matrix ([`super::dynamics`]), a row keeps ỹ = L⁻ᵀ Jᵀ, which stays on the
+//! same path: one 6-column back substitution per touched link gives the basis every contact
+//! row on that link combines ([`Solver::link_basis`]). The solver does not update the
+//! velocity itself but ξ, with v = v_free + L⁻¹ ξ: an impulse δ on a row adds D⁻¹ ỹ δ to ξ,
+//! and the row's velocity is J v_free + ỹ · ξ, so every PGS update touches the DoFs up to the
+//! touched link's own only (ancestors precede descendants: 11 of the H1's 25 for a left foot;
+//! stored densely, as contiguous loops vectorize and gathers do not), and the dense v is
+//! formed once after the sweeps by one forward substitution. These are the same iterates as
+//! PGS on v with the dense responses M̃⁻¹ Jᵀ, in other variables.
 //!
 //! Softness follows rapier's soft constraints with the `SolverConfig` coefficients: the normal
 //! row asks for a relative normal velocity `max(d, 0)/h + clamp(erp/h · d, −v_max, 0)` and its
@@ -18,6 +25,7 @@
 use nalgebra::Vector3;
 
 use super::collide::ContactPoint;
+use super::dynamics::Factor;
 use super::spatial::Force;
 use super::tree::{Kinematics, Tree};
 use crate::rapier::ColliderTag;
@@ -55,18 +63,22 @@ impl Softness {
 pub(crate) struct Body<'a> {
     pub(crate) tree: &'a Tree,
     pub(crate) kin: &'a Kinematics,
-    /// M̃⁻¹, dense (column i at `minv[i nv..(i + 1) nv]`).
-    pub(crate) minv: &'a [f64],
-    /// Velocity being solved (free velocity on entry).
+    /// The factor of M̃.
+    pub(crate) factor: &'a Factor,
+    /// The free velocity on entry to [`Solver::build`]; the solved velocity after
+    /// [`Solver::solve`] and [`Solver::stabilize`].
     pub(crate) v: &'a mut [f64],
 }
 
 #[derive(Clone, Copy, Debug)]
 struct Side {
     robot: usize,
-    /// J at `buf[off..off + nv]`, W at `buf[off + nv..off + 2 nv]`.
+    /// ỹ and D⁻¹ ỹ on the DoFs `0..len` at `yt[off..off + len]` and `yd[off..off + len]`
+    /// (zero beyond: `len` is one past the touched link's DoF).
     off: usize,
-    nv: usize,
+    len: usize,
+    /// J v_free.
+    jv: f64,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -76,6 +88,17 @@ struct Row {
     rhs: f64,
     rhs_wo_bias: f64,
     lambda: f64,
+}
+
+/// A touched link's L⁻ᵀ basis: rows `basis_buf[off..off + len]` (DoFs `0..len`), and its
+/// spatial velocity at v_free, both in (ω, v) coordinates.
+#[derive(Clone, Copy, Debug)]
+struct LinkBasis {
+    robot: usize,
+    link: usize,
+    off: usize,
+    len: usize,
+    vel: [f64; 6],
 }
 
 /// One contact point: a normal row and two tangent rows.
@@ -109,10 +132,20 @@ pub(crate) struct PointImpulse {
 /// Reusable solver storage.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Solver {
-    buf: Vec<f64>,
+    yt: Vec<f64>,
+    yd: Vec<f64>,
     rows: Vec<Row>,
     points: Vec<PointRows>,
     limits: Vec<(usize, f64)>,
+    /// Per robot: the free velocity and ξ.
+    vfree: Vec<Vec<f64>>,
+    xi: Vec<Vec<f64>>,
+    /// The link bases of this step ([`Solver::link_basis`]) and their rows.
+    bases: Vec<LinkBasis>,
+    basis_buf: Vec<[f64; 6]>,
+    /// Right-hand sides of the back substitutions.
+    rhs6: Vec<[f64; 6]>,
+    rhs1: Vec<[f64; 1]>,
 }
 
 /// Solver settings for one step.
@@ -127,8 +160,7 @@ pub(crate) struct SolveParams {
     pub(crate) limit: Softness,
 }
 
-/// A dot product with four independent partial sums (vectorizes; J is short and dense enough
-/// that skipping its zeros costs more than it saves).
+/// A dot product with four independent partial sums (vectorizes).
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     let mut acc = [0.0; 4];
     let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
@@ -158,9 +190,67 @@ fn tangents(n: &Vector3<f64>) -> [Vector3<f64>; 2] {
 }
 
 impl Solver {
-    /// The three rows' sides of unit forces `dirs` at world point `p` on a robot link: their
-    /// Jacobians (non-zero on the link's path to the root only) and responses W = M̃⁻¹ Jᵀ, a
-    /// combination of the path's columns of M̃⁻¹.
+    /// The side of a joint-limit row: J = `sign` on DoF `dof` of robot `robot`.
+    fn limit_side(&mut self, b: &Body<'_>, robot: usize, dof: usize, sign: f64) -> Side {
+        let nv = b.tree.nv;
+        self.rhs1.clear();
+        self.rhs1.resize(nv, [0.0]);
+        self.rhs1[dof] = [sign];
+        b.factor
+            .back_substitute_path(&b.tree.anc, dof, &mut self.rhs1);
+        let off = self.yt.len();
+        for (i, y) in self.rhs1[..=dof].iter().enumerate() {
+            self.yt.push(y[0]);
+            self.yd.push(y[0] * b.factor.dinv(i));
+        }
+        Side {
+            robot,
+            off,
+            len: dof + 1,
+            jv: sign * b.v[dof],
+        }
+    }
+
+    /// The basis of link `link` of robot `robot` (computed on first use in a step): L⁻ᵀ
+    /// applied to the six coordinate columns of the link's motion subspaces on its path, and
+    /// the link's spatial velocity at v_free. A row of a force F on the link then has
+    /// ỹ = Σ_k F_k Y_k and J v_free = F · V: the back substitution is shared by every contact
+    /// point on the link (a foot has four to eight).
+    fn link_basis(&mut self, b: &Body<'_>, robot: usize, link: usize) -> Option<LinkBasis> {
+        if let Some(l) = self
+            .bases
+            .iter()
+            .find(|l| l.robot == robot && l.link == link)
+        {
+            return Some(*l);
+        }
+        let first = (*b.tree.link_dof.get(link)?)?;
+        let (nv, anc) = (b.tree.nv, &b.tree.anc);
+        self.rhs6.clear();
+        self.rhs6.resize(nv, [0.0; 6]);
+        let mut vel = [0.0; 6];
+        for i in std::iter::once(first).chain(anc.of(first).iter().copied()) {
+            let s = &b.kin.s[i];
+            let m = [s.w.x, s.w.y, s.w.z, s.v.x, s.v.y, s.v.z];
+            for k in 0..6 {
+                vel[k] += m[k] * b.v[i];
+            }
+            self.rhs6[i] = m;
+        }
+        b.factor.back_substitute_path(anc, first, &mut self.rhs6);
+        let basis = LinkBasis {
+            robot,
+            link,
+            len: first + 1,
+            off: self.basis_buf.len(),
+            vel,
+        };
+        self.basis_buf.extend_from_slice(&self.rhs6[..basis.len]);
+        self.bases.push(basis);
+        Some(basis)
+    }
+
+    /// The three rows' sides of unit forces `dirs` at world point `p` on a robot link.
     fn sides3(
         &mut self,
         bodies: &[Body<'_>],
@@ -170,36 +260,28 @@ impl Solver {
         dirs: &[Vector3<f64>; 3],
     ) -> Option<[Side; 3]> {
         let b = bodies.get(robot)?;
-        let nv = b.tree.nv;
-        let first = (*b.tree.link_dof.get(link)?)?;
-        let forces = dirs.map(|d| Force::at_point(p, &d));
-        let off = self.buf.len();
-        self.buf.resize(off + 6 * nv, 0.0);
-        let block = &mut self.buf[off..off + 6 * nv];
-        let (c0, rest) = block.split_at_mut(2 * nv);
-        let (c1, c2) = rest.split_at_mut(2 * nv);
-        let (j0, w0) = c0.split_at_mut(nv);
-        let (j1, w1) = c1.split_at_mut(nv);
-        let (j2, w2) = c2.split_at_mut(nv);
-        for &i in std::iter::once(&first).chain(b.tree.anc.of(first)) {
-            let s = &b.kin.s[i];
-            let (a0, a1, a2) = (s.dot(&forces[0]), s.dot(&forces[1]), s.dot(&forces[2]));
-            j0[i] = a0;
-            j1[i] = a1;
-            j2[i] = a2;
-            let col = &b.minv[i * nv..(i + 1) * nv];
-            for (((x0, x1), x2), &m) in w0.iter_mut().zip(w1.iter_mut()).zip(w2.iter_mut()).zip(col)
-            {
-                *x0 += a0 * m;
-                *x1 += a1 * m;
-                *x2 += a2 * m;
+        let basis = self.link_basis(b, robot, link)?;
+        let mut sides = [Side {
+            robot,
+            off: 0,
+            len: basis.len,
+            jv: 0.0,
+        }; 3];
+        for (side, d) in sides.iter_mut().zip(dirs) {
+            // The power pairing of motion (ω, v) with force (n, f) = (p × d, d).
+            let f = Force::at_point(p, d);
+            let f = [f.n.x, f.n.y, f.n.z, f.f.x, f.f.y, f.f.z];
+            let dot6 = |m: &[f64; 6]| (0..6).map(|k| m[k] * f[k]).sum::<f64>();
+            side.off = self.yt.len();
+            side.jv = dot6(&basis.vel);
+            let ys = &self.basis_buf[basis.off..basis.off + basis.len];
+            for (i, y6) in ys.iter().enumerate() {
+                let y = dot6(y6);
+                self.yt.push(y);
+                self.yd.push(y * b.factor.dinv(i));
             }
         }
-        Some([0, 1, 2].map(|c| Side {
-            robot,
-            off: off + 2 * nv * c,
-            nv,
-        }))
+        Some(sides)
     }
 
     fn push_row(
@@ -209,10 +291,16 @@ impl Solver {
         rhs_wo_bias: f64,
         warm: f64,
     ) -> usize {
+        // J M̃⁻¹ Jᵀ = ỹᵀ D⁻¹ ỹ per side (as the dense form did, a row with both sides on one
+        // robot leaves out their cross term).
         let mut a = 0.0;
         for s in sides.iter().flatten() {
-            let (j, w) = self.buf[s.off..s.off + 2 * s.nv].split_at(s.nv);
-            a += j.iter().zip(w).map(|(x, y)| x * y).sum::<f64>();
+            let r = s.off..s.off + s.len;
+            a += self.yt[r.clone()]
+                .iter()
+                .zip(&self.yd[r])
+                .map(|(x, y)| x * y)
+                .sum::<f64>();
         }
         self.rows.push(Row {
             sides,
@@ -251,8 +339,8 @@ impl Solver {
         sides
     }
 
-    /// Builds the rows of this step's contacts and limits. `warm[i]` is the warm-start impulse
-    /// of contact `i` (normal, world tangent impulse).
+    /// Builds the rows of this step's contacts and limits at the bodies' free velocities.
+    /// `warm[i]` is the warm-start impulse of contact `i` (normal, world tangent impulse).
     pub(crate) fn build(
         &mut self,
         bodies: &[Body<'_>],
@@ -261,10 +349,21 @@ impl Solver {
         limits: &[LimitRow],
         p: &SolveParams,
     ) {
-        self.buf.clear();
+        self.yt.clear();
+        self.yd.clear();
+        self.bases.clear();
+        self.basis_buf.clear();
         self.rows.clear();
         self.points.clear();
         self.limits.clear();
+        self.vfree.resize_with(bodies.len(), Vec::new);
+        self.xi.resize_with(bodies.len(), Vec::new);
+        for ((b, vfree), xi) in bodies.iter().zip(&mut self.vfree).zip(&mut self.xi) {
+            vfree.clear();
+            vfree.extend_from_slice(b.v);
+            xi.clear();
+            xi.resize(b.v.len(), 0.0);
+        }
         let inv_h = 1.0 / p.h;
         for (c, &(wn, wt)) in contacts.iter().zip(warm) {
             let soft = if c.ground { p.ground } else { p.robot };
@@ -288,69 +387,72 @@ impl Solver {
             let Some(b) = bodies.get(l.robot) else {
                 continue;
             };
-            let nv = b.tree.nv;
             let dof = b.tree.nroot + l.joint;
-            let off = self.buf.len();
-            self.buf.resize(off + 2 * nv, 0.0);
             let sign = if l.upper { -1.0 } else { 1.0 };
-            self.buf[off + dof] = sign;
-            let col = &b.minv[dof * nv..(dof + 1) * nv];
-            for (w, m) in self.buf[off + nv..off + 2 * nv].iter_mut().zip(col) {
-                *w = sign * m;
-            }
+            let side = self.limit_side(b, l.robot, dof, sign);
             let rhs_wo_bias = l.dist.max(0.0) * inv_h;
             let bias = (p.limit.erp_inv_dt * l.dist).clamp(-p.max_corrective_velocity, 0.0);
-            let side = Some(Side {
-                robot: l.robot,
-                off,
-                nv,
-            });
-            let row = self.push_row([side, None], rhs_wo_bias + bias, rhs_wo_bias, l.warm);
+            let row = self.push_row([Some(side), None], rhs_wo_bias + bias, rhs_wo_bias, l.warm);
             self.limits.push((row, p.limit.cfm_factor));
         }
     }
 
-    fn velocity(&self, bodies: &[Body<'_>], row: &Row) -> f64 {
+    /// J v of a row at the current impulses.
+    fn velocity(&self, row: &Row) -> f64 {
         let mut v = 0.0;
         for s in row.sides.iter().flatten() {
-            v += dot(&self.buf[s.off..s.off + s.nv], bodies[s.robot].v);
+            v += s.jv + dot(&self.yt[s.off..s.off + s.len], &self.xi[s.robot][..s.len]);
         }
         v
     }
 
-    fn apply(&self, bodies: &mut [Body<'_>], row: usize, dl: f64) {
+    fn apply(&mut self, row: usize, dl: f64) {
         if dl == 0.0 {
             return;
         }
         for s in self.rows[row].sides.iter().flatten() {
-            let w = &self.buf[s.off + s.nv..s.off + 2 * s.nv];
-            for (v, w) in bodies[s.robot].v.iter_mut().zip(w) {
-                *v += w * dl;
+            let xi = &mut self.xi[s.robot][..s.len];
+            for (x, y) in xi.iter_mut().zip(&self.yd[s.off..s.off + s.len]) {
+                *x += y * dl;
             }
         }
     }
 
-    fn unilateral(&mut self, bodies: &mut [Body<'_>], r: usize, cfm: f64, bias: bool) {
-        let row = self.rows[r];
-        let rhs = if bias { row.rhs } else { row.rhs_wo_bias };
-        let dvel = self.velocity(bodies, &row) + rhs;
-        let new = (cfm * (row.lambda - row.inv_a * dvel)).max(0.0);
-        self.rows[r].lambda = new;
-        self.apply(bodies, r, new - row.lambda);
+    /// v = v_free + L⁻¹ ξ for every body.
+    fn write_velocities(&self, bodies: &mut [Body<'_>]) {
+        if self.rows.is_empty() {
+            return; // ξ = 0: v is the free velocity
+        }
+        for ((b, vfree), xi) in bodies.iter_mut().zip(&self.vfree).zip(&self.xi) {
+            b.v.copy_from_slice(xi);
+            b.factor.forward_substitute(&b.tree.anc, b.v);
+            for (v, f) in b.v.iter_mut().zip(vfree) {
+                *v += f;
+            }
+        }
     }
 
-    fn sweep(&mut self, bodies: &mut [Body<'_>], bias: bool) {
+    fn unilateral(&mut self, r: usize, cfm: f64, bias: bool) {
+        let row = self.rows[r];
+        let rhs = if bias { row.rhs } else { row.rhs_wo_bias };
+        let dvel = self.velocity(&row) + rhs;
+        let new = (cfm * (row.lambda - row.inv_a * dvel)).max(0.0);
+        self.rows[r].lambda = new;
+        self.apply(r, new - row.lambda);
+    }
+
+    fn sweep(&mut self, bias: bool) {
         for i in 0..self.limits.len() {
             let (r, cfm) = self.limits[i];
-            self.unilateral(bodies, r, cfm, bias);
+            self.unilateral(r, cfm, bias);
         }
         for i in 0..self.points.len() {
             let pr = self.points[i];
-            self.unilateral(bodies, pr.rows[0], pr.cfm, bias);
+            self.unilateral(pr.rows[0], pr.cfm, bias);
             let limit = pr.mu * self.rows[pr.rows[0]].lambda;
             let (r1, r2) = (self.rows[pr.rows[1]], self.rows[pr.rows[2]]);
-            let mut l1 = r1.lambda - r1.inv_a * self.velocity(bodies, &r1);
-            let mut l2 = r2.lambda - r2.inv_a * self.velocity(bodies, &r2);
+            let mut l1 = r1.lambda - r1.inv_a * self.velocity(&r1);
+            let mut l2 = r2.lambda - r2.inv_a * self.velocity(&r2);
             let norm = (l1 * l1 + l2 * l2).sqrt();
             if norm > limit {
                 let s = if norm > 0.0 { limit / norm } else { 0.0 };
@@ -359,27 +461,31 @@ impl Solver {
             }
             self.rows[pr.rows[1]].lambda = l1;
             self.rows[pr.rows[2]].lambda = l2;
-            self.apply(bodies, pr.rows[1], l1 - r1.lambda);
-            self.apply(bodies, pr.rows[2], l2 - r2.lambda);
+            self.apply(pr.rows[1], l1 - r1.lambda);
+            self.apply(pr.rows[2], l2 - r2.lambda);
         }
     }
 
-    /// Applies the warm-start impulses and runs the biased PGS sweeps.
+    /// Applies the warm-start impulses, runs the biased PGS sweeps and writes the bodies'
+    /// velocities (those the positions are integrated with).
     pub(crate) fn solve(&mut self, bodies: &mut [Body<'_>], p: &SolveParams) {
         for r in 0..self.rows.len() {
             let l = self.rows[r].lambda;
-            self.apply(bodies, r, l);
+            self.apply(r, l);
         }
         for _ in 0..p.iterations {
-            self.sweep(bodies, true);
+            self.sweep(true);
         }
+        self.write_velocities(bodies);
     }
 
-    /// Sweeps without the position bias (after the positions were integrated).
+    /// Sweeps without the position bias (after the positions were integrated) and writes the
+    /// end-of-step velocities.
     pub(crate) fn stabilize(&mut self, bodies: &mut [Body<'_>], p: &SolveParams) {
         for _ in 0..p.stabilization {
-            self.sweep(bodies, false);
+            self.sweep(false);
         }
+        self.write_velocities(bodies);
     }
 
     /// The impulse of each contact point (on collider 2, world frame).
