@@ -156,11 +156,11 @@ def test_clip_keys_from_the_experiment_yaml_reach_the_boxes(tmp_path):
     assert (vec.action_clip, vec.obs_clip) == (2.0, 5.0)
     assert interplay.VecEnv(1, str(yaml), action_clip=3.0).action_clip == 3.0  # the argument wins
     # the same keys as overrides; the defaults when the YAML has none
-    over = make_parallel(overrides={**SHORT, "env.action.clip": 4.0})
+    over = interplay.parallel_env("scripted", overrides={**SHORT, "env.action.clip": 4.0})
     assert over.action_space("humanoid_0").high.max() == 4.0
     assert make_parallel().observation_space("humanoid_0").high.max() == interplay.vec_env.DEFAULT_OBS_CLIP
     with pytest.raises(interplay.ConfigError, match="action.clip"):
-        make_parallel(overrides={**SHORT, "env.action.clip": -1.0})
+        interplay.parallel_env("scripted", overrides={**SHORT, "env.action.clip": -1.0})
 
 
 # ---------------------------------------------------------------- episode-end rule
@@ -277,7 +277,8 @@ def test_grids_by_name_from_a_temporary_directory(tmp_path):
     env["INTERPLAY_DATA_DIR"] = str(tmp_path / "data")
     code = (
         "import interplay, json;"
-        "from interplay import cli;"
+        "from interplay import cli, _paths;"
+        "_paths._checkout_roots = lambda: iter(());"  # as if installed (not an editable checkout)
         "spec = interplay.grid_cells('table1');"
         "print(json.dumps({'grids': interplay.grids(), 'path': str(interplay.resolve_grid('table1')),"
         " 'cells': spec['cells'], 'args': cli._resolve_names(['grid', 'table1', '--dry-run']),"
