@@ -131,6 +131,8 @@ class InterplayTask(Task):
     SCRIPTED = None
     INTERACTIONTRACK_H1_V0 = None
     HANDSHAKE_H1_V0 = None
+    HANDSHAKE_H1_V1 = None
+    HUG_H1_V1 = None
 
     @staticmethod
     def associated_class():
@@ -161,4 +163,6 @@ _PRESETS = {
     "SCRIPTED": "scripted",
     "INTERACTIONTRACK_H1_V0": "InteractionTrack-H1-v0",
     "HANDSHAKE_H1_V0": "Handshake-H1-v0",
+    "HANDSHAKE_H1_V1": "Handshake-H1-v1",
+    "HUG_H1_V1": "Hug-H1-v1",
 }
