@@ -25,7 +25,10 @@ set:
   - algo.entropy_coef=0.0
   - algo.network.init_std=0.3
   - run.n_envs=64
-  - run.iterations=2000
+  # 1000 × 64 × 24 = 1.54 M env steps (about 40 min on one quiet core). A pilot of cell 1 at
+  # 750 iterations already went through all 8 test episodes (docs/training.md); a grid run
+  # with more iterations continues the finished cells.
+  - run.iterations=1000
   - run.threads=1
   # A killed cell resumes from its newest checkpoint (`interplay grid` again).
   - run.checkpoint_every=250

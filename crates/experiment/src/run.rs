@@ -5,7 +5,8 @@
 //! eval). Every file is written atomically. A cell whose `status.json` says
 //! `completed` with the same config hash is skipped on the next grid run; one that says
 //! `running` (killed) or `failed` with the same hash continues from its newest valid
-//! checkpoint ([`Runner::resume`]) unless the grid runs with `force`.
+//! checkpoint ([`Runner::resume`]) unless the grid runs with `force`; so does any cell whose
+//! config differs only in [`RESUME_FREE_KEYS`] (a grid whose `run.iterations` was raised).
 //!
 //! Run-directory rules ([`open_run`], used by `train` and by grid cells; see
 //! `docs/reliability.md`): a writer holds an exclusive lock on `run.lock` for as long as it
@@ -258,12 +259,7 @@ pub fn open_run(
         (Some(_), false) => clear_run_dir(dir)?,
         (Some(old), true) if *old != new_hash => {
             let keys = changed_keys(dir, experiment);
-            let free = keys.iter().all(|k| {
-                RESUME_FREE_KEYS
-                    .iter()
-                    .any(|f| k.strip_prefix(f).is_some_and(|rest| rest.starts_with(':')))
-            });
-            if !(free || how.force) {
+            if !(only_resume_free(&keys) || how.force) {
                 return Err(RunDirError::Changed {
                     dir: dir.to_owned(),
                     keys: keys.join(", "),
@@ -306,6 +302,15 @@ fn clear_run_dir(dir: &Path) -> Result<(), RunDirError> {
         removed.map_err(io(path))?;
     }
     Ok(())
+}
+
+/// Whether every changed key (as [`changed_keys`] writes them) is one of [`RESUME_FREE_KEYS`].
+fn only_resume_free(keys: &[String]) -> bool {
+    keys.iter().all(|k| {
+        RESUME_FREE_KEYS
+            .iter()
+            .any(|f| k.strip_prefix(f).is_some_and(|rest| rest.starts_with(':')))
+    })
 }
 
 /// The dotted keys whose values differ between the run's stored config and `experiment`'s
@@ -458,22 +463,28 @@ fn run_cell(
         .map_or(cell.id.as_str(), |(_, r)| r);
     let dir = run_dir(&experiment, run_id);
     let hash = experiment.config.hash();
-    let previous = read_status(&dir).filter(|s| s.config_hash == hash && !force);
+    let previous = read_status(&dir).filter(|_| !force);
     if let Some(RunStatus {
         state: RunState::Completed { summary },
+        config_hash,
         ..
-    }) = previous
+    }) = &previous
+        && *config_hash == hash
     {
         return CellOutcome {
             id: cell.id.clone(),
             run_dir: Some(dir),
             status: "skipped",
-            detail: summary,
+            detail: summary.clone(),
             seconds: 0.0,
         };
     }
-    // Killed (still `running`) or failed with this very config: continue from its checkpoints.
-    let resume = previous.is_some();
+    // Killed (still `running`) or failed with this very config, or any run whose config
+    // differs only in `RESUME_FREE_KEYS` (the grid's `run.iterations` raised, say):
+    // continue from its newest checkpoint, as `interplay train --resume` would.
+    let resume = previous.is_some_and(|s| {
+        s.config_hash == hash || only_resume_free(&changed_keys(&dir, &experiment))
+    });
     let status = |state, seconds| RunStatus {
         config_hash: hash.clone(),
         seconds,

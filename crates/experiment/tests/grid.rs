@@ -264,3 +264,48 @@ fn a_killed_or_failed_cell_of_the_same_config_resumes_unless_forced() {
         vec!["run", "resume", "resume", "run", "run"]
     );
 }
+
+#[test]
+fn raising_a_grids_iterations_continues_its_cells() {
+    let dir = tempfile::tempdir().unwrap();
+    write(
+        dir.path(),
+        "a.yaml",
+        "name: a\nrun:\n  output_dir: runs\n  iterations: 10\n",
+    );
+    let g = write(dir.path(), "g.yaml", "name: g\nexperiments: [a.yaml]\n");
+    let options = GridOptions {
+        workers: 1,
+        threads: 1,
+        force: false,
+    };
+    let cell_config = dir.path().join("runs/a/seed0/config.resolved.yaml");
+    let r = Recorder::default();
+    let first = run_grid(&load_grid(&g, &[]).unwrap(), &r, &options);
+    assert_eq!(first[0].status, "completed");
+    // A completed cell of 10 iterations, then the grid asks for 20: it continues that run
+    // (and keeps the config it started with beside the new one).
+    let more = load_grid(&g, &["set=[\"run.iterations=20\"]".into()]).unwrap();
+    let again = run_grid(&more, &r, &options);
+    assert_eq!(again[0].status, "completed", "{:?}", again[0].detail);
+    let text = std::fs::read_to_string(&cell_config).unwrap();
+    assert!(text.contains("iterations: 20"), "{text}");
+    let kept = std::fs::read_dir(dir.path().join("runs/a/seed0"))
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| {
+            let name = e.file_name().to_string_lossy().into_owned();
+            name.starts_with("config.") && name.ends_with(".yaml") && name != "config.resolved.yaml"
+        })
+        .count();
+    assert_eq!(kept, 1, "the first config is kept");
+    // Now completed at 20: skipped. Any other change is still refused.
+    run_grid(&more, &r, &options);
+    let other = load_grid(
+        &g,
+        &["set=[\"run.iterations=20\", \"description=changed\"]".into()],
+    )
+    .unwrap();
+    assert_eq!(run_grid(&other, &r, &options)[0].status, "failed");
+    assert_eq!(*r.0.lock().unwrap(), vec!["run", "resume"]);
+}
