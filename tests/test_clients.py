@@ -252,9 +252,18 @@ def test_bundled_preset_resolves_inside_the_bundle_and_writes_to_user_dirs(tmp_p
         interplay.resolve_experiment("no_such_preset")
 
 
-def test_presets_found_from_a_temporary_directory(tmp_path):
+def _run_outside(tmp_path, code):
+    """Runs ``code`` in a fresh interpreter in ``tmp_path`` with ``INTERPLAY_ROOT`` unset and
+    the user locations under ``tmp_path``; returns the JSON its last line printed."""
     env = {k: v for k, v in os.environ.items() if k != "INTERPLAY_ROOT"}
     env["INTERPLAY_CACHE_DIR"] = str(tmp_path / "cache")
+    env["INTERPLAY_DATA_DIR"] = str(tmp_path / "data")
+    run = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env, capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    return json.loads(run.stdout.strip().splitlines()[-1])
+
+
+def test_presets_found_from_a_temporary_directory(tmp_path):
     code = (
         "import interplay, json;"
         "p = interplay.resolve_experiment('scripted');"
@@ -263,18 +272,13 @@ def test_presets_found_from_a_temporary_directory(tmp_path):
         "print(json.dumps({'path': str(p), 'presets': interplay.presets(), 'tasks': interplay.tasks(),"
         " 'agents': sorted(o)}))"
     )
-    run = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env, capture_output=True, text=True)
-    assert run.returncode == 0, run.stderr
-    out = json.loads(run.stdout.strip().splitlines()[-1])
+    out = _run_outside(tmp_path, code)
     assert Path(out["path"]).is_file() and out["path"].endswith("scripted.yaml")
     assert "quickstart" in out["presets"] and "Dance-H1-v0" in out["tasks"]
     assert out["agents"] == ["humanoid_0", "humanoid_1"]
 
 
 def test_grids_by_name_from_a_temporary_directory(tmp_path):
-    env = {k: v for k, v in os.environ.items() if k != "INTERPLAY_ROOT"}
-    env["INTERPLAY_CACHE_DIR"] = str(tmp_path / "cache")
-    env["INTERPLAY_DATA_DIR"] = str(tmp_path / "data")
     code = (
         "import interplay, json;"
         "from interplay import cli, _paths;"
@@ -284,9 +288,7 @@ def test_grids_by_name_from_a_temporary_directory(tmp_path):
         " 'cells': spec['cells'], 'args': cli._resolve_names(['grid', 'table1', '--dry-run']),"
         " 'dry_run': cli.main(['grid', 'table1', '--dry-run'])}))"
     )
-    run = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env, capture_output=True, text=True)
-    assert run.returncode == 0, run.stderr
-    out = json.loads(run.stdout.strip().splitlines()[-1])
+    out = _run_outside(tmp_path, code)
     assert {"table1", "table3", "benchmark"} <= set(out["grids"])
     bundle = tmp_path / "cache"
     assert Path(out["path"]).is_relative_to(bundle.resolve()) and out["path"].endswith("grids/table1.yaml")
