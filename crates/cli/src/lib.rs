@@ -259,6 +259,21 @@ impl From<anyhow::Error> for Failure {
     }
 }
 
+/// The error and its causes, joined by `: `, each said once: most of our error messages
+/// already end with their source's (`path: cannot read file: <io error>`), and anyhow's `{:#}`
+/// would repeat it.
+fn error_chain(error: &anyhow::Error) -> String {
+    let mut text = error.to_string();
+    for cause in error.chain().skip(1) {
+        let cause = cause.to_string();
+        if !text.ends_with(&cause) {
+            text.push_str(": ");
+            text.push_str(&cause);
+        }
+    }
+    text
+}
+
 /// Parses `args` (the program name first) and runs the command; returns the exit code.
 /// `--help`, `--version` and usage errors print and return as clap does.
 pub fn run_from<I, T>(args: I) -> u8
@@ -277,7 +292,7 @@ where
     match run(cli) {
         Ok(text) => write_stdout(&text),
         Err(f) => {
-            eprintln!("error: {:#}", f.error);
+            eprintln!("error: {}", error_chain(&f.error));
             f.code
         }
     }

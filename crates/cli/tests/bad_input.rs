@@ -533,3 +533,25 @@ fn run_ids_are_one_plain_name() {
     }
     assert!(!out.exists(), "nothing written");
 }
+
+#[test]
+fn an_error_says_its_cause_once() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let missing = s(&dir.path().join("missing.yaml"));
+    let stderr = assert_input_error(&["config", "check", &missing], &[&missing, "os error 2"]);
+    assert_eq!(stderr.matches("os error 2").count(), 1, "{stderr}");
+    // A task's experiment error says what is wrong once.
+    let stderr = assert_input_error(
+        &[
+            "benchmark",
+            "eval",
+            "Hug-H1-v1",
+            "--policy",
+            "zero",
+            "--set",
+            "env.episode_s=-1",
+        ],
+        &["Hug-H1-v1", "env.episode_s"],
+    );
+    assert_eq!(stderr.matches("must be finite").count(), 1, "{stderr}");
+}
