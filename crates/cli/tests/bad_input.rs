@@ -8,7 +8,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
-use common::{interplay, scripted};
+use common::{interplay, scripted, scripted_train_args};
 use interplay_human::npz::NpzOut;
 
 /// Asserts exit code 2, an `error:` line containing every one of `want`, and no panic.
@@ -413,8 +413,7 @@ fn grids_with_invalid_or_failed_cells_exit_non_zero() {
 
 /// `train` of 1 iteration × 4 steps, 1 env, into `out`.
 fn tiny_train(out: &Path, extra: &[&str]) -> (i32, String, String) {
-    let mut a: Vec<String> = vec!["train".into(), scripted()];
-    for s in [
+    let sets = [
         format!("run.output_dir={}", out.display()),
         "run.iterations=1".into(),
         "run.n_envs=1".into(),
@@ -424,11 +423,8 @@ fn tiny_train(out: &Path, extra: &[&str]) -> (i32, String, String) {
         "algo.n_steps=4".into(),
         "algo.n_minibatches=1".into(),
         "env.episode_s=0.2".into(),
-    ] {
-        a.push("--set".into());
-        a.push(s);
-    }
-    a.extend(extra.iter().map(|s| (*s).to_owned()));
+    ];
+    let a = scripted_train_args(&sets, extra);
     let a: Vec<&str> = a.iter().map(String::as_str).collect();
     interplay(&a)
 }

@@ -10,12 +10,11 @@ use candle_core::Device;
 use interplay_algos::ppo::Ppo;
 use interplay_core::env::VecMultiAgentEnv;
 
-use common::{interplay, scripted};
+use common::{interplay, scripted_train_args};
 
 /// `train` arguments for a run of 2 iterations × 4 steps, 1 env, 0.2 s episodes.
 fn tiny(out: &Path, extra: &[&str]) -> Vec<String> {
-    let mut a: Vec<String> = vec!["train".into(), scripted()];
-    for s in [
+    let sets = [
         format!("run.output_dir={}", out.display()),
         "run.iterations=2".into(),
         "run.n_envs=1".into(),
@@ -26,12 +25,8 @@ fn tiny(out: &Path, extra: &[&str]) -> Vec<String> {
         "algo.n_steps=4".into(),
         "algo.n_minibatches=1".into(),
         "env.episode_s=0.2".into(),
-    ] {
-        a.push("--set".into());
-        a.push(s);
-    }
-    a.extend(extra.iter().map(|s| (*s).to_owned()));
-    a
+    ];
+    scripted_train_args(&sets, extra)
 }
 
 fn run_tiny(out: &Path, extra: &[&str]) -> PathBuf {

@@ -34,3 +34,15 @@ pub fn scripted() -> String {
         .display()
         .to_string()
 }
+
+/// `train <scripted> --set s ...` for each of `sets`, then `extra`.
+#[allow(dead_code)]
+pub fn scripted_train_args(sets: &[String], extra: &[&str]) -> Vec<String> {
+    let mut a: Vec<String> = vec!["train".into(), scripted()];
+    for s in sets {
+        a.push("--set".into());
+        a.push(s.clone());
+    }
+    a.extend(extra.iter().map(|s| (*s).to_owned()));
+    a
+}
