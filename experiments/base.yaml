@@ -239,58 +239,14 @@ env:
   # Measured contact: force (N) above which a link counts as in contact.
   contact:
     threshold: 1.0
-  # Keypoint sets.
+  # Keypoint sets, by keypoint name (links or the robot's extended keypoints). A set left
+  # null is the robot config's `body_sets` (for the H1: HOVER's 23 tracked bodies, the pelvis
+  # and legs as the lower body, hands and head as VR points, the upper body for r_int).
   bodies:
-    # Tracked by body rewards, terminations, observations and metrics (HOVER's 23).
-    tracked:
-      - pelvis
-      - left_hip_yaw_link
-      - left_hip_roll_link
-      - left_hip_pitch_link
-      - left_knee_link
-      - left_ankle_link
-      - right_hip_yaw_link
-      - right_hip_roll_link
-      - right_hip_pitch_link
-      - right_knee_link
-      - right_ankle_link
-      - torso_link
-      - left_shoulder_pitch_link
-      - left_shoulder_roll_link
-      - left_shoulder_yaw_link
-      - left_elbow_link
-      - right_shoulder_pitch_link
-      - right_shoulder_roll_link
-      - right_shoulder_yaw_link
-      - right_elbow_link
-      - left_hand_link
-      - right_hand_link
-      - head_link
-    # The lower-body subset of `tracked` (HOVER's extended-position term).
-    lower:
-      - pelvis
-      - left_hip_yaw_link
-      - left_hip_roll_link
-      - left_hip_pitch_link
-      - left_knee_link
-      - left_ankle_link
-      - right_hip_yaw_link
-      - right_hip_roll_link
-      - right_hip_pitch_link
-      - right_knee_link
-      - right_ankle_link
-    # VR keypoints (hands and head).
-    vr: [left_hand_link, right_hand_link, head_link]
-    # Upper-body keypoints U of the interaction reward and the partner summary.
-    interaction:
-      - torso_link
-      - left_shoulder_roll_link
-      - right_shoulder_roll_link
-      - left_elbow_link
-      - right_elbow_link
-      - left_hand_link
-      - right_hand_link
-      - head_link
+    tracked: null                 # tracked by body rewards, terminations, observations, metrics
+    lower: null                   # the lower-body subset of `tracked` (HOVER's extended-position term)
+    vr: null                      # VR keypoints (hands and head)
+    interaction: null             # upper-body keypoints U of the interaction reward and the partner summary
   # Physics.
   sim:
     # physics backend: articulated (our tree-sparse dynamics with parry's contacts, ~7x

@@ -7,77 +7,51 @@ use interplay_robot::Robot;
 
 use crate::error::{EnvsError, Result};
 
-/// Body-set names (checked against the robot by name when the env is built).
-///
-/// Defaults are for the H1 keypoint set (20 links, then `left_hand_link`, `right_hand_link`,
-/// `head_link`, toes): HOVER's 23 extended bodies are tracked, its first 11 (pelvis and legs)
-/// are the lower body, hands and head are the VR points, and the interaction keypoints are the
-/// upper body the paper's r_int compares (torso, shoulders, elbows, hands, head).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// Body-set names (checked against the robot by name when the env is built). A set left out
+/// is the robot config's (`body_sets` in `assets/robots/<robot>/<robot>.yaml`), so an env
+/// config carries no robot's link names unless it changes a set.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct BodySetsConfig {
     /// Keypoints tracked by body rewards, terminations, observations and metrics.
-    pub tracked: Vec<String>,
+    pub tracked: Option<Vec<String>>,
     /// The subset of `tracked` that counts as lower body (HOVER's extended-position term).
-    pub lower: Vec<String>,
+    pub lower: Option<Vec<String>>,
     /// VR keypoints (hands and head) of HOVER's `track_body_position_vr_key_points`.
-    pub vr: Vec<String>,
+    pub vr: Option<Vec<String>>,
     /// Upper-body keypoints U of the interaction reward and the partner summary.
-    pub interaction: Vec<String>,
+    pub interaction: Option<Vec<String>>,
 }
 
-fn names(v: &[&str]) -> Vec<String> {
-    v.iter().map(|s| (*s).to_owned()).collect()
-}
-
-const H1_LOWER: [&str; 11] = [
-    "pelvis",
-    "left_hip_yaw_link",
-    "left_hip_roll_link",
-    "left_hip_pitch_link",
-    "left_knee_link",
-    "left_ankle_link",
-    "right_hip_yaw_link",
-    "right_hip_roll_link",
-    "right_hip_pitch_link",
-    "right_knee_link",
-    "right_ankle_link",
-];
-
-const H1_UPPER: [&str; 12] = [
-    "torso_link",
-    "left_shoulder_pitch_link",
-    "left_shoulder_roll_link",
-    "left_shoulder_yaw_link",
-    "left_elbow_link",
-    "right_shoulder_pitch_link",
-    "right_shoulder_roll_link",
-    "right_shoulder_yaw_link",
-    "right_elbow_link",
-    "left_hand_link",
-    "right_hand_link",
-    "head_link",
-];
-
-impl Default for BodySetsConfig {
-    fn default() -> Self {
-        let mut tracked = names(&H1_LOWER);
-        tracked.extend(names(&H1_UPPER));
-        BodySetsConfig {
-            tracked,
-            lower: names(&H1_LOWER),
-            vr: names(&["left_hand_link", "right_hand_link", "head_link"]),
-            interaction: names(&[
-                "torso_link",
-                "left_shoulder_roll_link",
-                "right_shoulder_roll_link",
-                "left_elbow_link",
-                "right_elbow_link",
-                "left_hand_link",
-                "right_hand_link",
-                "head_link",
-            ]),
-        }
+impl BodySetsConfig {
+    /// Every set given: this config's, else the robot config's. A set neither gives is an
+    /// error at `bodies.<set>`.
+    pub fn filled_from(&self, robot: &Robot) -> Result<BodySetsConfig> {
+        let defaults = robot.config.body_sets.as_ref();
+        let fill = |set: &str, own: &Option<Vec<String>>, theirs: Option<&Vec<String>>| {
+            own.clone()
+                .or_else(|| theirs.cloned())
+                .map(Some)
+                .ok_or_else(|| {
+                    EnvsError::config(
+                        format!("bodies.{set}"),
+                        format!(
+                            "not given, and robot `{}` has no body_sets in its config",
+                            robot.config.name
+                        ),
+                    )
+                })
+        };
+        Ok(BodySetsConfig {
+            tracked: fill("tracked", &self.tracked, defaults.map(|d| &d.tracked))?,
+            lower: fill("lower", &self.lower, defaults.map(|d| &d.lower))?,
+            vr: fill("vr", &self.vr, defaults.map(|d| &d.vr))?,
+            interaction: fill(
+                "interaction",
+                &self.interaction,
+                defaults.map(|d| &d.interaction),
+            )?,
+        })
     }
 }
 
@@ -113,8 +87,17 @@ pub struct BodySets {
 }
 
 impl BodySets {
-    /// Resolves `cfg` against `robot`; unknown names fail with `bodies.<set>[i]`.
+    /// Resolves `cfg` (its sets left out taken from the robot) against `robot`; unknown
+    /// names fail with `bodies.<set>[i]`.
     pub fn resolve(cfg: &BodySetsConfig, robot: &Robot) -> Result<Self> {
+        let cfg = cfg.filled_from(robot)?;
+        let list = |l: &Option<Vec<String>>| l.clone().unwrap_or_default();
+        let (tracked, lower, vr, interaction) = (
+            list(&cfg.tracked),
+            list(&cfg.lower),
+            list(&cfg.vr),
+            list(&cfg.interaction),
+        );
         let kps = robot.keypoints();
         let find = |set: &str, list: &[String]| -> Result<Vec<usize>> {
             list.iter()
@@ -129,8 +112,8 @@ impl BodySets {
                 })
                 .collect()
         };
-        let tracked = find("tracked", &cfg.tracked)?;
-        let lower = find("lower", &cfg.lower)?;
+        let tracked = find("tracked", &tracked)?;
+        let lower = find("lower", &lower)?;
         if let Some(i) = lower.iter().position(|l| !tracked.contains(l)) {
             return Err(EnvsError::config(
                 format!("bodies.lower[{i}]"),
@@ -157,8 +140,8 @@ impl BodySets {
             tracked,
             lower,
             upper,
-            vr: find("vr", &cfg.vr)?,
-            interaction: find("interaction", &cfg.interaction)?,
+            vr: find("vr", &vr)?,
+            interaction: find("interaction", &interaction)?,
             tracked_links,
             anchor: res.anchor_link,
             non_foot: (0..n_links).filter(|l| !feet.contains(l)).collect(),

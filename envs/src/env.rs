@@ -577,7 +577,7 @@ fn backend(e: impl std::fmt::Display) -> EnvError {
 impl Slot {
     fn new(index: usize, sh: &Shared) -> Result<Self> {
         let model = Arc::new(interplay_sim::ArticulationSpec::from_robot(&sh.robot)?);
-        let tables = interplay_sim::ActuationTables::from_robot_config(&sh.robot.config);
+        let tables = interplay_sim::ActuationTables::from_robot(&sh.robot);
         let act = Arc::new(interplay_sim::Actuation::from_tables(&model, &tables)?);
         let feet = sh.robot.config.feet.clone();
         let first = &sh.tracks[0].frames;
@@ -685,11 +685,12 @@ impl Slot {
             ActionOffset::Default => self.scene.set_action(a, &self.action[a]),
             ActionOffset::Reference => {
                 let reference = &sh.tracks[self.clip].frames[a][self.frame].q;
-                let scale = sh.robot.config.action_scale;
+                let scale = &sh.robot.resolved().action_scale;
                 let targets: Vec<f64> = reference
                     .iter()
+                    .zip(scale)
                     .zip(&self.action[a])
-                    .map(|(q, x)| q + scale * x)
+                    .map(|((q, s), x)| q + s * x)
                     .collect();
                 self.scene.set_targets(a, &targets)
             }

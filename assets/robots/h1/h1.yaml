@@ -97,3 +97,85 @@ smpl_correspondence:
 collision_excludes:
   - [torso_link, left_shoulder_roll_link]
   - [torso_link, right_shoulder_roll_link]
+
+# SMPL body part -> the H1 link that carries it, for contact-aware retargeting's per-link
+# contact masks (paper §2.4). A mesh face's part is its dominant skinning joint, so a joint
+# stands for the segment after it: L_Hip the thigh, L_Knee the shin, L_Ankle/L_Toe the foot,
+# L_Shoulder the upper arm, L_Elbow..L_Hand the forearm and hand (H1 has no hand link). The
+# torso link carries H1's torso box, head capsule and helmet.
+smpl_part_links:
+  Pelvis: pelvis
+  L_Hip: left_hip_pitch_link
+  R_Hip: right_hip_pitch_link
+  Torso: torso_link
+  L_Knee: left_knee_link
+  R_Knee: right_knee_link
+  Spine: torso_link
+  L_Ankle: left_ankle_link
+  R_Ankle: right_ankle_link
+  Chest: torso_link
+  L_Toe: left_ankle_link
+  R_Toe: right_ankle_link
+  Neck: torso_link
+  L_Thorax: torso_link
+  R_Thorax: torso_link
+  Head: torso_link
+  L_Shoulder: left_shoulder_yaw_link
+  R_Shoulder: right_shoulder_yaw_link
+  L_Elbow: left_elbow_link
+  R_Elbow: right_elbow_link
+  L_Wrist: left_elbow_link
+  R_Wrist: right_elbow_link
+  L_Hand: left_elbow_link
+  R_Hand: right_elbow_link
+
+# The env's default keypoint sets (`env.bodies` overrides any of them). HOVER's 23 extended
+# bodies are tracked; its first 11 (pelvis and legs) are the lower body; hands and head are the
+# VR points; the interaction set is the upper body the paper's r_int compares.
+body_sets:
+  tracked:
+    - pelvis
+    - left_hip_yaw_link
+    - left_hip_roll_link
+    - left_hip_pitch_link
+    - left_knee_link
+    - left_ankle_link
+    - right_hip_yaw_link
+    - right_hip_roll_link
+    - right_hip_pitch_link
+    - right_knee_link
+    - right_ankle_link
+    - torso_link
+    - left_shoulder_pitch_link
+    - left_shoulder_roll_link
+    - left_shoulder_yaw_link
+    - left_elbow_link
+    - right_shoulder_pitch_link
+    - right_shoulder_roll_link
+    - right_shoulder_yaw_link
+    - right_elbow_link
+    - left_hand_link
+    - right_hand_link
+    - head_link
+  lower:
+    - pelvis
+    - left_hip_yaw_link
+    - left_hip_roll_link
+    - left_hip_pitch_link
+    - left_knee_link
+    - left_ankle_link
+    - right_hip_yaw_link
+    - right_hip_roll_link
+    - right_hip_pitch_link
+    - right_knee_link
+    - right_ankle_link
+  vr: [left_hand_link, right_hand_link, head_link]
+  interaction:
+    - torso_link
+    - left_shoulder_roll_link
+    - right_shoulder_roll_link
+    - left_elbow_link
+    - right_elbow_link
+    - left_hand_link
+    - right_hand_link
+    - head_link

@@ -144,7 +144,7 @@ pub fn render(
     if path.is_dir() || target.ends_with(".safetensors") {
         return render_run(path, clip, out, width, height);
     }
-    if target == "h1" || path.exists() {
+    if interplay_robot::RobotTarget::names_a_robot(target) {
         return crate::render_cmd::render_robot_pose(target, out, width, height);
     }
     render_clip(target, config, out, width, height)

@@ -51,7 +51,7 @@ enum Command {
     /// Render a robot (PNG still or GIF turntable), a run's policy on a clip (GIF), or a
     /// clip's reference motion (GIF).
     Render {
-        /// A built-in robot (`h1`), a URDF file or a robot config `.yaml`; a run directory or
+        /// A built-in robot (`interplay robot list`), a URDF file or a robot config `.yaml`; a run directory or
         /// checkpoint; or a clip name (`interplay motion list`, or a scripted clip).
         target: String,
         /// Output file: `.png` or `.gif` (runs and clips: `.gif`).
@@ -227,10 +227,12 @@ struct ConfigArgs {
 
 #[derive(Debug, Subcommand)]
 enum RobotCommand {
+    /// The built-in robots.
+    List,
     /// Joints (order, axes, limits, effort, velocity, gains), links and masses, keypoints.
     Info {
-        /// A built-in robot name (`h1`) or a URDF file (a `.yaml` robot config
-        /// with the same stem beside it is used when present).
+        /// A built-in robot name (`interplay robot list`), a robot config `.yaml`, or a URDF
+        /// file (a `.yaml` robot config with the same stem beside it is used when present).
         target: String,
         /// Print JSON.
         #[arg(long)]
@@ -334,6 +336,9 @@ fn run(cli: Cli) -> Result<String, Failure> {
                 &mut printed,
                 &config_cmd::check(&a.file, &a.set).map_err(Failure::input)?,
             );
+        }
+        Command::Robot(RobotCommand::List) => {
+            outln(&mut printed, &robot_cmd::list());
         }
         Command::Robot(RobotCommand::Info { target, json }) => {
             let text = if json {

@@ -8,7 +8,7 @@ use anyhow::{Context, Result, bail};
 use interplay_render::{
     Camera, GifPalette, GifWriter, RenderOptions, Renderer, RobotLook, Scene, palette, write_png,
 };
-use interplay_robot::{Robot, RobotModel};
+use interplay_robot::RobotModel;
 use nalgebra::{Isometry3, Vector3};
 
 /// Distance between the two robots' roots (m).
@@ -65,28 +65,20 @@ pub fn render_robot_pose(target: &str, out: &Path, width: u32, height: u32) -> R
     ))
 }
 
-/// The model, its default joint positions and its root spawn height (0 for a bare URDF).
+/// The model, its default joint positions and its root spawn height (0 for a bare URDF: zero
+/// pose).
 fn load_pose(target: &str) -> Result<(RobotModel, Vec<f64>, f64)> {
-    let path = Path::new(target);
-    let robot = if target == "h1" {
-        Robot::h1()
-    } else if !path.exists() {
-        bail!(
-            "unknown robot '{target}': expected a built-in name (h1) or a path to a URDF or robot config file"
-        );
-    } else if matches!(
-        path.extension().and_then(|e| e.to_str()),
-        Some("yaml" | "yml")
-    ) {
-        Robot::from_config_file(path)?
-    } else {
-        // A bare URDF: zero pose.
-        let model = RobotModel::from_urdf_file(path)?;
-        let q = vec![0.0; model.dof()];
-        return Ok((model, q, 0.0));
-    };
-    let q = robot.default_q().to_vec();
-    Ok((robot.model, q, robot.config.spawn_height))
+    let t = interplay_robot::RobotTarget::resolve(target)?;
+    Ok(match t.robot {
+        Some(robot) => {
+            let q = robot.default_q().to_vec();
+            (robot.model, q, robot.config.spawn_height)
+        }
+        None => {
+            let q = vec![0.0; t.model.dof()];
+            (t.model, q, 0.0)
+        }
+    })
 }
 
 /// Two copies facing each other along x, `PAIR_DISTANCE` apart, centred on the origin, with

@@ -1,63 +1,23 @@
 //! `interplay robot info <h1|file.urdf|file.yaml>`: joints, limits, gains, masses, keypoints.
 
 use std::fmt::Write as _;
-use std::path::Path;
 
-use anyhow::{Context, Result, bail};
-use interplay_robot::{Robot, RobotModel};
+use anyhow::Result;
+use interplay_robot::{Robot, RobotModel, RobotTarget};
 use serde_json::{Value, json};
 
-/// A model, its config when one is known, and where it came from.
-struct Target {
-    source: String,
-    model: RobotModel,
-    robot: Option<Robot>,
+/// Resolves `target` (see [`interplay_robot::RobotTarget`]).
+fn load(target: &str) -> Result<RobotTarget> {
+    Ok(RobotTarget::resolve(target)?)
 }
 
-/// Resolves `target`: a built-in name (`h1`), a URDF path (a sibling `<stem>.yaml` robot config
-/// is used when present) or a robot config path (`.yaml`/`.yml`, whose `urdf:` key names the URDF).
-fn load(target: &str) -> Result<Target> {
-    if target == "h1" {
-        let robot = Robot::h1();
-        return Ok(Target {
-            source: "built-in h1".into(),
-            model: robot.model.clone(),
-            robot: Some(robot),
-        });
+/// `interplay robot list`: each built-in robot's name and description.
+pub fn list() -> String {
+    let mut s = String::new();
+    for r in interplay_robot::BUILTIN {
+        let _ = writeln!(s, "{:<6} {}", r.name, r.description);
     }
-    let path = Path::new(target);
-    if !path.exists() {
-        bail!(
-            "unknown robot '{target}': expected a built-in name (h1) or a path to a URDF or robot config file"
-        );
-    }
-    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
-    if ext == "yaml" || ext == "yml" {
-        let robot = Robot::from_config_file(path)?;
-        return Ok(Target {
-            source: target.into(),
-            model: robot.model.clone(),
-            robot: Some(robot),
-        });
-    }
-    let model = RobotModel::from_urdf_file(path)?;
-    let config = path.with_extension("yaml");
-    let robot = if config.exists() {
-        let robot = Robot::load(path, &config)
-            .with_context(|| format!("robot config {} beside the URDF", config.display()))?;
-        Some(robot)
-    } else {
-        None
-    };
-    let source = match &robot {
-        Some(_) => format!("{target} (config {})", config.display()),
-        None => target.into(),
-    };
-    Ok(Target {
-        source,
-        model,
-        robot,
-    })
+    s
 }
 
 fn fmt_axis(joint: &interplay_robot::Joint) -> String {
@@ -89,7 +49,7 @@ pub fn info(target: &str) -> Result<String> {
     Ok(s)
 }
 
-fn write_joints(s: &mut String, t: &Target) -> Result<()> {
+fn write_joints(s: &mut String, t: &RobotTarget) -> Result<()> {
     let m = &t.model;
     writeln!(s, "\njoints (q order):")?;
     write!(

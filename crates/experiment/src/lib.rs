@@ -68,9 +68,20 @@ pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedExperiment, Exper
 }
 
 /// Types and validates an already layered config (e.g. an embedded benchmark task).
+///
+/// What the robot decides is filled in here, once: the env's keypoint sets left out
+/// (`env.bodies.*`) become the robot config's `body_sets`, so everything downstream (the env,
+/// a task's hashed definition) sees the sets in use.
 pub fn from_config(config: Config) -> Result<LoadedExperiment, ExperimentError> {
     let experiment: Experiment = config.deserialize()?;
-    let loaded = LoadedExperiment { config, experiment };
+    let mut loaded = LoadedExperiment { config, experiment };
+    let robot = loaded.robot()?;
+    loaded.experiment.env.bodies = loaded
+        .experiment
+        .env
+        .bodies
+        .filled_from(&robot)
+        .map_err(|e| loaded.env_error(e))?;
     loaded.validate()?;
     Ok(loaded)
 }
@@ -199,20 +210,20 @@ impl LoadedExperiment {
     fn base_robot(&self) -> Result<Robot, ExperimentError> {
         let section = &self.experiment.robot;
         match (&section.urdf, &section.config) {
-            (None, None) => match section.name.as_str() {
-                "h1" => Ok(Robot::h1()),
-                other => Err(self.invalid(
-                    "robot.name",
-                    format!("unknown built-in robot `{other}` (known: h1); or give robot.urdf and robot.config"),
-                )),
-            },
+            (None, None) => {
+                Robot::builtin(&section.name).map_err(|e| self.invalid("robot.name", e.to_string()))
+            }
             (Some(urdf), Some(cfg)) => {
                 let urdf = self.resolve("robot.urdf", urdf);
                 let cfg = self.resolve("robot.config", cfg);
                 Robot::load(&urdf, &cfg).map_err(|e| self.invalid("robot.urdf", e.to_string()))
             }
-            (Some(_), None) => Err(self.invalid("robot.urdf", "robot.urdf needs robot.config too".into())),
-            (None, Some(_)) => Err(self.invalid("robot.config", "robot.config needs robot.urdf too".into())),
+            (Some(_), None) => {
+                Err(self.invalid("robot.urdf", "robot.urdf needs robot.config too".into()))
+            }
+            (None, Some(_)) => {
+                Err(self.invalid("robot.config", "robot.config needs robot.urdf too".into()))
+            }
         }
     }
 

@@ -106,7 +106,7 @@ impl Default for RobotSection {
 }
 
 fn default_robot() -> String {
-    "h1".into()
+    interplay_robot::DEFAULT_ROBOT.into()
 }
 
 /// How runs are executed and where they are written.

@@ -22,13 +22,13 @@ fn minimal_file_gets_defaults() {
 #[test]
 fn unknown_robot_is_named_with_line() {
     let dir = tempfile::tempdir().expect("tmp");
-    let f = write(dir.path(), "e.yaml", "name: demo\nrobot:\n  name: g1\n");
-    let text = load(&f, &[]).expect_err("g1").to_string();
+    let f = write(dir.path(), "e.yaml", "name: demo\nrobot:\n  name: t800\n");
+    let text = load(&f, &[]).expect_err("t800").to_string();
     assert!(
         text.starts_with(&format!("{}:3: robot.name:", f.display())),
         "{text}"
     );
-    assert!(text.contains("`g1`"), "{text}");
+    assert!(text.contains("`t800`") && text.contains("h1, g1"), "{text}");
 }
 
 #[test]
@@ -63,7 +63,7 @@ fn urdf_paths_resolve_relative_to_the_file_that_set_them() {
 #[test]
 fn override_can_fix_a_bad_value() {
     let dir = tempfile::tempdir().expect("tmp");
-    let f = write(dir.path(), "e.yaml", "name: demo\nrobot:\n  name: g1\n");
+    let f = write(dir.path(), "e.yaml", "name: demo\nrobot:\n  name: t800\n");
     let loaded = load(&f, &["robot.name=h1".into()]).expect("override fixes it");
     assert_eq!(loaded.experiment.robot.name, "h1");
 }

@@ -171,7 +171,7 @@ fn a_cell_whose_config_is_broken_fails_alone() {
         "good.yaml",
         "name: good\nrun:\n  output_dir: runs\n",
     );
-    write(dir.path(), "bad.yaml", "name: bad\nrobot:\n  name: g1\n");
+    write(dir.path(), "bad.yaml", "name: bad\nrobot:\n  name: t800\n");
     let g = write(
         dir.path(),
         "g.yaml",

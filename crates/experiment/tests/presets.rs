@@ -17,12 +17,15 @@ fn experiments() -> PathBuf {
 
 #[test]
 fn base_yaml_is_exactly_the_rust_defaults() {
-    let exp = load(&experiments().join("base.yaml"), &[])
-        .unwrap()
-        .experiment;
+    let loaded = load(&experiments().join("base.yaml"), &[]).unwrap();
+    let exp = &loaded.experiment;
     assert_eq!(exp.robot, Default::default());
     assert_eq!(exp.data, DataSection::default());
-    assert_eq!(exp.env, interplay_envs::EnvConfig::default());
+    // The keypoint sets base.yaml leaves null are the robot's, filled in at load.
+    let mut env = interplay_envs::EnvConfig::default();
+    env.bodies = env.bodies.filled_from(&loaded.robot().unwrap()).unwrap();
+    assert!(env.bodies.tracked.as_ref().is_some_and(|t| t.len() == 23));
+    assert_eq!(exp.env, env);
     assert_eq!(exp.algo, interplay_algos::config::PpoConfig::default());
     // Paths are anchored to the repository's runs/ folder; everything else is the default.
     let expected = RetargetSection {

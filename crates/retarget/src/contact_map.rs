@@ -1,20 +1,12 @@
 //! Harmanoid's contact-aware steps: SMPL body part → robot link table, per-link contact
 //! masks, and the relative root-pose optimisation of agent 0 (`paper.md` §2.4–2.5).
 //!
-//! # SMPL part → H1 link table
+//! # SMPL part → robot link table
 //!
 //! A face's part is its dominant skinning joint (the joint that moves it), so joint `j`
-//! stands for the segment *after* it: `L_Hip` skins the thigh, `L_Knee` the shin, ...
-//!
-//! | SMPL joints (part) | H1 link |
-//! |---|---|
-//! | Pelvis | pelvis |
-//! | L_Hip / R_Hip (thigh) | left/right_hip_pitch_link |
-//! | L_Knee / R_Knee (shin) | left/right_knee_link |
-//! | L_Ankle, L_Toe / R_Ankle, R_Toe (foot) | left/right_ankle_link |
-//! | Torso, Spine, Chest, Neck, Head, L_Thorax, R_Thorax | torso_link (carries H1's torso box, head capsule and helmet) |
-//! | L_Shoulder / R_Shoulder (upper arm) | left/right_shoulder_yaw_link |
-//! | L_Elbow, L_Wrist, L_Hand / R_… (forearm, hand) | left/right_elbow_link (H1 has no hand link) |
+//! stands for the segment *after* it: `L_Hip` skins the thigh, `L_Knee` the shin, ... Which
+//! link carries each part is robot data: `smpl_part_links` in the robot config (for the H1,
+//! `assets/robots/h1/h1.yaml`).
 //!
 //! # Root-pose offset
 //!
@@ -35,54 +27,26 @@
 use crate::adam::Adam;
 use crate::error::{Result, RetargetError};
 use crate::so3::{exp, left_jacobian, skew};
-use interplay_robot::RobotModel;
+use interplay_robot::Robot;
 use nalgebra::{UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
 type V3 = Vector3<f64>;
 
-/// The SMPL part (dominant joint, SMPL order) → H1 link table (see the module docs).
-pub const SMPL_PART_TO_H1_LINK: [&str; 24] = [
-    "pelvis",
-    "left_hip_pitch_link",
-    "right_hip_pitch_link",
-    "torso_link",
-    "left_knee_link",
-    "right_knee_link",
-    "torso_link",
-    "left_ankle_link",
-    "right_ankle_link",
-    "torso_link",
-    "left_ankle_link",
-    "right_ankle_link",
-    "torso_link",
-    "torso_link",
-    "torso_link",
-    "torso_link",
-    "left_shoulder_yaw_link",
-    "right_shoulder_yaw_link",
-    "left_elbow_link",
-    "right_elbow_link",
-    "left_elbow_link",
-    "right_elbow_link",
-    "left_elbow_link",
-    "right_elbow_link",
-];
-
-/// Link index per SMPL part for `model`, from [`SMPL_PART_TO_H1_LINK`] (checked by name).
-pub fn part_links(model: &RobotModel) -> Result<Vec<usize>> {
-    SMPL_PART_TO_H1_LINK
-        .iter()
-        .enumerate()
-        .map(|(j, name)| {
-            model.link_index(name).ok_or_else(|| {
-                RetargetError::param(
-                    format!("smpl_part_to_link[{j}]"),
-                    format!("robot has no link `{name}`"),
-                )
-            })
-        })
-        .collect()
+/// Link index per SMPL part (SMPL order) for `robot`: its config's `smpl_part_links`.
+pub fn part_links(robot: &Robot) -> Result<Vec<usize>> {
+    let links = &robot.resolved().smpl_part_links;
+    if links.is_empty() {
+        return Err(RetargetError::param(
+            "robot.smpl_part_links",
+            format!(
+                "robot `{}` has no smpl_part_links in its config; contact masks need the \
+                 link of every SMPL body part",
+                robot.config.name
+            ),
+        ));
+    }
+    Ok(links.clone())
 }
 
 /// Per-frame multi-hot contact masks `[agent][frame][link]` from face-pair contacts.
@@ -324,8 +288,9 @@ mod tests {
 
     #[test]
     fn masks_follow_the_table() {
-        let model = RobotModel::h1();
-        let links = part_links(&model).expect("table");
+        let robot = Robot::h1();
+        let model = &robot.model;
+        let links = part_links(&robot).expect("table");
         let face_a = [16u8, 9];
         let face_b = [22u8, 1];
         let masks = contact_masks(

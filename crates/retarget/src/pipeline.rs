@@ -159,7 +159,7 @@ pub fn run_one(
     let masks = contact_masks(
         &clip.contacts,
         [face, face],
-        &part_links(model)?,
+        &part_links(&ctx.robot)?,
         model.links.len(),
     );
     let [m0, m1] = masks;

@@ -136,7 +136,7 @@ fn contact_distance(
     clip: &PreparedClip,
     poses: &[Vec<Vec<Isometry3<f64>>>; 2],
 ) -> Result<(f64, usize)> {
-    let part_link = part_links(&ctx.robot.model)?;
+    let part_link = part_links(&ctx.robot)?;
     let (mut sum, mut n) = (0.0, 0usize);
     for (t, pairs) in clip.contacts.iter().enumerate().take(poses[0].len()) {
         let links = intended_link_pairs(ctx, pairs, &part_link);

@@ -82,7 +82,7 @@ impl<'a> Refinement<'a> {
     ) -> Result<Self> {
         let model = &ctx.robot.model;
         let dof = model.dof();
-        let part_link = part_links(model)?;
+        let part_link = part_links(&ctx.robot)?;
         let shapes = &ctx.shapes;
         let (mut poses, mut candidates, mut intended) = (Vec::new(), Vec::new(), Vec::new());
         for t in 0..motions[0].frames() {

@@ -17,9 +17,6 @@ use crate::model::{JointKind, RobotModel};
 
 pub use interplay_core::smpl::SMPL_JOINT_NAMES;
 
-/// The embedded H1 config (`assets/robots/h1/h1.yaml`).
-pub const H1_CONFIG_YAML: &str = include_str!("../../../assets/robots/h1/h1.yaml");
-
 /// Default position and PD gains of one actuated joint.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -31,6 +28,12 @@ pub struct JointConfig {
     pub kp: f64,
     /// Derivative gain (N·m·s/rad).
     pub kd: f64,
+    /// Reflected rotor inertia of this joint (kg·m²); the config's `armature` when omitted.
+    #[serde(default)]
+    pub armature: Option<f64>,
+    /// PD target offset per unit action (rad); the config's `action_scale` when omitted.
+    #[serde(default)]
+    pub action_scale: Option<f64>,
 }
 
 /// A partial change of one joint's [`JointConfig`] (an experiment's `robot.joints.<name>`):
@@ -61,6 +64,21 @@ pub struct ExtendedKeypoint {
     pub offset: [f64; 3],
 }
 
+/// Named keypoint sets of a robot (links or extended keypoints): the env's defaults for what
+/// it tracks (`env.bodies` overrides any of them).
+#[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodySetNames {
+    /// Keypoints tracked by body rewards, terminations, observations and metrics.
+    pub tracked: Vec<String>,
+    /// The subset of `tracked` that counts as lower body.
+    pub lower: Vec<String>,
+    /// VR keypoints (hands and head).
+    pub vr: Vec<String>,
+    /// Upper-body keypoints compared by the interaction reward and the partner summary.
+    pub interaction: Vec<String>,
+}
+
 /// A robot config file as written. Names are resolved against a model by
 /// [`RobotConfig::resolve`].
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -77,9 +95,10 @@ pub struct RobotConfig {
     pub anchor_body: String,
     /// Foot links.
     pub feet: Vec<String>,
-    /// PD target = default_pos + action_scale · action.
+    /// PD target = default_pos + action_scale · action (a joint's own `action_scale` replaces it).
     pub action_scale: f64,
-    /// Optional reflected rotor inertia for every actuated joint (kg·m²).
+    /// Optional reflected rotor inertia for every actuated joint (kg·m²); a joint's own
+    /// `armature` replaces it.
     #[serde(default)]
     pub armature: Option<f64>,
     /// Optional viscous damping for every actuated joint (N·m·s/rad); overrides URDF dynamics.
@@ -102,10 +121,27 @@ pub struct RobotConfig {
     /// Link pairs excluded from self-collision.
     #[serde(default)]
     pub collision_excludes: Vec<(String, String)>,
+    /// SMPL joint name → the link that carries that SMPL body part (a face's part is its
+    /// dominant skinning joint): contact-aware retargeting's per-link contact masks. Either
+    /// empty or all 24 SMPL joints.
+    #[serde(default)]
+    pub smpl_part_links: BTreeMap<String, String>,
+    /// The env's default keypoint sets for this robot.
+    #[serde(default)]
+    pub body_sets: Option<BodySetNames>,
     #[serde(skip)]
     source_name: String,
     #[serde(skip)]
     source_text: String,
+}
+
+/// Per-joint tables in `q` order (see [`ResolvedConfig`]).
+struct JointTables {
+    default_q: Vec<f64>,
+    kp: Vec<f64>,
+    kd: Vec<f64>,
+    armature: Vec<f64>,
+    action_scale: Vec<f64>,
 }
 
 /// A config resolved against a model: everything by index, in model order.
@@ -117,6 +153,10 @@ pub struct ResolvedConfig {
     pub kp: Vec<f64>,
     /// Derivative gains, `q` order.
     pub kd: Vec<f64>,
+    /// Armature per joint (kg·m²), `q` order: the joint's own, else the config's, else 0.
+    pub armature: Vec<f64>,
+    /// Action scale per joint (rad per unit action), `q` order.
+    pub action_scale: Vec<f64>,
     /// dof indices of the lower body.
     pub lower_body: Vec<usize>,
     /// dof indices of the upper body.
@@ -131,6 +171,9 @@ pub struct ResolvedConfig {
     pub smpl_pairs: Vec<(usize, usize)>,
     /// Link index pairs excluded from self-collision.
     pub collision_excludes: Vec<(usize, usize)>,
+    /// Link index per SMPL joint (SMPL order, 24) for contact masks; empty when the config
+    /// gives no `smpl_part_links`.
+    pub smpl_part_links: Vec<usize>,
 }
 
 impl RobotConfig {
@@ -156,13 +199,6 @@ impl RobotConfig {
         Self::from_yaml_str(&text, &path.display().to_string())
     }
 
-    /// The embedded H1 config.
-    pub fn h1() -> Self {
-        // Covered by the test suite; failing here is a build defect.
-        #[allow(clippy::expect_used)]
-        Self::from_yaml_str(H1_CONFIG_YAML, "h1.yaml (embedded)").expect("embedded H1 config")
-    }
-
     /// The file (or source name) this config was read from.
     pub fn source_name(&self) -> &str {
         &self.source_name
@@ -171,7 +207,7 @@ impl RobotConfig {
     /// Checks every name against `model` and returns the config by index.
     pub fn resolve(&self, model: &RobotModel) -> Result<ResolvedConfig> {
         self.check_scalars()?;
-        let (default_q, kp, kd) = self.resolve_joints(model)?;
+        let joints = self.resolve_joints(model)?;
         let lower_body = self.dof_list(model, "lower_body_joints", &self.lower_body_joints)?;
         let upper_body = self.dof_list(model, "upper_body_joints", &self.upper_body_joints)?;
         self.check_split(model, &lower_body, &upper_body)?;
@@ -191,10 +227,16 @@ impl RobotConfig {
                 Ok((self.link(model, key, a)?, self.link(model, key, b)?))
             })
             .collect::<Result<_>>()?;
+        let smpl_part_links = self.part_links(model)?;
+        if let Some(sets) = &self.body_sets {
+            self.check_body_sets(sets, &keypoints)?;
+        }
         Ok(ResolvedConfig {
-            default_q,
-            kp,
-            kd,
+            default_q: joints.default_q,
+            kp: joints.kp,
+            kd: joints.kd,
+            armature: joints.armature,
+            action_scale: joints.action_scale,
             lower_body,
             upper_body,
             anchor_link,
@@ -202,6 +244,7 @@ impl RobotConfig {
             keypoints,
             smpl_pairs,
             collision_excludes,
+            smpl_part_links,
         })
     }
 
@@ -242,10 +285,17 @@ impl RobotConfig {
         Ok(())
     }
 
-    /// Default pose and gains in `q` order; every actuated joint exactly once.
-    fn resolve_joints(&self, model: &RobotModel) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>)> {
+    /// Default pose, gains, armature and action scale in `q` order; every actuated joint
+    /// exactly once.
+    fn resolve_joints(&self, model: &RobotModel) -> Result<JointTables> {
         let n = model.dof();
-        let (mut q, mut kp, mut kd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        let mut t = JointTables {
+            default_q: vec![0.0; n],
+            kp: vec![0.0; n],
+            kd: vec![0.0; n],
+            armature: vec![self.armature.unwrap_or(0.0); n],
+            action_scale: vec![self.action_scale; n],
+        };
         for (name, jc) in &self.joints {
             let key = format!("joints.{name}");
             let dof = self.dof(model, &key, name)?;
@@ -261,7 +311,17 @@ impl RobotConfig {
                 let message = format!("gains kp {} / kd {} must be >= 0", jc.kp, jc.kd);
                 return Err(self.invalid(&key, name, message));
             }
-            (q[dof], kp[dof], kd[dof]) = (jc.default_pos, jc.kp, jc.kd);
+            if let Some(a) = jc.armature.filter(|a| !(a.is_finite() && *a >= 0.0)) {
+                let message = format!("armature {a} must be finite and >= 0");
+                return Err(self.invalid(&key, name, message));
+            }
+            if let Some(s) = jc.action_scale.filter(|s| !(s.is_finite() && *s > 0.0)) {
+                let message = format!("action_scale {s} must be finite and > 0");
+                return Err(self.invalid(&key, name, message));
+            }
+            (t.default_q[dof], t.kp[dof], t.kd[dof]) = (jc.default_pos, jc.kp, jc.kd);
+            t.armature[dof] = jc.armature.unwrap_or(t.armature[dof]);
+            t.action_scale[dof] = jc.action_scale.unwrap_or(t.action_scale[dof]);
         }
         if let Some(missing) = model
             .dof_names()
@@ -271,7 +331,53 @@ impl RobotConfig {
             let message = format!("actuated joint '{missing}' has no entry");
             return Err(self.invalid("joints", "joints:", message));
         }
-        Ok((q, kp, kd))
+        Ok(t)
+    }
+
+    /// `smpl_part_links` by SMPL index: empty, or every SMPL joint naming a link.
+    fn part_links(&self, model: &RobotModel) -> Result<Vec<usize>> {
+        let key = "smpl_part_links";
+        if self.smpl_part_links.is_empty() {
+            return Ok(Vec::new());
+        }
+        if let Some(unknown) = self
+            .smpl_part_links
+            .keys()
+            .find(|k| !SMPL_JOINT_NAMES.contains(&k.as_str()))
+        {
+            let message = format!(
+                "unknown SMPL joint '{unknown}' (known: {})",
+                SMPL_JOINT_NAMES.join(", ")
+            );
+            return Err(self.invalid(key, unknown, message));
+        }
+        SMPL_JOINT_NAMES
+            .iter()
+            .map(|smpl| match self.smpl_part_links.get(*smpl) {
+                Some(link) => self.link(model, &format!("{key}.{smpl}"), link),
+                None => Err(self.invalid(
+                    key,
+                    "smpl_part_links:",
+                    format!("SMPL joint '{smpl}' has no link (give all 24)"),
+                )),
+            })
+            .collect()
+    }
+
+    fn check_body_sets(&self, sets: &BodySetNames, keypoints: &KeypointSet) -> Result<()> {
+        let lists = [
+            ("tracked", &sets.tracked),
+            ("lower", &sets.lower),
+            ("vr", &sets.vr),
+            ("interaction", &sets.interaction),
+        ];
+        for (set, names) in lists {
+            if let Some(n) = names.iter().find(|n| keypoints.index(n).is_none()) {
+                let key = format!("body_sets.{set}");
+                return Err(self.invalid(&key, n, format!("unknown keypoint '{n}'")));
+            }
+        }
+        Ok(())
     }
 
     fn dof(&self, model: &RobotModel, key: &str, name: &str) -> Result<usize> {

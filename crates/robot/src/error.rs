@@ -8,6 +8,24 @@ use std::path::PathBuf;
 /// the element, key or name at fault.
 #[derive(Debug, thiserror::Error)]
 pub enum RobotError {
+    /// No built-in robot has that name.
+    #[error("unknown built-in robot `{name}` (known: {known}); or give a URDF and robot config")]
+    UnknownBuiltin {
+        /// The name asked for.
+        name: String,
+        /// The built-in names.
+        known: String,
+    },
+    /// A command-line robot is neither a built-in name nor a file.
+    #[error(
+        "unknown robot '{target}': expected a built-in name ({known}) or a path to a URDF or robot config file"
+    )]
+    UnknownTarget {
+        /// What was given.
+        target: String,
+        /// The built-in names.
+        known: String,
+    },
     /// A file could not be read.
     #[error("{path}: cannot read file: {source}")]
     Io {

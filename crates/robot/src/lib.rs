@@ -2,7 +2,7 @@
 //!
 //! - [`RobotModel`]: a kinematic tree loaded from any URDF ([`RobotModel::from_urdf_file`]) with
 //!   fixed, revolute, continuous and prismatic joints and a floating base at link 0.
-//!   [`RobotModel::h1`] loads the embedded Unitree H1 model authored in `assets/robots/h1/`.
+//! - [`builtin`]: the built-in robots (`assets/robots/<name>/`), by name: [`Robot::builtin`].
 //! - [`kinematics`]: forward kinematics (single and batched), keypoints, analytic Jacobians of
 //!   keypoint positions with respect to root pose and joint angles.
 //! - [`RobotConfig`]: the per-robot YAML (default pose, PD gains, keypoints, SMPL
@@ -14,6 +14,7 @@
 //! Joint-position vectors `q` list the actuated joints in URDF order; for H1 that is the MJCF
 //! depth-first order ([`H1_JOINT_NAMES`]).
 
+pub mod builtin;
 pub mod config;
 pub mod error;
 pub mod kinematics;
@@ -21,8 +22,12 @@ pub mod model;
 mod robot;
 mod urdf;
 
+pub use builtin::{
+    BUILTIN, BuiltinRobot, DEFAULT_ROBOT, H1_CONFIG_YAML, H1_URDF, RobotTarget, builtin,
+    builtin_names,
+};
 pub use config::{
-    ExtendedKeypoint, H1_CONFIG_YAML, JointConfig, JointOverride, ResolvedConfig, RobotConfig,
+    BodySetNames, ExtendedKeypoint, JointConfig, JointOverride, ResolvedConfig, RobotConfig,
     SMPL_JOINT_NAMES,
 };
 pub use error::{Result, RobotError};
@@ -32,9 +37,6 @@ pub use model::{
     quat_from_wxyz, quat_wxyz, rotation_from_rpy,
 };
 pub use robot::Robot;
-
-/// The embedded H1 URDF (`assets/robots/h1/h1.urdf`).
-pub const H1_URDF: &str = include_str!("../../../assets/robots/h1/h1.urdf");
 
 /// H1 actuated joint names in MJCF depth-first order: the single source of truth for H1 joint
 /// order. The embedded URDF is checked against it.
@@ -59,12 +61,3 @@ pub const H1_JOINT_NAMES: [&str; 19] = [
     "right_shoulder_yaw_joint",
     "right_elbow_joint",
 ];
-
-impl RobotModel {
-    /// The embedded Unitree H1 model (19 revolute joints, 20 links, 51.437 kg).
-    pub fn h1() -> Self {
-        // The embedded asset is covered by the test suite; failing here is a build defect.
-        #[allow(clippy::expect_used)]
-        Self::from_urdf_str(H1_URDF, "h1.urdf (embedded)").expect("embedded H1 URDF is valid")
-    }
-}

@@ -28,13 +28,6 @@ impl Robot {
         })
     }
 
-    /// The embedded Unitree H1 model and config.
-    pub fn h1() -> Self {
-        // Both assets are embedded and covered by the test suite.
-        #[allow(clippy::expect_used)]
-        Self::new(RobotModel::h1(), RobotConfig::h1()).expect("embedded H1 config matches model")
-    }
-
     /// Loads a URDF and a robot config file.
     pub fn load(urdf_path: impl AsRef<Path>, config_path: impl AsRef<Path>) -> Result<Self> {
         let model = RobotModel::from_urdf_file(urdf_path)?;

@@ -25,8 +25,8 @@ pub struct Actuation {
     pub effort: Vec<f64>,
     /// Default joint positions (rad): the target for a zero action.
     pub default_pos: Vec<f64>,
-    /// Action scale (rad per unit action).
-    pub action_scale: f64,
+    /// Action scale per joint (rad per unit action).
+    pub action_scale: Vec<f64>,
     /// Reflected rotor inertia added to each joint (kg m²).
     pub armature: Vec<f64>,
     /// Passive viscous joint damping (N m s / rad), on top of `kd`.
@@ -35,8 +35,9 @@ pub struct Actuation {
 
 /// Named per-joint tables from which an [`Actuation`] is built (e.g. read from a robot config).
 ///
-/// `kp`, `kd` must name every joint; `default_pos`, `armature`, `damping` and `effort` may
-/// omit joints (0, 0, 0 and the model's effort limit). Unknown joint names are errors.
+/// `kp`, `kd` must name every joint; `default_pos`, `armature`, `damping`, `effort` and
+/// `joint_action_scale` may omit joints (0, 0, 0, the model's effort limit and
+/// `action_scale`). Unknown joint names are errors.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ActuationTables {
@@ -52,8 +53,11 @@ pub struct ActuationTables {
     pub damping: BTreeMap<String, f64>,
     /// Torque-limit overrides by joint name.
     pub effort: BTreeMap<String, f64>,
-    /// Action scale (rad per unit action); 0.25 if unset.
+    /// Action scale (rad per unit action) of the joints `joint_action_scale` leaves out; 0.25
+    /// if unset.
     pub action_scale: Option<f64>,
+    /// Per-joint action scales by joint name.
+    pub joint_action_scale: BTreeMap<String, f64>,
 }
 
 impl Actuation {
@@ -65,6 +69,12 @@ impl Actuation {
         let armature = table(spec, "armature", &t.armature, Some(0.0))?;
         let damping = table(spec, "damping", &t.damping, Some(0.0))?;
         let mut effort = table(spec, "effort", &t.effort, Some(f64::NAN))?;
+        let action_scale = table(
+            spec,
+            "action_scale",
+            &t.joint_action_scale,
+            Some(t.action_scale.unwrap_or(0.25)),
+        )?;
         for (e, j) in effort.iter_mut().zip(&spec.joints) {
             if e.is_nan() {
                 *e = j.effort;
@@ -75,7 +85,7 @@ impl Actuation {
             kd,
             effort,
             default_pos,
-            action_scale: t.action_scale.unwrap_or(0.25),
+            action_scale,
             armature,
             damping,
         };
@@ -86,13 +96,14 @@ impl Actuation {
     /// Checks lengths and signs: gains, armature and damping ≥ 0, effort > 0, all finite.
     pub fn validate(&self, spec: &ArticulationSpec) -> Result<(), SimError> {
         let n = spec.joints.len();
-        let tables: [(&str, &[f64], bool); 6] = [
+        let tables: [(&str, &[f64], bool); 7] = [
             ("pd.kp", &self.kp, false),
             ("pd.kd", &self.kd, false),
             ("effort", &self.effort, true),
             ("default_joint_pos", &self.default_pos, false),
             ("armature", &self.armature, false),
             ("damping", &self.damping, false),
+            ("action_scale", &self.action_scale, false),
         ];
         for (name, values, strictly_positive) in tables {
             check_vector(name, values, n)?;
@@ -108,9 +119,6 @@ impl Actuation {
                 return Err(SimError::param(name, msg));
             }
         }
-        if !self.action_scale.is_finite() {
-            return Err(SimError::param("action_scale", "must be finite"));
-        }
         Ok(())
     }
 
@@ -118,8 +126,13 @@ impl Actuation {
     /// A NaN/inf action or a wrong length is an error (the targets are left unchanged).
     pub fn targets_from_action(&self, action: &[f64], out: &mut [f64]) -> Result<(), SimError> {
         check_vector("action", action, self.kp.len())?;
-        for ((o, &d), &a) in out.iter_mut().zip(&self.default_pos).zip(action) {
-            *o = d + self.action_scale * a;
+        for (((o, &d), &s), &a) in out
+            .iter_mut()
+            .zip(&self.default_pos)
+            .zip(&self.action_scale)
+            .zip(action)
+        {
+            *o = d + s * a;
         }
         Ok(())
     }

@@ -113,23 +113,27 @@ impl ArticulationSpec {
 }
 
 impl ActuationTables {
-    /// Tables from a robot config: per-joint kp, kd, default position; the config's armature and
-    /// joint damping (when given) on every joint; its action scale. Effort limits come from the
-    /// model.
-    pub fn from_robot_config(config: &interplay_robot::RobotConfig) -> Self {
+    /// Tables from a robot: per-joint kp, kd, default position, armature and action scale
+    /// (each joint's own, else the config's), and the config's joint damping (when given) on
+    /// every joint. Effort limits come from the model.
+    pub fn from_robot(robot: &interplay_robot::Robot) -> Self {
+        let (config, resolved) = (&robot.config, robot.resolved());
         let mut t = ActuationTables {
             action_scale: Some(config.action_scale),
             ..Default::default()
         };
-        for (name, j) in &config.joints {
-            t.kp.insert(name.clone(), j.kp);
-            t.kd.insert(name.clone(), j.kd);
-            t.default_pos.insert(name.clone(), j.default_pos);
-            if let Some(a) = config.armature {
-                t.armature.insert(name.clone(), a);
+        for (dof, name) in robot.model.dof_names().into_iter().enumerate() {
+            let name = name.to_owned();
+            t.kp.insert(name.clone(), resolved.kp[dof]);
+            t.kd.insert(name.clone(), resolved.kd[dof]);
+            t.default_pos.insert(name.clone(), resolved.default_q[dof]);
+            if resolved.armature[dof] != 0.0 || config.armature.is_some() {
+                t.armature.insert(name.clone(), resolved.armature[dof]);
             }
+            t.joint_action_scale
+                .insert(name.clone(), resolved.action_scale[dof]);
             if let Some(d) = config.joint_damping {
-                t.damping.insert(name.clone(), d);
+                t.damping.insert(name, d);
             }
         }
         t

@@ -96,7 +96,7 @@ pub fn h1_actuation(
     default_pos: BTreeMap<String, f64>,
     stiff_legs: bool,
 ) -> Result<Actuation, SimError> {
-    let mut t = ActuationTables::from_robot_config(&h1_robot().config);
+    let mut t = ActuationTables::from_robot(&h1_robot());
     t.default_pos = default_pos;
     if stiff_legs {
         for j in &model.joints {

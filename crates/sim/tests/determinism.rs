@@ -169,7 +169,7 @@ fn negative_mass_and_unknown_gain_names_fail_at_build() {
         );
 
         let model = scenes::h1_model().unwrap();
-        let mut tables = ActuationTables::from_robot_config(&scenes::h1_robot().config);
+        let mut tables = ActuationTables::from_robot(&scenes::h1_robot());
         tables.kp.insert("left_wrist_joint".into(), 10.0);
         let err = Actuation::from_tables(&model, &tables).unwrap_err();
         assert!(
