@@ -131,6 +131,25 @@ smpl_correspondence:
   - [left_toe_link, L_Toe]
   - [right_toe_link, R_Toe]
 
+# (robot link, SMPL joint) pairs of direct-copy retargeting (ExBody): the link whose world
+# rotation copies the SMPL joint's, i.e. the last link of the chain that joint drives. The
+# G1's hips and shoulders run pitch-roll-yaw, so they end at the yaw links; its waist
+# (yaw-roll-pitch) ends at torso_link; its wrists (roll-pitch-yaw) at the wrist yaw links.
+direct_copy_pairs:
+  - [left_hip_yaw_link, L_Hip]
+  - [left_knee_link, L_Knee]
+  - [left_ankle_roll_link, L_Ankle]
+  - [right_hip_yaw_link, R_Hip]
+  - [right_knee_link, R_Knee]
+  - [right_ankle_roll_link, R_Ankle]
+  - [torso_link, Chest]
+  - [left_shoulder_yaw_link, L_Shoulder]
+  - [left_elbow_link, L_Elbow]
+  - [left_wrist_yaw_link, L_Wrist]
+  - [right_shoulder_yaw_link, R_Shoulder]
+  - [right_elbow_link, R_Elbow]
+  - [right_wrist_yaw_link, R_Wrist]
+
 # SMPL body part -> the robot link that carries it. A face's part is its dominant skinning
 # joint, so joint j stands for the segment after it. The link is the one carrying that
 # segment's MJX collision geometry: thigh = hip yaw link, shin = knee link, foot = ankle roll

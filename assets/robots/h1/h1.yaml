@@ -129,6 +129,22 @@ smpl_part_links:
   L_Hand: left_elbow_link
   R_Hand: right_elbow_link
 
+# (robot link, SMPL joint) pairs of direct-copy retargeting (ExBody, humanoid_anchors.md §6.1):
+# the link whose world rotation copies the SMPL joint's, i.e. the last link of the robot chain
+# that joint drives (hip yaw-roll-pitch ends at the pitch link). Order is kept.
+direct_copy_pairs:
+  - [left_hip_pitch_link, L_Hip]
+  - [left_knee_link, L_Knee]
+  - [left_ankle_link, L_Ankle]
+  - [right_hip_pitch_link, R_Hip]
+  - [right_knee_link, R_Knee]
+  - [right_ankle_link, R_Ankle]
+  - [torso_link, Chest]
+  - [left_shoulder_yaw_link, L_Shoulder]
+  - [left_elbow_link, L_Elbow]
+  - [right_shoulder_yaw_link, R_Shoulder]
+  - [right_elbow_link, R_Elbow]
+
 # The env's default keypoint sets (`env.bodies` overrides any of them). HOVER's 23 extended
 # bodies are tracked; its first 11 (pelvis and legs) are the lower body; hands and head are the
 # VR points; the interaction set is the upper body the paper's r_int compares.

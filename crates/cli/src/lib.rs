@@ -173,6 +173,10 @@ enum MotionCommand {
 
 #[derive(Debug, Args)]
 struct RetargetArgs {
+    /// The robot both people are retargeted onto: a built-in name (`interplay robot list`),
+    /// a robot config `.yaml`, or a URDF with its `.yaml` beside it.
+    #[arg(long, default_value = interplay_robot::DEFAULT_ROBOT)]
+    robot: String,
     /// Method(s): direct_copy, phc, phc_ic, harmanoid (comma-separated) or `all`.
     #[arg(long, default_value = "harmanoid")]
     method: String,
@@ -372,6 +376,7 @@ fn run(cli: Cli) -> Result<String, Failure> {
         Command::Retarget(a) => {
             let progress = std::io::IsTerminal::is_terminal(&std::io::stderr());
             let text = retarget_cmd::retarget(
+                &a.robot,
                 &a.method,
                 &a.clips,
                 &a.out,

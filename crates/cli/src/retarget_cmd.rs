@@ -19,12 +19,14 @@ pub fn parse_methods(method: &str) -> anyhow::Result<Vec<Method>> {
         .collect()
 }
 
-/// Retargets the clips of `clips` (see `select_clips`) with `method` into `out`, in parallel,
+/// Retargets the clips of `clips` (see `select_clips`) onto two `robot`s (a built-in name or
+/// files, see [`interplay_robot::RobotTarget`]) with `method` into `out`, in parallel,
 /// and returns the per-clip quality table, a methods × categories summary and any per-clip
 /// errors. `params_json` optionally overrides settings (a JSON object merged over the
 /// defaults, e.g. `{"motion_fit": {"iterations": 200}}`); `max_frames` crops clips.
 /// Fails (after all clips ran) if any clip failed.
 pub fn retarget(
+    robot: &str,
     method: &str,
     clips: &str,
     out: &Path,
@@ -47,8 +49,16 @@ pub fn retarget(
     if selected.is_empty() {
         bail!("--clips `{clips}` selects no clips");
     }
+    let target = interplay_robot::RobotTarget::resolve(robot)?;
+    let Some(robot) = target.robot else {
+        bail!(
+            "{}: a URDF alone cannot be retargeted onto; give its robot config (SMPL correspondence, contact links)",
+            target.source
+        );
+    };
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
-    let ctx = RetargetContext::h1_builtin();
+    let body = std::sync::Arc::new(interplay_human::BuiltinBody::shared().clone());
+    let ctx = RetargetContext::new(robot, body);
     let opts = PipelineOptions {
         methods,
         params,

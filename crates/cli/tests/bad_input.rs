@@ -351,6 +351,16 @@ fn retarget_input_errors_exit_2() {
         &["retarget", "--clips", "no_such_clip", "--out", &out],
         &["no_such_clip"],
     );
+    assert_input_error(
+        &["retarget", "--robot", "t800", "--out", &out],
+        &["unknown robot 't800'", "h1, g1"],
+    );
+    let urdf = dir.path().join("bare.urdf");
+    std::fs::write(&urdf, interplay_robot::H1_URDF).expect("write");
+    assert_input_error(
+        &["retarget", "--robot", &s(&urdf), "--out", &out],
+        &["a URDF alone cannot be retargeted onto"],
+    );
 }
 
 #[test]

@@ -46,7 +46,7 @@ fn experiment_files() -> Vec<PathBuf> {
         experiments().join("quickstart.yaml"),
         experiments().join("scripted.yaml"),
     ];
-    for dir in ["presets", "ablations", "baselines", "retarget"] {
+    for dir in ["presets", "ablations", "baselines", "retarget", "robots"] {
         for e in std::fs::read_dir(experiments().join(dir))
             .unwrap()
             .flatten()
@@ -74,6 +74,39 @@ fn every_preset_loads_and_builds_its_env() {
         interplay_experiment::data::env_on(&env_exp, &robot, &refs, 1, false)
             .unwrap_or_else(|e| panic!("{}: {e}", f.display()));
     }
+}
+
+#[test]
+fn the_env_keypoint_sets_are_the_robots_unless_one_is_given() {
+    let file = experiments().join("robots/g1-handshake.yaml");
+    let g1 = load(&file, &[]).unwrap();
+    let robot = g1.robot().unwrap();
+    let sets = robot.config.body_sets.clone().unwrap();
+    let bodies = &g1.experiment.env.bodies;
+    assert_eq!(bodies.tracked.as_ref(), Some(&sets.tracked));
+    assert_eq!(bodies.tracked.as_ref().map(Vec::len), Some(33));
+    assert_eq!(bodies.interaction.as_ref(), Some(&sets.interaction));
+    // One set given: that one is the user's, the others stay the robot's.
+    let one = load(
+        &file,
+        &["env.bodies.vr=[left_hand_link, right_hand_link]".into()],
+    )
+    .unwrap();
+    let bodies = &one.experiment.env.bodies;
+    assert_eq!(bodies.vr.as_deref().map(<[String]>::len), Some(2));
+    assert_eq!(bodies.lower.as_ref(), Some(&sets.lower));
+    // An H1 set on a G1 names the key and the missing keypoint when the env is built.
+    let h1_lower = "env.bodies.lower=[pelvis, left_ankle_link]";
+    let bad = load(&file, &[h1_lower.into()]).unwrap();
+    let refs = interplay_envs::scripted::library(&robot).unwrap();
+    let err = interplay_experiment::data::env_on(&bad, &robot, &refs, 1, false)
+        .err()
+        .expect("an H1 link on a G1")
+        .to_string();
+    assert!(
+        err.contains("bodies.lower[1]") && err.contains("left_ankle_link"),
+        "{err}"
+    );
 }
 
 fn rewards(file: &str) -> Vec<String> {

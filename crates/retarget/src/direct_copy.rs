@@ -18,25 +18,10 @@ use crate::motion_fit::RobotMotion;
 use crate::shape_fit::{chain_axis_angles, posed_joints, rest_modifier};
 use interplay_human::BodyModel;
 use interplay_human::clip::PersonMotion;
-use interplay_robot::RobotModel;
+use interplay_robot::{Robot, RobotModel};
 use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 
 type V3 = Vector3<f64>;
-
-/// `(robot link, SMPL joint)` pairs whose rotations are copied.
-pub const DIRECT_COPY_MAP: [(&str, usize); 11] = [
-    ("left_hip_pitch_link", 1),
-    ("left_knee_link", 4),
-    ("left_ankle_link", 7),
-    ("right_hip_pitch_link", 2),
-    ("right_knee_link", 5),
-    ("right_ankle_link", 8),
-    ("torso_link", 9),
-    ("left_shoulder_yaw_link", 16),
-    ("left_elbow_link", 18),
-    ("right_shoulder_yaw_link", 17),
-    ("right_elbow_link", 19),
-];
 
 /// Gauss–Newton iterations per frame.
 const ITERATIONS: usize = 12;
@@ -45,21 +30,25 @@ fn global_rotations(body: &dyn BodyModel, rest: &[V3], rots: &[V3]) -> Vec<Matri
     chain_axis_angles(body, rest, rots).0
 }
 
-/// Retargets one person by direct rotation copy.
+/// Retargets one person onto `robot` by direct rotation copy of its config's
+/// `direct_copy_pairs`.
 pub fn direct_copy(
-    model: &RobotModel,
+    robot: &Robot,
     shapes: &CollisionSet,
     body: &dyn BodyModel,
     person: &PersonMotion,
 ) -> Result<RobotMotion> {
-    let links: Vec<(usize, usize)> = DIRECT_COPY_MAP
-        .iter()
-        .map(|&(name, j)| {
-            model.link_index(name).map(|l| (l, j)).ok_or_else(|| {
-                RetargetError::param("direct_copy.map", format!("robot has no link `{name}`"))
-            })
-        })
-        .collect::<Result<_>>()?;
+    let model = &robot.model;
+    let links = robot.resolved().direct_copy_pairs.clone();
+    if links.is_empty() {
+        return Err(RetargetError::param(
+            "robot.direct_copy_pairs",
+            format!(
+                "robot `{}` has no direct_copy_pairs in its config (the links whose rotations copy SMPL joints)",
+                robot.config.name
+            ),
+        ));
+    }
     let dof = model.dof();
     let zero = model.fk(&Isometry3::identity(), &vec![0.0; dof])?;
     let rest = body.rest_joints(&person.betas);
@@ -160,8 +149,9 @@ mod tests {
 
     #[test]
     fn rest_aligned_pose_gives_zero_angles_and_copies_knee_and_hip() {
-        let model = RobotModel::h1();
-        let shapes = CollisionSet::of_model(&model);
+        let robot = Robot::h1();
+        let model = &robot.model;
+        let shapes = CollisionSet::of_model(model);
         let body = BuiltinBody::shared();
         let m = rest_modifier();
         let mut aligned = BodyPose::rest();
@@ -174,7 +164,7 @@ mod tests {
         bent.body[3] = V3::new(0.6, 0.0, 0.0); // L_Knee (joint 4)
         bent.body[0] = V3::new(-0.4, 0.0, 0.0); // L_Hip (joint 1)
         let motion =
-            direct_copy(&model, &shapes, body, &person(vec![aligned, bent])).expect("copy");
+            direct_copy(&robot, &shapes, body, &person(vec![aligned, bent])).expect("copy");
         let dof = model.dof();
         assert!(
             motion.q_at(0, dof).iter().all(|q| q.abs() < 1e-6),

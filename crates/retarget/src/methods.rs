@@ -364,7 +364,7 @@ impl Retargeter for DirectCopy {
         let motions = timed(&mut times.motion, || {
             let m = |i: usize| {
                 direct_copy(
-                    &ctx.robot.model,
+                    &ctx.robot,
                     &ctx.shapes,
                     ctx.body.as_ref(),
                     &clip.clip.persons[i],

@@ -126,6 +126,10 @@ pub struct RobotConfig {
     /// empty or all 24 SMPL joints.
     #[serde(default)]
     pub smpl_part_links: BTreeMap<String, String>,
+    /// `(robot link, SMPL joint)` pairs for direct-copy retargeting (ExBody): the link whose
+    /// world rotation copies that SMPL joint's, in file order.
+    #[serde(default)]
+    pub direct_copy_pairs: Vec<(String, String)>,
     /// The env's default keypoint sets for this robot.
     #[serde(default)]
     pub body_sets: Option<BodySetNames>,
@@ -174,6 +178,8 @@ pub struct ResolvedConfig {
     /// Link index per SMPL joint (SMPL order, 24) for contact masks; empty when the config
     /// gives no `smpl_part_links`.
     pub smpl_part_links: Vec<usize>,
+    /// `(link index, SMPL joint index)` pairs of direct-copy retargeting, in file order.
+    pub direct_copy_pairs: Vec<(usize, usize)>,
 }
 
 impl RobotConfig {
@@ -228,6 +234,14 @@ impl RobotConfig {
             })
             .collect::<Result<_>>()?;
         let smpl_part_links = self.part_links(model)?;
+        let direct_copy_pairs = self
+            .direct_copy_pairs
+            .iter()
+            .map(|(link, smpl)| {
+                let key = "direct_copy_pairs";
+                Ok((self.link(model, key, link)?, self.smpl_joint(key, smpl)?))
+            })
+            .collect::<Result<_>>()?;
         if let Some(sets) = &self.body_sets {
             self.check_body_sets(sets, &keypoints)?;
         }
@@ -245,6 +259,7 @@ impl RobotConfig {
             smpl_pairs,
             collision_excludes,
             smpl_part_links,
+            direct_copy_pairs,
         })
     }
 
@@ -445,15 +460,16 @@ impl RobotConfig {
                 let k = keypoints.index(robot).ok_or_else(|| {
                     self.invalid(key, robot, format!("unknown keypoint '{robot}'"))
                 })?;
-                let s = SMPL_JOINT_NAMES
-                    .iter()
-                    .position(|n| n == smpl)
-                    .ok_or_else(|| {
-                        self.invalid(key, smpl, format!("unknown SMPL joint '{smpl}'"))
-                    })?;
-                Ok((k, s))
+                Ok((k, self.smpl_joint(key, smpl)?))
             })
             .collect()
+    }
+
+    fn smpl_joint(&self, key: &str, name: &str) -> Result<usize> {
+        SMPL_JOINT_NAMES
+            .iter()
+            .position(|n| *n == name)
+            .ok_or_else(|| self.invalid(key, name, format!("unknown SMPL joint '{name}'")))
     }
 }
 

@@ -429,3 +429,12 @@ fn collision_excludes_are_near_neighbours_that_touch_at_rest() {
         assert!(gap < 5e-3, "{names}: closest gap {gap}");
     }
 }
+
+#[test]
+fn the_builtin_g1_is_the_files() {
+    let builtin = Robot::builtin("g1").expect("built in");
+    let files = g1();
+    assert_eq!(builtin.config.joints, files.config.joints);
+    assert_eq!(builtin.resolved(), files.resolved());
+    assert_eq!(builtin.model.total_mass(), files.model.total_mass());
+}
