@@ -149,3 +149,15 @@ def test_episode_info_return_is_the_sum_of_rewards(par_env):
             last_info.update({a: i for a, i in infos.items() if "episode" in i})
     for agent, info in last_info.items():
         assert info["episode"]["episode/return"] == pytest.approx(total[agent], rel=1e-5, abs=1e-5)
+
+
+def test_a_g1_pair_from_its_preset():
+    """The G1 preset by name, on scripted references: 29-dim actions (the G1's joints), the
+    PettingZoo API holds, and a step moves the simulation."""
+    env = interplay.parallel_env("robots/g1-handshake", overrides={**SHORT, "data.source": "scripted"})
+    obs, _ = env.reset(seed=0)
+    for agent in env.agents:
+        assert env.action_space(agent).shape == (29,)
+        assert env.observation_space(agent).contains(obs[agent])
+    parallel_api_test(env, num_cycles=10)
+    env.close()
