@@ -96,6 +96,29 @@ impl RolloutBuffer {
         (agent * self.n_steps + step) * self.n_envs + env
     }
 
+    /// Row `r`'s sampled action.
+    pub fn action(&self, r: usize) -> &[f32] {
+        &self.actions[r * self.act_dim..(r + 1) * self.act_dim]
+    }
+
+    /// Row `r`'s action mean at collection.
+    pub fn mean(&self, r: usize) -> &[f32] {
+        &self.means[r * self.act_dim..(r + 1) * self.act_dim]
+    }
+
+    /// Stores one transition's policy side: the actor and critic inputs, the action, its
+    /// mean and log-probability (row `r`).
+    pub fn store_policy_row(&mut self, r: usize, row: PolicyRow<'_>) {
+        let (da, dc, ad) = (self.actor_dim, self.critic_dim, self.act_dim);
+        self.actor_in[r * da..(r + 1) * da].copy_from_slice(row.actor_in);
+        self.critic_in[r * dc..(r + 1) * dc].copy_from_slice(row.critic_in);
+        self.actions[r * ad..(r + 1) * ad].copy_from_slice(row.action);
+        self.means[r * ad..(r + 1) * ad].copy_from_slice(row.mean);
+        self.log_probs[r] = row.log_prob;
+        self.values[r] = row.value;
+        self.active[r] = row.active;
+    }
+
     /// Row indices of `samples` as agent-major blocks.
     pub fn gather_rows(&self, samples: &[usize]) -> Vec<usize> {
         let per_agent = self.samples();
@@ -103,6 +126,24 @@ impl RolloutBuffer {
             .flat_map(|a| samples.iter().map(move |s| a * per_agent + s))
             .collect()
     }
+}
+
+/// What the policy saw and did for one (agent, step, env) row.
+pub struct PolicyRow<'a> {
+    /// Normalized actor input.
+    pub actor_in: &'a [f32],
+    /// Normalized critic input.
+    pub critic_in: &'a [f32],
+    /// Sampled (unclipped) action.
+    pub action: &'a [f32],
+    /// Action mean.
+    pub mean: &'a [f32],
+    /// Log-probability of `action`.
+    pub log_prob: f32,
+    /// Denormalized value.
+    pub value: f32,
+    /// Whether the agent was alive.
+    pub active: bool,
 }
 
 /// Copies `width`-wide rows `rows` of `src` into a new vector.

@@ -99,6 +99,12 @@ impl ActorCritic {
         self.n_agents
     }
 
+    /// The actor/critic index that serves `agent`: 0 for all agents when parameters are
+    /// shared, the agent's own otherwise.
+    pub fn net_of(&self, agent: usize) -> usize {
+        if self.shared { 0 } else { agent }
+    }
+
     /// `(net, first_row, rows)` blocks of an agent-major batch with `m` rows per agent.
     pub fn blocks(&self, m: usize) -> Vec<(usize, usize, usize)> {
         if self.shared {

@@ -1,7 +1,19 @@
-//! PPO / MAPPO: rollout → GAE → epochs of mini-batch updates → metrics.
+//! PPO / MAPPO on any [`VecMultiAgentEnv`], in the order one iteration runs:
 //!
-//! MAPPO is this PPO with `network.critic_input = centralized` (critic on the global state plus
-//! the agent id, zero state for dead agents) and usually `share_parameters = true`.
+//! 1. [`Ppo::train_iteration`], the entry point: learning-rate schedule, rollout, update.
+//! 2. `collect`: `n_steps` steps of every env; each (agent, step, env) row of the
+//!    [`RolloutBuffer`] keeps the normalized network inputs, the action, its mean and
+//!    log-probability, the value, the reward and the episode flags.
+//! 3. `compute_advantages`: GAE per agent and env ([`crate::gae`]). A truncated episode
+//!    bootstraps from the value of its final observation; a terminated one does not.
+//! 4. `update`: `n_epochs` passes over shuffled mini-batches of (step, env) samples.
+//! 5. `minibatch_step`: the clipped surrogate, value and entropy losses ([`crate::loss`]),
+//!    one backward pass, global gradient clipping, one Adam step.
+//!
+//! MAPPO is this PPO with `network.critic_input = centralized`: the critic reads the global
+//! state plus the agent id, and a dead agent's state is zeros. It usually runs with
+//! `share_parameters = true`. `docs/ppo.md` lists the implementation details and every
+//! logged metric.
 
 use std::collections::BTreeMap;
 
@@ -13,7 +25,7 @@ use rand::SeedableRng;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 
-use crate::buffer::{RolloutBuffer, gather};
+use crate::buffer::{PolicyRow, RolloutBuffer, gather};
 use crate::config::{CriticInput, LrSchedule, PpoConfig};
 use crate::distributions::{entropy, kl_raw, log_prob, log_prob_raw, sample_raw};
 use crate::error::{AlgoError, Result};
@@ -91,6 +103,464 @@ impl Ppo {
         })
     }
 
+    /// One PPO iteration: rollout, advantages, `n_epochs × n_minibatches` updates.
+    pub fn train_iteration(&mut self, env: &mut dyn VecMultiAgentEnv) -> Result<Metrics> {
+        if self.cfg.lr_schedule == LrSchedule::Linear {
+            let frac = 1.0 - self.iteration as f64 / self.cfg.anneal_iterations.max(1) as f64;
+            self.opt.lr = self.cfg.learning_rate * frac.max(0.0);
+        }
+        let start = std::time::Instant::now();
+        let mut metrics = self.collect(env)?;
+        let sps =
+            (self.cfg.n_steps * self.spec.n_envs) as f64 / start.elapsed().as_secs_f64().max(1e-9);
+        metrics.extend(self.update()?);
+        metrics.insert("charts/SPS".into(), sps);
+        metrics.insert("charts/learning_rate".into(), self.opt.lr);
+        metrics.insert("charts/global_step".into(), self.env_steps as f64);
+        self.iteration += 1;
+        Ok(metrics)
+    }
+
+    /// Collects `n_steps` transitions from every env into the buffer, then their advantages;
+    /// returns the episode statistics of the episodes that ended.
+    fn collect(&mut self, env: &mut dyn VecMultiAgentEnv) -> Result<Metrics> {
+        let (n_agents, n_envs, act_dim) = (self.spec.n_agents(), self.spec.n_envs, self.dims.act);
+        // The rollout continues from where the last one stopped (envs are not reset between
+        // iterations, as in CleanRL and rsl_rl); only the first one resets.
+        let mut out = match self.last.take() {
+            Some(o) => o,
+            None => {
+                let mut o = StepOutput::new(&self.spec);
+                env.reset(self.cfg.seed, &mut o)?;
+                self.update_normalizers(&o);
+                o
+            }
+        };
+        // The std is a parameter, constant during the rollout.
+        let log_stds: Vec<Vec<f32>> = (0..self.ac.actors.len())
+            .map(|k| self.ac.log_std_values(k))
+            .collect::<Result<_>>()?;
+        let mut episodes: BTreeMap<String, (f64, usize)> = BTreeMap::new();
+        let mut env_actions = vec![0.0_f32; n_envs * n_agents * act_dim];
+        let mut action = vec![0.0_f32; act_dim];
+        for t in 0..self.cfg.n_steps {
+            let active = out.active.clone();
+            let actor_in = self.actor_inputs(&out.policy_obs, n_envs);
+            let critic_in = self.critic_inputs(&out.critic_obs, &out.state, &active, n_envs);
+            let means = self.ac.infer_means(&actor_in, n_envs)?;
+            let values = self.denorm_values(self.ac.infer_values(&critic_in, n_envs)?);
+            let (da, dc) = (self.dims.actor_in, self.dims.critic_in);
+            for a in 0..n_agents {
+                let log_std = &log_stds[self.ac.net_of(a)];
+                for e in 0..n_envs {
+                    // Network outputs are agent-major (`a·E + e`), the env's layout is
+                    // env-major (`e·A + a`).
+                    let (net_row, env_row) = (a * n_envs + e, e * n_agents + a);
+                    let mean = &means[net_row * act_dim..(net_row + 1) * act_dim];
+                    sample_raw(mean, log_std, &mut self.rng, &mut action);
+                    let r = self.buf.row(a, t, e);
+                    self.buf.store_policy_row(
+                        r,
+                        PolicyRow {
+                            actor_in: &actor_in[net_row * da..(net_row + 1) * da],
+                            critic_in: &critic_in[net_row * dc..(net_row + 1) * dc],
+                            action: &action,
+                            mean,
+                            log_prob: log_prob_raw(&action, mean, log_std),
+                            value: values[net_row],
+                            active: active[env_row],
+                        },
+                    );
+                    env_actions[env_row * act_dim..(env_row + 1) * act_dim]
+                        .copy_from_slice(&action);
+                }
+            }
+            // The buffer keeps the unclipped sample (its log-probability is the one the
+            // update recomputes); only the env sees the clipped action.
+            self.spec.action_space.clip_batch(&mut env_actions);
+            env.step(&env_actions, &mut out)?;
+            self.record_step(t, &out, &active)?;
+            for (k, v) in out.episode_info.iter() {
+                let entry = episodes.entry(k.to_owned()).or_insert((0.0, 0));
+                entry.0 += v.iter().map(|x| f64::from(*x)).sum::<f64>();
+                entry.1 += v.len();
+            }
+            self.update_normalizers(&out);
+        }
+        self.env_steps += (self.cfg.n_steps * n_envs) as u64;
+        // Bootstrap value of the observation after the last step.
+        let last_values = {
+            let critic_in = self.critic_inputs(&out.critic_obs, &out.state, &out.active, n_envs);
+            self.denorm_values(self.ac.infer_values(&critic_in, n_envs)?)
+        };
+        self.last = Some(out);
+        self.compute_advantages(&last_values);
+        Ok(episode_metrics(episodes))
+    }
+
+    /// Stores rewards and flags of step `t`, and the values of truncated final observations.
+    fn record_step(&mut self, t: usize, out: &StepOutput, active: &[bool]) -> Result<()> {
+        let (n_agents, n_envs) = (self.spec.n_agents(), self.spec.n_envs);
+        let mut any_truncated = false;
+        for a in 0..n_agents {
+            for e in 0..n_envs {
+                let (r, i) = (self.buf.row(a, t, e), e * n_agents + a);
+                // A dead agent's row is masked out of the loss; its reward is not its own.
+                self.buf.rewards[r] = if active[i] { out.rewards[i] } else { 0.0 };
+                self.buf.truncated[r] = active[i] && out.truncated[i] && !out.terminated[i];
+                self.buf.ends[r] =
+                    out.terminated[i] || out.truncated[i] || !active[i] || out.episode_done[e];
+                self.buf.final_values[r] = 0.0;
+                any_truncated |= self.buf.truncated[r];
+            }
+        }
+        // A time limit is not a failure: GAE bootstraps a truncated row from the value of the
+        // observation the episode ended on (the env has already reset that scene).
+        if any_truncated {
+            let alive = vec![true; n_envs * n_agents];
+            let critic_in =
+                self.critic_inputs(&out.final_critic_obs, &out.final_state, &alive, n_envs);
+            let final_values = self.denorm_values(self.ac.infer_values(&critic_in, n_envs)?);
+            for a in 0..n_agents {
+                for e in 0..n_envs {
+                    let r = self.buf.row(a, t, e);
+                    if self.buf.truncated[r] {
+                        self.buf.final_values[r] = final_values[a * n_envs + e];
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// GAE over each (agent, env) sequence of the rollout.
+    fn compute_advantages(&mut self, last_values: &[f32]) {
+        let (n_agents, n_envs, n_steps) =
+            (self.spec.n_agents(), self.spec.n_envs, self.cfg.n_steps);
+        let (gamma, lambda) = (self.cfg.gamma, self.cfg.gae_lambda);
+        for a in 0..n_agents {
+            for e in 0..n_envs {
+                let rows: Vec<usize> = (0..n_steps).map(|t| self.buf.row(a, t, e)).collect();
+                let pick = |v: &[f32]| rows.iter().map(|&r| v[r]).collect::<Vec<f32>>();
+                let pick_flags = |v: &[bool]| rows.iter().map(|&r| v[r]).collect::<Vec<bool>>();
+                let (rewards, values, final_values) = (
+                    pick(&self.buf.rewards),
+                    pick(&self.buf.values),
+                    pick(&self.buf.final_values),
+                );
+                let (ends, truncated) =
+                    (pick_flags(&self.buf.ends), pick_flags(&self.buf.truncated));
+                let inputs = GaeInputs {
+                    rewards: &rewards,
+                    values: &values,
+                    ends: &ends,
+                    truncated: &truncated,
+                    final_values: &final_values,
+                    last_value: last_values[a * n_envs + e],
+                };
+                let (mut adv, mut ret) = (vec![0.0; n_steps], vec![0.0; n_steps]);
+                gae(&inputs, gamma, lambda, &mut adv, &mut ret);
+                for (k, &r) in rows.iter().enumerate() {
+                    self.buf.advantages[r] = adv[k];
+                    self.buf.returns[r] = ret[k];
+                }
+            }
+        }
+    }
+
+    /// `n_epochs` passes over the rollout in shuffled mini-batches; the mean of each loss
+    /// metric over all mini-batches.
+    fn update(&mut self) -> Result<Metrics> {
+        let active: Vec<bool> = self.buf.active.clone();
+        let mut adv = self.buf.advantages.clone();
+        // Advantages are normalized once per rollout over live rows, as rsl_rl does (CleanRL
+        // normalizes each mini-batch).
+        if self.cfg.normalize_advantages {
+            normalize_masked(&mut adv, &active);
+        }
+        // With value normalization the critic regresses returns normalized by running
+        // statistics (MAPPO's ValueNorm).
+        if self.cfg.value_normalization {
+            self.value_norm
+                .stats
+                .update(&self.buf.returns, Some(&active));
+        }
+        let normalize_value = |v: f32| {
+            if self.cfg.value_normalization {
+                self.value_norm.normalize(v)
+            } else {
+                v
+            }
+        };
+        let old_values: Vec<f32> = self
+            .buf
+            .values
+            .iter()
+            .map(|v| normalize_value(*v))
+            .collect();
+        let returns: Vec<f32> = self
+            .buf
+            .returns
+            .iter()
+            .map(|v| normalize_value(*v))
+            .collect();
+        let old_log_stds: Vec<Vec<f32>> = (0..self.ac.actors.len())
+            .map(|k| self.ac.log_std_values(k))
+            .collect::<Result<_>>()?;
+        let n_samples = self.buf.samples();
+        let batch_size = n_samples.div_ceil(self.cfg.n_minibatches);
+        let mut sums: BTreeMap<&'static str, f64> = BTreeMap::new();
+        let mut count = 0.0;
+        let mut order: Vec<usize> = (0..n_samples).collect();
+        for _ in 0..self.cfg.n_epochs {
+            order.shuffle(&mut self.rng);
+            for chunk in order.chunks(batch_size) {
+                // A sample is a (step, env) pair; its rows are every agent's (agent-major).
+                let batch = MiniBatch {
+                    rows: self.buf.gather_rows(chunk),
+                    m: chunk.len(),
+                    adv: &adv,
+                    old_values: &old_values,
+                    returns: &returns,
+                    old_log_stds: &old_log_stds,
+                };
+                for (k, v) in self.minibatch_step(&batch)? {
+                    *sums.entry(k).or_insert(0.0) += v;
+                }
+                count += 1.0;
+            }
+        }
+        let mut m: Metrics = sums
+            .into_iter()
+            .map(|(k, v)| (k.to_owned(), v / count))
+            .collect();
+        m.insert(
+            "losses/explained_variance".into(),
+            explained_variance(&self.buf.values, &self.buf.returns, &active),
+        );
+        Ok(m)
+    }
+
+    /// One gradient step on mini-batch `b`; its loss metrics.
+    fn minibatch_step(&mut self, b: &MiniBatch) -> Result<Vec<(&'static str, f64)>> {
+        let dev = self.ac.log_stds[0].device().clone();
+        let (rows, n_rows) = (&b.rows, b.rows.len());
+        let (da, dc, ad) = (self.dims.actor_in, self.dims.critic_in, self.dims.act);
+        let column = |v: Vec<f32>| Tensor::from_vec(v, n_rows, &dev);
+        let actor_in = Tensor::from_vec(gather(&self.buf.actor_in, da, rows), (n_rows, da), &dev)?;
+        let critic_in =
+            Tensor::from_vec(gather(&self.buf.critic_in, dc, rows), (n_rows, dc), &dev)?;
+        let actions = Tensor::from_vec(gather(&self.buf.actions, ad, rows), (n_rows, ad), &dev)?;
+        // Dead agents' rows stay in the batch (fixed shapes) and are masked out of every mean.
+        let mask_values: Vec<f32> = rows
+            .iter()
+            .map(|&i| if self.buf.active[i] { 1.0 } else { 0.0 })
+            .collect();
+        let means = self.ac.forward_means(&actor_in, b.m)?;
+        let mut log_probs = Vec::new();
+        let mut entropies = Vec::new();
+        for (k, start, len) in self.ac.blocks(b.m) {
+            let log_std = self.ac.log_stds[k].as_tensor();
+            log_probs.push(log_prob(
+                &actions.narrow(0, start, len)?,
+                &means.narrow(0, start, len)?,
+                log_std,
+            )?);
+            entropies.push(entropy(log_std)?);
+        }
+        let log_probs = if log_probs.len() == 1 {
+            log_probs.remove(0)
+        } else {
+            Tensor::cat(&log_probs, 0)?
+        };
+        let entropy = (Tensor::stack(&entropies, 0)?.sum_all()? / entropies.len() as f64)?;
+        // rsl_rl's adaptive schedule reads the KL of the policy before this step.
+        let kl = self.mean_kl(b, &means, &mask_values)?;
+        if self.cfg.lr_schedule == LrSchedule::Adaptive {
+            adapt_lr(&mut self.opt.lr, kl, self.cfg.desired_kl);
+        }
+        let values = self.ac.forward_values(&critic_in, b.m)?;
+        let (old_log_probs, advantages) = (
+            column(gather(&self.buf.log_probs, 1, rows))?,
+            column(gather(b.adv, 1, rows))?,
+        );
+        let (old_values, returns) = (
+            column(gather(b.old_values, 1, rows))?,
+            column(gather(b.returns, 1, rows))?,
+        );
+        let mask = column(mask_values.clone())?;
+        let inputs = LossInputs {
+            log_probs: &log_probs,
+            old_log_probs: &old_log_probs,
+            advantages: &advantages,
+            values: &values,
+            old_values: &old_values,
+            returns: &returns,
+            mask: &mask,
+            entropy: &entropy,
+        };
+        let coefs = LossCoefs {
+            clip: self.cfg.clip_coef,
+            clip_value: self.cfg.clip_value_loss,
+            value_coef: self.cfg.value_coef,
+            entropy_coef: self.cfg.entropy_coef,
+        };
+        let loss = ppo_loss(&inputs, coefs)?;
+        let total = loss.total.to_scalar::<f32>()?;
+        if !total.is_finite() {
+            return Err(AlgoError::NonFinite(format!(
+                "PPO loss at iteration {}",
+                self.iteration
+            )));
+        }
+        let store = loss.total.backward()?;
+        let mut grads = collect_grads(&store, self.opt.vars())?;
+        let grad_norm = clip_grad_norm(&mut grads, f64::from(self.cfg.max_grad_norm));
+        self.opt.apply(&grads)?;
+        let (approx_kl, clipfrac) = ratio_stats(
+            &loss.ratio.to_vec1::<f32>()?,
+            &mask_values,
+            self.cfg.clip_coef,
+        );
+        Ok(vec![
+            (
+                "losses/policy_loss",
+                f64::from(loss.policy.to_scalar::<f32>()?),
+            ),
+            (
+                "losses/value_loss",
+                f64::from(loss.value.to_scalar::<f32>()?),
+            ),
+            ("losses/entropy", f64::from(entropy.to_scalar::<f32>()?)),
+            ("losses/approx_kl", approx_kl),
+            ("losses/clipfrac", clipfrac),
+            ("losses/kl", kl),
+            ("losses/grad_norm", grad_norm),
+        ])
+    }
+
+    /// Mean `KL(old ‖ new)` over the active rows of the mini-batch (the Gaussians' closed
+    /// form, per net's std).
+    fn mean_kl(&self, b: &MiniBatch, means: &Tensor, mask: &[f32]) -> Result<f64> {
+        let act_dim = self.dims.act;
+        let new_means = means.flatten_all()?.to_vec1::<f32>()?;
+        let new_log_stds: Vec<Vec<f32>> = (0..self.ac.actors.len())
+            .map(|k| self.ac.log_std_values(k))
+            .collect::<Result<_>>()?;
+        let (mut sum, mut n) = (0.0, 0.0);
+        for (net, start, len) in self.ac.blocks(b.m) {
+            for i in start..start + len {
+                if mask[i] == 0.0 {
+                    continue;
+                }
+                sum += kl_raw(
+                    self.buf.mean(b.rows[i]),
+                    &b.old_log_stds[net],
+                    &new_means[i * act_dim..(i + 1) * act_dim],
+                    &new_log_stds[net],
+                );
+                n += 1.0;
+            }
+        }
+        Ok(if n > 0.0 { sum / n } else { 0.0 })
+    }
+
+    /// Agent-major actor inputs from env-layout policy observations (normalized, plus ids).
+    fn actor_inputs(&self, obs: &[f32], n_envs: usize) -> Vec<f32> {
+        let (n_agents, policy_dim) = (self.spec.n_agents(), self.spec.policy_dim());
+        let mut x = Vec::with_capacity(n_agents * n_envs * self.dims.actor_in);
+        for a in 0..n_agents {
+            for e in 0..n_envs {
+                let start = (e * n_agents + a) * policy_dim;
+                let mut row = obs[start..start + policy_dim].to_vec();
+                if self.cfg.obs_normalization {
+                    self.obs_norm.normalize(&mut row, self.cfg.obs_clip);
+                }
+                x.extend_from_slice(&row);
+                if self.cfg.network.agent_id {
+                    x.extend((0..n_agents).map(|k| if k == a { 1.0 } else { 0.0 }));
+                }
+            }
+        }
+        x
+    }
+
+    /// Agent-major critic inputs from `critic_obs` (local) or `state` (centralized).
+    fn critic_inputs(
+        &self,
+        critic_obs: &[f32],
+        state: &[f32],
+        active: &[bool],
+        n_envs: usize,
+    ) -> Vec<f32> {
+        let n_agents = self.spec.n_agents();
+        let central = self.cfg.network.critic_input == CriticInput::Centralized;
+        // A centralized critic sees the same state for every agent: the one-hot id tells
+        // whose value it is.
+        let with_id = central || self.cfg.network.agent_id;
+        let raw = self.critic_norm.dim();
+        let mut x = Vec::with_capacity(n_agents * n_envs * self.dims.critic_in);
+        for a in 0..n_agents {
+            for e in 0..n_envs {
+                let alive = active[e * n_agents + a];
+                let mut row = if central {
+                    if alive {
+                        state[e * raw..(e + 1) * raw].to_vec()
+                    } else {
+                        vec![0.0; raw]
+                    }
+                } else {
+                    critic_obs[(e * n_agents + a) * raw..(e * n_agents + a + 1) * raw].to_vec()
+                };
+                let dead_central = central && !alive;
+                if self.cfg.obs_normalization && !dead_central {
+                    self.critic_norm.normalize(&mut row, self.cfg.obs_clip);
+                }
+                x.extend_from_slice(&row);
+                if with_id {
+                    x.extend((0..n_agents).map(|k| if k == a { 1.0 } else { 0.0 }));
+                }
+            }
+        }
+        x
+    }
+
+    /// Running observation statistics over live agents (the centralized state has no dead
+    /// rows: it is one per env).
+    fn update_normalizers(&mut self, out: &StepOutput) {
+        if !self.cfg.obs_normalization {
+            return;
+        }
+        self.obs_norm.update(&out.policy_obs, Some(&out.active));
+        match self.cfg.network.critic_input {
+            CriticInput::Local => self.critic_norm.update(&out.critic_obs, Some(&out.active)),
+            CriticInput::Centralized => self.critic_norm.update(&out.state, None),
+        }
+    }
+
+    /// Agent-major `[A·E, act]` rows in the env's `[E, A, act]` layout.
+    fn to_env_layout(&self, agent_major: &[f32], n_envs: usize) -> Vec<f32> {
+        let (n_agents, width) = (self.spec.n_agents(), self.dims.act);
+        let mut out = vec![0.0; agent_major.len()];
+        for a in 0..n_agents {
+            for e in 0..n_envs {
+                let src = (a * n_envs + e) * width;
+                let dst = (e * n_agents + a) * width;
+                out[dst..dst + width].copy_from_slice(&agent_major[src..src + width]);
+            }
+        }
+        out
+    }
+
+    /// Critic outputs in return units (the critic predicts normalized returns).
+    fn denorm_values(&self, mut v: Vec<f32>) -> Vec<f32> {
+        if self.cfg.value_normalization {
+            v.iter_mut()
+                .for_each(|x| *x = self.value_norm.denormalize(*x));
+        }
+        v
+    }
+
     /// The configuration.
     pub fn config(&self) -> &PpoConfig {
         &self.cfg
@@ -120,7 +590,7 @@ impl Ppo {
     /// (evaluation; normalizers are not updated). Returns `[n_envs, n_agents, act_dim]`.
     pub fn act_deterministic(&self, policy_obs: &[f32]) -> Result<Vec<f32>> {
         let n_envs = policy_obs.len() / (self.spec.n_agents() * self.spec.policy_dim()).max(1);
-        let x = self.actor_inputs(policy_obs, n_envs, false);
+        let x = self.actor_inputs(policy_obs, n_envs);
         let means = self.ac.infer_means(&x, n_envs)?;
         Ok(self.to_env_layout(&means, n_envs))
     }
@@ -130,451 +600,35 @@ impl Ppo {
     /// Both are ~0 right after a rollout (or after an update with a negligible step): the
     /// update then sees exactly the policy that acted (same inputs, rows and std).
     pub fn replay_rollout(&self) -> Result<(f64, f64)> {
-        let (ad, m) = (self.dims.act, self.buf.samples());
-        let means = self.ac.infer_means(&self.buf.actor_in, m)?;
+        let (act_dim, per_agent) = (self.dims.act, self.buf.samples());
+        let means = self.ac.infer_means(&self.buf.actor_in, per_agent)?;
         let (mut max_dlp, mut kl, mut n) = (0.0_f64, 0.0, 0.0);
         for a in 0..self.spec.n_agents() {
-            let ls = self
-                .ac
-                .log_std_values(if self.ac.actors.len() == 1 { 0 } else { a })?;
-            for r in a * m..(a + 1) * m {
+            let log_std = self.ac.log_std_values(self.ac.net_of(a))?;
+            for r in a * per_agent..(a + 1) * per_agent {
                 if !self.buf.active[r] {
                     continue;
                 }
-                let (old, new) = (
-                    &self.buf.means[r * ad..(r + 1) * ad],
-                    &means[r * ad..(r + 1) * ad],
-                );
-                let lp = log_prob_raw(&self.buf.actions[r * ad..(r + 1) * ad], new, &ls);
+                let new = &means[r * act_dim..(r + 1) * act_dim];
+                let lp = log_prob_raw(self.buf.action(r), new, &log_std);
                 max_dlp = max_dlp.max(f64::from(lp - self.buf.log_probs[r]).abs());
-                kl += kl_raw(old, &ls, new, &ls);
+                kl += kl_raw(self.buf.mean(r), &log_std, new, &log_std);
                 n += 1.0;
             }
         }
         Ok((max_dlp, if n > 0.0 { kl / n } else { 0.0 }))
     }
-
-    /// Agent-major actor inputs from env-layout policy observations (normalized, plus ids).
-    fn actor_inputs(&self, obs: &[f32], n_envs: usize, _update: bool) -> Vec<f32> {
-        let (na, pd) = (self.spec.n_agents(), self.spec.policy_dim());
-        let mut x = Vec::with_capacity(na * n_envs * self.dims.actor_in);
-        for a in 0..na {
-            for e in 0..n_envs {
-                let start = (e * na + a) * pd;
-                let mut row = obs[start..start + pd].to_vec();
-                if self.cfg.obs_normalization {
-                    self.obs_norm.normalize(&mut row, self.cfg.obs_clip);
-                }
-                x.extend_from_slice(&row);
-                if self.cfg.network.agent_id {
-                    x.extend((0..na).map(|k| if k == a { 1.0 } else { 0.0 }));
-                }
-            }
-        }
-        x
-    }
-
-    /// Agent-major critic inputs from `critic_obs` (local) or `state` (centralized).
-    fn critic_inputs(
-        &self,
-        critic_obs: &[f32],
-        state: &[f32],
-        active: &[bool],
-        n_envs: usize,
-    ) -> Vec<f32> {
-        let na = self.spec.n_agents();
-        let central = self.cfg.network.critic_input == CriticInput::Centralized;
-        let with_id = central || self.cfg.network.agent_id;
-        let raw = self.critic_norm.dim();
-        let mut x = Vec::with_capacity(na * n_envs * self.dims.critic_in);
-        for a in 0..na {
-            for e in 0..n_envs {
-                let mut row = if central {
-                    if active[e * na + a] {
-                        state[e * raw..(e + 1) * raw].to_vec()
-                    } else {
-                        vec![0.0; raw]
-                    }
-                } else {
-                    critic_obs[(e * na + a) * raw..(e * na + a + 1) * raw].to_vec()
-                };
-                let dead_central = central && !active[e * na + a];
-                if self.cfg.obs_normalization && !dead_central {
-                    self.critic_norm.normalize(&mut row, self.cfg.obs_clip);
-                }
-                x.extend_from_slice(&row);
-                if with_id {
-                    x.extend((0..na).map(|k| if k == a { 1.0 } else { 0.0 }));
-                }
-            }
-        }
-        x
-    }
-
-    fn update_normalizers(&mut self, out: &StepOutput) {
-        if !self.cfg.obs_normalization {
-            return;
-        }
-        self.obs_norm.update(&out.policy_obs, Some(&out.active));
-        match self.cfg.network.critic_input {
-            CriticInput::Local => self.critic_norm.update(&out.critic_obs, Some(&out.active)),
-            CriticInput::Centralized => self.critic_norm.update(&out.state, None),
-        }
-    }
-
-    fn to_env_layout(&self, agent_major: &[f32], n_envs: usize) -> Vec<f32> {
-        let (na, w) = (self.spec.n_agents(), self.dims.act);
-        let mut out = vec![0.0; agent_major.len()];
-        for a in 0..na {
-            for e in 0..n_envs {
-                let src = (a * n_envs + e) * w;
-                let dst = (e * na + a) * w;
-                out[dst..dst + w].copy_from_slice(&agent_major[src..src + w]);
-            }
-        }
-        out
-    }
-
-    fn denorm_values(&self, mut v: Vec<f32>) -> Vec<f32> {
-        if self.cfg.value_normalization {
-            v.iter_mut()
-                .for_each(|x| *x = self.value_norm.denormalize(*x));
-        }
-        v
-    }
-
-    /// Collects `n_steps` transitions from every env into the buffer; returns episode stats.
-    fn collect(&mut self, env: &mut dyn VecMultiAgentEnv) -> Result<Metrics> {
-        let (na, ne, t_len, ad) = (
-            self.spec.n_agents(),
-            self.spec.n_envs,
-            self.cfg.n_steps,
-            self.dims.act,
-        );
-        let mut out = match self.last.take() {
-            Some(o) => o,
-            None => {
-                let mut o = StepOutput::new(&self.spec);
-                env.reset(self.cfg.seed, &mut o)?;
-                self.update_normalizers(&o);
-                o
-            }
-        };
-        let log_stds: Vec<Vec<f32>> = (0..self.ac.actors.len())
-            .map(|k| self.ac.log_std_values(k))
-            .collect::<Result<_>>()?;
-        let mut episodes: BTreeMap<String, (f64, usize)> = BTreeMap::new();
-        let mut env_actions = vec![0.0_f32; ne * na * ad];
-        for t in 0..t_len {
-            let active = out.active.clone();
-            let xa = self.actor_inputs(&out.policy_obs, ne, true);
-            let xc = self.critic_inputs(&out.critic_obs, &out.state, &active, ne);
-            let means = self.ac.infer_means(&xa, ne)?;
-            let values = self.denorm_values(self.ac.infer_values(&xc, ne)?);
-            for a in 0..na {
-                let ls = &log_stds[if log_stds.len() == 1 { 0 } else { a }];
-                for e in 0..ne {
-                    let (r, src) = (self.buf.row(a, t, e), a * ne + e);
-                    let mean = &means[src * ad..(src + 1) * ad];
-                    let act = &mut self.buf.actions[r * ad..(r + 1) * ad];
-                    sample_raw(mean, ls, &mut self.rng, act);
-                    self.buf.log_probs[r] = log_prob_raw(act, mean, ls);
-                    self.buf.means[r * ad..(r + 1) * ad].copy_from_slice(mean);
-                    self.buf.values[r] = values[src];
-                    self.buf.active[r] = active[e * na + a];
-                    let dst = (e * na + a) * ad;
-                    env_actions[dst..dst + ad].copy_from_slice(act);
-                    let (da, dc) = (self.dims.actor_in, self.dims.critic_in);
-                    self.buf.actor_in[r * da..(r + 1) * da]
-                        .copy_from_slice(&xa[src * da..(src + 1) * da]);
-                    self.buf.critic_in[r * dc..(r + 1) * dc]
-                        .copy_from_slice(&xc[src * dc..(src + 1) * dc]);
-                }
-            }
-            self.spec.action_space.clip_batch(&mut env_actions);
-            env.step(&env_actions, &mut out)?;
-            self.record_step(t, &out, &active)?;
-            for (k, v) in out.episode_info.iter() {
-                let entry = episodes.entry(k.to_owned()).or_insert((0.0, 0));
-                entry.0 += v.iter().map(|x| f64::from(*x)).sum::<f64>();
-                entry.1 += v.len();
-            }
-            self.update_normalizers(&out);
-        }
-        self.env_steps += (t_len * ne) as u64;
-        let last_values = {
-            let xc = self.critic_inputs(&out.critic_obs, &out.state, &out.active, ne);
-            self.denorm_values(self.ac.infer_values(&xc, ne)?)
-        };
-        self.last = Some(out);
-        self.compute_advantages(&last_values);
-        Ok(episode_metrics(episodes))
-    }
-
-    /// Stores rewards and flags of step `t`, and the values of truncated final observations.
-    fn record_step(&mut self, t: usize, out: &StepOutput, active: &[bool]) -> Result<()> {
-        let (na, ne) = (self.spec.n_agents(), self.spec.n_envs);
-        let mut any_trunc = false;
-        for a in 0..na {
-            for e in 0..ne {
-                let (r, i) = (self.buf.row(a, t, e), e * na + a);
-                self.buf.rewards[r] = if active[i] { out.rewards[i] } else { 0.0 };
-                self.buf.truncated[r] = active[i] && out.truncated[i] && !out.terminated[i];
-                self.buf.ends[r] =
-                    out.terminated[i] || out.truncated[i] || !active[i] || out.episode_done[e];
-                self.buf.final_values[r] = 0.0;
-                any_trunc |= self.buf.truncated[r];
-            }
-        }
-        if any_trunc {
-            let alive = vec![true; ne * na];
-            let xc = self.critic_inputs(&out.final_critic_obs, &out.final_state, &alive, ne);
-            let fv = self.denorm_values(self.ac.infer_values(&xc, ne)?);
-            for a in 0..na {
-                for e in 0..ne {
-                    let r = self.buf.row(a, t, e);
-                    if self.buf.truncated[r] {
-                        self.buf.final_values[r] = fv[a * ne + e];
-                    }
-                }
-            }
-        }
-        Ok(())
-    }
-
-    fn compute_advantages(&mut self, last_values: &[f32]) {
-        let (na, ne, t_len) = (self.spec.n_agents(), self.spec.n_envs, self.cfg.n_steps);
-        let (g, l) = (self.cfg.gamma, self.cfg.gae_lambda);
-        for a in 0..na {
-            for e in 0..ne {
-                let rows: Vec<usize> = (0..t_len).map(|t| self.buf.row(a, t, e)).collect();
-                let pick = |v: &[f32]| rows.iter().map(|&r| v[r]).collect::<Vec<f32>>();
-                let pickb = |v: &[bool]| rows.iter().map(|&r| v[r]).collect::<Vec<bool>>();
-                let (rew, val, fin) = (
-                    pick(&self.buf.rewards),
-                    pick(&self.buf.values),
-                    pick(&self.buf.final_values),
-                );
-                let (ends, trunc) = (pickb(&self.buf.ends), pickb(&self.buf.truncated));
-                let inp = GaeInputs {
-                    rewards: &rew,
-                    values: &val,
-                    ends: &ends,
-                    truncated: &trunc,
-                    final_values: &fin,
-                    last_value: last_values[a * ne + e],
-                };
-                let (mut adv, mut ret) = (vec![0.0; t_len], vec![0.0; t_len]);
-                gae(&inp, g, l, &mut adv, &mut ret);
-                for (k, &r) in rows.iter().enumerate() {
-                    self.buf.advantages[r] = adv[k];
-                    self.buf.returns[r] = ret[k];
-                }
-            }
-        }
-    }
-
-    /// One PPO iteration: rollout, advantages, `n_epochs × n_minibatches` updates.
-    pub fn train_iteration(&mut self, env: &mut dyn VecMultiAgentEnv) -> Result<Metrics> {
-        if self.cfg.lr_schedule == LrSchedule::Linear {
-            let frac = 1.0 - self.iteration as f64 / self.cfg.anneal_iterations.max(1) as f64;
-            self.opt.lr = self.cfg.learning_rate * frac.max(0.0);
-        }
-        let start = std::time::Instant::now();
-        let mut metrics = self.collect(env)?;
-        let sps =
-            (self.cfg.n_steps * self.spec.n_envs) as f64 / start.elapsed().as_secs_f64().max(1e-9);
-        metrics.extend(self.update()?);
-        metrics.insert("charts/SPS".into(), sps);
-        metrics.insert("charts/learning_rate".into(), self.opt.lr);
-        metrics.insert("charts/global_step".into(), self.env_steps as f64);
-        self.iteration += 1;
-        Ok(metrics)
-    }
-
-    fn update(&mut self) -> Result<Metrics> {
-        let active: Vec<bool> = self.buf.active.clone();
-        let mut adv = self.buf.advantages.clone();
-        if self.cfg.normalize_advantages {
-            normalize_masked(&mut adv, &active);
-        }
-        if self.cfg.value_normalization {
-            self.value_norm
-                .stats
-                .update(&self.buf.returns, Some(&active));
-        }
-        let vn = |v: f32| {
-            if self.cfg.value_normalization {
-                self.value_norm.normalize(v)
-            } else {
-                v
-            }
-        };
-        let old_values: Vec<f32> = self.buf.values.iter().map(|v| vn(*v)).collect();
-        let returns: Vec<f32> = self.buf.returns.iter().map(|v| vn(*v)).collect();
-        let old_ls: Vec<Vec<f32>> = (0..self.ac.actors.len())
-            .map(|k| self.ac.log_std_values(k))
-            .collect::<Result<_>>()?;
-        let n = self.buf.samples();
-        let mb = n.div_ceil(self.cfg.n_minibatches);
-        let mut sums: BTreeMap<&'static str, f64> = BTreeMap::new();
-        let mut count = 0.0;
-        let mut order: Vec<usize> = (0..n).collect();
-        for _ in 0..self.cfg.n_epochs {
-            order.shuffle(&mut self.rng);
-            for chunk in order.chunks(mb) {
-                let batch = MiniBatch {
-                    rows: self.buf.gather_rows(chunk),
-                    m: chunk.len(),
-                    adv: &adv,
-                    old_values: &old_values,
-                    returns: &returns,
-                    old_ls: &old_ls,
-                };
-                for (k, v) in self.minibatch_step(&batch)? {
-                    *sums.entry(k).or_insert(0.0) += v;
-                }
-                count += 1.0;
-            }
-        }
-        let mut m: Metrics = sums
-            .into_iter()
-            .map(|(k, v)| (k.to_owned(), v / count))
-            .collect();
-        m.insert(
-            "losses/explained_variance".into(),
-            explained_variance(&self.buf.values, &self.buf.returns, &active),
-        );
-        Ok(m)
-    }
-
-    fn minibatch_step(&mut self, b: &MiniBatch) -> Result<Vec<(&'static str, f64)>> {
-        let dev = self.ac.log_stds[0].device().clone();
-        let (rows, r) = (&b.rows, b.rows.len());
-        let (da, dc, ad) = (self.dims.actor_in, self.dims.critic_in, self.dims.act);
-        let t1 = |v: Vec<f32>| Tensor::from_vec(v, r, &dev);
-        let xa = Tensor::from_vec(gather(&self.buf.actor_in, da, rows), (r, da), &dev)?;
-        let xc = Tensor::from_vec(gather(&self.buf.critic_in, dc, rows), (r, dc), &dev)?;
-        let actions = Tensor::from_vec(gather(&self.buf.actions, ad, rows), (r, ad), &dev)?;
-        let mask_v: Vec<f32> = rows
-            .iter()
-            .map(|&i| if self.buf.active[i] { 1.0 } else { 0.0 })
-            .collect();
-        let means = self.ac.forward_means(&xa, b.m)?;
-        let mut lps = Vec::new();
-        let mut ents = Vec::new();
-        for (k, start, len) in self.ac.blocks(b.m) {
-            let ls = self.ac.log_stds[k].as_tensor();
-            lps.push(log_prob(
-                &actions.narrow(0, start, len)?,
-                &means.narrow(0, start, len)?,
-                ls,
-            )?);
-            ents.push(entropy(ls)?);
-        }
-        let log_probs = if lps.len() == 1 {
-            lps.remove(0)
-        } else {
-            Tensor::cat(&lps, 0)?
-        };
-        let ent = (Tensor::stack(&ents, 0)?.sum_all()? / ents.len() as f64)?;
-        let kl = self.mean_kl(b, &means, &mask_v)?;
-        if self.cfg.lr_schedule == LrSchedule::Adaptive {
-            adapt_lr(&mut self.opt.lr, kl, self.cfg.desired_kl);
-        }
-        let values = self.ac.forward_values(&xc, b.m)?;
-        let (old_lp, adv) = (
-            t1(gather(&self.buf.log_probs, 1, rows))?,
-            t1(gather(b.adv, 1, rows))?,
-        );
-        let (old_v, ret) = (
-            t1(gather(b.old_values, 1, rows))?,
-            t1(gather(b.returns, 1, rows))?,
-        );
-        let mask = t1(mask_v.clone())?;
-        let inp = LossInputs {
-            log_probs: &log_probs,
-            old_log_probs: &old_lp,
-            advantages: &adv,
-            values: &values,
-            old_values: &old_v,
-            returns: &ret,
-            mask: &mask,
-            entropy: &ent,
-        };
-        let coefs = LossCoefs {
-            clip: self.cfg.clip_coef,
-            clip_value: self.cfg.clip_value_loss,
-            value_coef: self.cfg.value_coef,
-            entropy_coef: self.cfg.entropy_coef,
-        };
-        let loss = ppo_loss(&inp, coefs)?;
-        let total = loss.total.to_scalar::<f32>()?;
-        if !total.is_finite() {
-            return Err(AlgoError::NonFinite(format!(
-                "PPO loss at iteration {}",
-                self.iteration
-            )));
-        }
-        let store = loss.total.backward()?;
-        let mut grads = collect_grads(&store, self.opt.vars())?;
-        let gnorm = clip_grad_norm(&mut grads, f64::from(self.cfg.max_grad_norm));
-        self.opt.apply(&grads)?;
-        let (approx_kl, clipfrac) =
-            ratio_stats(&loss.ratio.to_vec1::<f32>()?, &mask_v, self.cfg.clip_coef);
-        Ok(vec![
-            (
-                "losses/policy_loss",
-                f64::from(loss.policy.to_scalar::<f32>()?),
-            ),
-            (
-                "losses/value_loss",
-                f64::from(loss.value.to_scalar::<f32>()?),
-            ),
-            ("losses/entropy", f64::from(ent.to_scalar::<f32>()?)),
-            ("losses/approx_kl", approx_kl),
-            ("losses/clipfrac", clipfrac),
-            ("losses/kl", kl),
-            ("losses/grad_norm", gnorm),
-        ])
-    }
-
-    /// Mean `KL(old ‖ new)` over the active rows of the mini-batch.
-    fn mean_kl(&self, b: &MiniBatch, means: &Tensor, mask: &[f32]) -> Result<f64> {
-        let ad = self.dims.act;
-        let new_means = means.flatten_all()?.to_vec1::<f32>()?;
-        let new_ls: Vec<Vec<f32>> = (0..self.ac.actors.len())
-            .map(|k| self.ac.log_std_values(k))
-            .collect::<Result<_>>()?;
-        let (mut s, mut n) = (0.0, 0.0);
-        for (k, start, len) in self.ac.blocks(b.m) {
-            for i in start..start + len {
-                if mask[i] == 0.0 {
-                    continue;
-                }
-                let row = b.rows[i];
-                let agent_net = if self.ac.actors.len() == 1 { 0 } else { k };
-                let old = &self.buf.means[row * ad..(row + 1) * ad];
-                s += kl_raw(
-                    old,
-                    &b.old_ls[agent_net],
-                    &new_means[i * ad..(i + 1) * ad],
-                    &new_ls[agent_net],
-                );
-                n += 1.0;
-            }
-        }
-        Ok(if n > 0.0 { s / n } else { 0.0 })
-    }
 }
 
+/// One mini-batch: its buffer rows (agent-major blocks of `m` samples each) and the
+/// rollout-wide columns it reads.
 struct MiniBatch<'a> {
     rows: Vec<usize>,
     m: usize,
     adv: &'a [f32],
     old_values: &'a [f32],
     returns: &'a [f32],
-    old_ls: &'a [Vec<f32>],
+    old_log_stds: &'a [Vec<f32>],
 }
 
 /// rsl_rl's adaptive learning-rate rule.
