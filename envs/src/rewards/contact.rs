@@ -4,7 +4,7 @@
 use serde::Deserialize;
 
 use super::regularizers::ForceSource;
-use super::{RewardTerm, Scope, positive};
+use super::{RewardTerm, positive};
 use crate::context::StepContext;
 
 /// Reward of one expected-contact link with force magnitude `f` (N): `r_max` inside
@@ -69,9 +69,6 @@ impl ContactExpected {
 }
 
 impl RewardTerm for ContactExpected {
-    fn scope(&self) -> Scope {
-        Scope::Team
-    }
     fn compute(&self, ctx: &StepContext<'_>, out: &mut [f64; 2]) {
         let mut total = 0.0;
         for a in &ctx.agents {
@@ -120,9 +117,6 @@ impl ContactUnexpected {
 }
 
 impl RewardTerm for ContactUnexpected {
-    fn scope(&self) -> Scope {
-        Scope::Team
-    }
     fn compute(&self, ctx: &StepContext<'_>, out: &mut [f64; 2]) {
         let mut total = 0.0;
         for a in &ctx.agents {

@@ -3,7 +3,7 @@
 use nalgebra::Vector3;
 use serde::Deserialize;
 
-use super::{RewardTerm, Scope, positive};
+use super::{RewardTerm, positive};
 use crate::context::StepContext;
 
 /// `r_int = exp(−σ_int Σ_{u,v} w(u,v) E(u,v))` over the cross-agent pairs of interaction
@@ -69,9 +69,6 @@ pub fn interaction_reward(
 }
 
 impl RewardTerm for Interaction {
-    fn scope(&self) -> Scope {
-        Scope::Team
-    }
     fn compute(&self, ctx: &StepContext<'_>, out: &mut [f64; 2]) {
         let idx = &ctx.sets.interaction;
         let pick = |pts: &[Vector3<f64>]| idx.iter().map(|&i| pts[i]).collect::<Vec<_>>();

@@ -38,16 +38,6 @@ pub use tracking::{BodyPosExtended, Kernel, Quantity, RelativeReference, Trackin
 use crate::context::StepContext;
 use crate::error::{EnvsError, Result};
 
-/// Who receives a term's value.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Scope {
-    /// One value per agent.
-    Individual,
-    /// One value per env, given to both agents.
-    Team,
-}
-
 /// The curriculum group of a term.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -64,8 +54,6 @@ pub enum RewardGroup {
 
 /// A reward function: a pure computation over a step context.
 pub trait RewardTerm: Send + Sync + std::fmt::Debug {
-    /// Individual or team.
-    fn scope(&self) -> Scope;
     /// Writes the unweighted value for agent 0 and 1 (team terms write the same value twice).
     fn compute(&self, ctx: &StepContext<'_>, out: &mut [f64; 2]);
     /// Whether the term reads the simulated state (false: it can be evaluated on a step whose

@@ -2,7 +2,7 @@
 
 use serde::Deserialize;
 
-use super::{RewardTerm, Scope, positive};
+use super::{RewardTerm, positive};
 use crate::context::{AgentStep, StepContext};
 
 /// Which joints a term covers.
@@ -51,9 +51,6 @@ impl ActionRate {
 }
 
 impl RewardTerm for ActionRate {
-    fn scope(&self) -> Scope {
-        Scope::Individual
-    }
     fn compute(&self, ctx: &StepContext<'_>, out: &mut [f64; 2]) {
         per_agent(ctx, out, |a| {
             joints(ctx, self.joints)
@@ -78,9 +75,6 @@ impl TorquesL2 {
 }
 
 impl RewardTerm for TorquesL2 {
-    fn scope(&self) -> Scope {
-        Scope::Individual
-    }
     fn compute(&self, ctx: &StepContext<'_>, out: &mut [f64; 2]) {
         per_agent(ctx, out, |a| {
             joints(ctx, self.joints).map(|j| a.torques[j].powi(2)).sum()
@@ -111,9 +105,6 @@ impl JointLimitsPenalty {
 }
 
 impl RewardTerm for JointLimitsPenalty {
-    fn scope(&self) -> Scope {
-        Scope::Individual
-    }
     fn compute(&self, ctx: &StepContext<'_>, out: &mut [f64; 2]) {
         let l = ctx.limits;
         per_agent(ctx, out, |a| {
@@ -146,9 +137,6 @@ impl Termination {
 }
 
 impl RewardTerm for Termination {
-    fn scope(&self) -> Scope {
-        Scope::Individual
-    }
     fn compute(&self, ctx: &StepContext<'_>, out: &mut [f64; 2]) {
         per_agent(ctx, out, |a| f64::from(u8::from(a.terminated)));
     }
@@ -209,9 +197,6 @@ impl UndesiredContacts {
 }
 
 impl RewardTerm for UndesiredContacts {
-    fn scope(&self) -> Scope {
-        Scope::Individual
-    }
     fn compute(&self, ctx: &StepContext<'_>, out: &mut [f64; 2]) {
         per_agent(ctx, out, |a| {
             ctx.sets

@@ -6,7 +6,7 @@ use nalgebra::{UnitQuaternion, Vector3};
 use serde::Deserialize;
 use serde_json::{Map, Value};
 
-use super::{RewardTerm, Scope, mean, positive, typed};
+use super::{RewardTerm, mean, positive, typed};
 use crate::context::{AgentStep, StepContext};
 use crate::math::yaw_quat;
 
@@ -190,9 +190,6 @@ impl TrackingTerm {
 }
 
 impl RewardTerm for TrackingTerm {
-    fn scope(&self) -> Scope {
-        Scope::Individual
-    }
     fn compute(&self, ctx: &StepContext<'_>, out: &mut [f64; 2]) {
         for (o, a) in out.iter_mut().zip(&ctx.agents) {
             *o = (-self.quantity.error(ctx, a) / self.divisor).exp();
@@ -235,9 +232,6 @@ impl BodyPosExtended {
 }
 
 impl RewardTerm for BodyPosExtended {
-    fn scope(&self) -> Scope {
-        Scope::Individual
-    }
     fn compute(&self, ctx: &StepContext<'_>, out: &mut [f64; 2]) {
         for (o, a) in out.iter_mut().zip(&ctx.agents) {
             let e =
