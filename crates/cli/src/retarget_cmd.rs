@@ -150,6 +150,7 @@ mod tests {
         let dir = tempfile::tempdir().expect("tempdir");
         let quick = r#"{"shape_fit": {"iterations": 100}, "motion_fit": {"iterations": 20}, "harmanoid": {"shape_fit": {"iterations": 100}, "root_offset": {"iterations": 20}, "refine": {"iterations": 5}}}"#;
         let text = retarget(
+            "h1",
             "phc,harmanoid",
             "handshake_00",
             dir.path(),
@@ -163,6 +164,7 @@ mod tests {
             "{text}"
         );
         let err = retarget(
+            "h1",
             "phc",
             "handshake_00",
             dir.path(),
