@@ -4,6 +4,9 @@
 //! scale 0.25·effort/kp) and default pose, the spawn height, SMPL part links, body sets,
 //! SMPL correspondence and collision excludes.
 
+mod common;
+
+use common::lowest_z;
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::PathBuf;
 
@@ -149,32 +152,6 @@ fn default_pose_is_beyondmimics_and_within_limits() {
             limit.lower < got && got < limit.upper,
             "{name} strictly inside"
         );
-    }
-}
-
-/// Lowest world z of a collision shape at `pose` (the shape frame).
-fn lowest_z(shape: &Shape, pose: &Isometry3<f64>) -> f64 {
-    let r = pose.rotation.to_rotation_matrix();
-    let r = r.matrix();
-    let z = pose.translation.vector.z;
-    match *shape {
-        Shape::Sphere { radius } => z - radius,
-        Shape::Capsule {
-            radius,
-            half_height,
-        } => z - r[(2, 2)].abs() * half_height - radius,
-        Shape::Cylinder {
-            radius,
-            half_height,
-        } => {
-            let c = r[(2, 2)];
-            z - c.abs() * half_height - radius * (1.0 - c * c).max(0.0).sqrt()
-        }
-        Shape::Box { half_extents } => {
-            z - (0..3)
-                .map(|i| r[(2, i)].abs() * half_extents[i])
-                .sum::<f64>()
-        }
     }
 }
 

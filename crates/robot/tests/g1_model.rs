@@ -4,13 +4,16 @@
 //! Menagerie's unitree_g1 by `assets/robots/g1/mujoco_fk_fixture.py`
 //! (`tests/data/g1_mujoco_fk.json`). Keypoint Jacobians against central differences.
 
+mod common;
+
+use common::{finite_difference, lowest_z};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use interplay_robot::{
-    JointKind, Keypoint, KeypointSet, ROOT_DOF, RobotModel, Shape, perturb_root, quat_from_wxyz,
+    JointKind, Keypoint, KeypointSet, ROOT_DOF, RobotModel, Shape, quat_from_wxyz,
 };
-use nalgebra::{DMatrix, Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Deserialize;
@@ -268,32 +271,6 @@ fn random_poses_move_every_joint() {
     }
 }
 
-/// Lowest world z of a collision shape at `pose` (the shape frame).
-fn lowest_z(shape: &Shape, pose: &Isometry3<f64>) -> f64 {
-    let r = pose.rotation.to_rotation_matrix();
-    let r = r.matrix();
-    let z = pose.translation.vector.z;
-    match *shape {
-        Shape::Sphere { radius } => z - radius,
-        Shape::Capsule {
-            radius,
-            half_height,
-        } => z - r[(2, 2)].abs() * half_height - radius,
-        Shape::Cylinder {
-            radius,
-            half_height,
-        } => {
-            let c = r[(2, 2)];
-            z - c.abs() * half_height - radius * (1.0 - c * c).max(0.0).sqrt()
-        }
-        Shape::Box { half_extents } => {
-            z - (0..3)
-                .map(|i| r[(2, i)].abs() * half_extents[i])
-                .sum::<f64>()
-        }
-    }
-}
-
 #[test]
 fn collision_primitives_match_mujoco_geoms() {
     let (model, fx) = (model(), fixture());
@@ -443,44 +420,6 @@ fn keypoints(model: &RobotModel) -> KeypointSet {
         });
     }
     set
-}
-
-fn stacked(model: &RobotModel, kps: &KeypointSet, root: &Isometry3<f64>, q: &[f64]) -> Vec<f64> {
-    model
-        .keypoint_positions(kps, root, q)
-        .expect("positions")
-        .iter()
-        .flat_map(|p| [p.x, p.y, p.z])
-        .collect()
-}
-
-/// Central differences over `[δt, δθ (root frame), δq]`, applied with `perturb_root`.
-fn finite_difference(
-    model: &RobotModel,
-    kps: &KeypointSet,
-    root: &Isometry3<f64>,
-    q: &[f64],
-) -> DMatrix<f64> {
-    let h = 1e-6;
-    let n = ROOT_DOF + model.dof();
-    let mut jac = DMatrix::zeros(3 * kps.len(), n);
-    for c in 0..n {
-        let eval = |sign: f64| {
-            let mut delta = [0.0; 6];
-            let mut q2 = q.to_vec();
-            if c < ROOT_DOF {
-                delta[c] = sign * h;
-            } else {
-                q2[c - ROOT_DOF] += sign * h;
-            }
-            stacked(model, kps, &perturb_root(root, &delta), &q2)
-        };
-        let (plus, minus) = (eval(1.0), eval(-1.0));
-        for r in 0..plus.len() {
-            jac[(r, c)] = (plus[r] - minus[r]) / (2.0 * h);
-        }
-    }
-    jac
 }
 
 #[test]

@@ -1,7 +1,10 @@
 //! Analytic keypoint Jacobians against central finite differences, and FK consistency.
 
-use interplay_robot::{KeypointSet, ROOT_DOF, Robot, RobotModel, perturb_root};
-use nalgebra::{DMatrix, Isometry3, Translation3, UnitQuaternion, Vector3};
+mod common;
+
+use common::finite_difference;
+use interplay_robot::{KeypointSet, ROOT_DOF, Robot, RobotModel};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -28,44 +31,6 @@ fn random_q(model: &RobotModel, rng: &mut ChaCha8Rng) -> Vec<f64> {
         .zip(&hi)
         .map(|(&l, &h)| rng.random_range(l..h))
         .collect()
-}
-
-fn stacked(model: &RobotModel, kps: &KeypointSet, root: &Isometry3<f64>, q: &[f64]) -> Vec<f64> {
-    model
-        .keypoint_positions(kps, root, q)
-        .expect("positions")
-        .iter()
-        .flat_map(|p| [p.x, p.y, p.z])
-        .collect()
-}
-
-/// Central differences over `[δt, δθ (root frame), δq]`, applied with `perturb_root`.
-fn finite_difference(
-    model: &RobotModel,
-    kps: &KeypointSet,
-    root: &Isometry3<f64>,
-    q: &[f64],
-) -> DMatrix<f64> {
-    let h = 1e-6;
-    let n = ROOT_DOF + model.dof();
-    let mut jac = DMatrix::zeros(3 * kps.len(), n);
-    for c in 0..n {
-        let eval = |sign: f64| {
-            let mut delta = [0.0; 6];
-            let mut q2 = q.to_vec();
-            if c < ROOT_DOF {
-                delta[c] = sign * h;
-            } else {
-                q2[c - ROOT_DOF] += sign * h;
-            }
-            stacked(model, kps, &perturb_root(root, &delta), &q2)
-        };
-        let (plus, minus) = (eval(1.0), eval(-1.0));
-        for r in 0..plus.len() {
-            jac[(r, c)] = (plus[r] - minus[r]) / (2.0 * h);
-        }
-    }
-    jac
 }
 
 #[test]
