@@ -5,9 +5,9 @@
 //! files and one line to [`BUILTIN`]. Every command that takes a robot name goes through
 //! [`Robot::builtin`].
 
-use crate::config::RobotConfig;
 use std::path::Path;
 
+use crate::config::RobotConfig;
 use crate::error::{Result, RobotError};
 use crate::model::RobotModel;
 use crate::robot::Robot;
