@@ -6,15 +6,15 @@
 
 mod common;
 
-use common::{finite_difference, lowest_z};
+use common::{finite_difference, lowest_z, random_q, random_root};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use interplay_robot::{
     JointKind, Keypoint, KeypointSet, ROOT_DOF, RobotModel, Shape, quat_from_wxyz,
 };
-use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
-use rand::{Rng, SeedableRng};
+use nalgebra::{Isometry3, Matrix3, Translation3, Vector3};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Deserialize;
 
@@ -373,31 +373,6 @@ fn zero_pose_landmarks() {
     }
 }
 
-fn random_root(rng: &mut ChaCha8Rng) -> Isometry3<f64> {
-    let t = Vector3::new(
-        rng.random_range(-1.0..1.0),
-        rng.random_range(-1.0..1.0),
-        0.8,
-    );
-    let axis = Vector3::new(
-        rng.random_range(-1.0..1.0),
-        rng.random_range(-1.0..1.0),
-        rng.random_range(-1.0..1.0),
-    );
-    Isometry3::from_parts(
-        Translation3::from(t),
-        UnitQuaternion::from_scaled_axis(axis),
-    )
-}
-
-fn random_q(model: &RobotModel, rng: &mut ChaCha8Rng) -> Vec<f64> {
-    let (lo, hi) = model.position_limits();
-    lo.iter()
-        .zip(&hi)
-        .map(|(&l, &h)| rng.random_range(l..h))
-        .collect()
-}
-
 /// Every link origin plus points off the link origins (hands, head, toes, a COM).
 fn keypoints(model: &RobotModel) -> KeypointSet {
     let mut set = KeypointSet::links(model);
@@ -429,7 +404,7 @@ fn g1_keypoint_jacobian_matches_central_differences() {
     assert_eq!(kps.len(), G1_LINKS + 6);
     let mut rng = ChaCha8Rng::seed_from_u64(29);
     for _ in 0..5 {
-        let root = random_root(&mut rng);
+        let root = random_root(&mut rng, 0.8);
         let q = random_q(&model, &mut rng);
         let analytic = model.keypoint_jacobian(&kps, &root, &q).expect("jacobian");
         assert_eq!(analytic.shape(), (3 * kps.len(), ROOT_DOF + G1_DOF));
@@ -447,7 +422,7 @@ fn hand_jacobian_is_zero_for_other_chains() {
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     let q = random_q(&model, &mut rng);
     let jac = model
-        .keypoint_jacobian(&kps, &random_root(&mut rng), &q)
+        .keypoint_jacobian(&kps, &random_root(&mut rng, 0.8), &q)
         .expect("jacobian");
     for name in model.dof_names() {
         let col = ROOT_DOF + model.dof_index(name).expect("joint");

@@ -2,36 +2,11 @@
 
 mod common;
 
-use common::finite_difference;
+use common::{finite_difference, random_q, random_root};
 use interplay_robot::{KeypointSet, ROOT_DOF, Robot, RobotModel};
-use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-
-fn random_root(rng: &mut ChaCha8Rng) -> Isometry3<f64> {
-    let t = Vector3::new(
-        rng.random_range(-1.0..1.0),
-        rng.random_range(-1.0..1.0),
-        1.0,
-    );
-    let axis = Vector3::new(
-        rng.random_range(-1.0..1.0),
-        rng.random_range(-1.0..1.0),
-        rng.random_range(-1.0..1.0),
-    );
-    Isometry3::from_parts(
-        Translation3::from(t),
-        UnitQuaternion::from_scaled_axis(axis),
-    )
-}
-
-fn random_q(model: &RobotModel, rng: &mut ChaCha8Rng) -> Vec<f64> {
-    let (lo, hi) = model.position_limits();
-    lo.iter()
-        .zip(&hi)
-        .map(|(&l, &h)| rng.random_range(l..h))
-        .collect()
-}
 
 #[test]
 fn h1_keypoint_jacobian_matches_central_differences() {
@@ -41,7 +16,7 @@ fn h1_keypoint_jacobian_matches_central_differences() {
     assert_eq!(kps.len(), 25);
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     for _ in 0..10 {
-        let root = random_root(&mut rng);
+        let root = random_root(&mut rng, 1.0);
         let q = random_q(model, &mut rng);
         let analytic = model.keypoint_jacobian(kps, &root, &q).expect("jacobian");
         assert_eq!(analytic.shape(), (75, 25));
@@ -61,7 +36,7 @@ fn jacobian_has_expected_sparsity() {
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     let q = random_q(model, &mut rng);
     let jac = model
-        .keypoint_jacobian(kps, &random_root(&mut rng), &q)
+        .keypoint_jacobian(kps, &random_root(&mut rng, 1.0), &q)
         .expect("jacobian");
     for name in [
         "left_knee_joint",
@@ -103,7 +78,7 @@ fn prismatic_continuous_fixed_chain_jacobian_matches_differences() {
     kps.points[3].offset = Vector3::new(0.1, -0.2, 0.3);
     let mut rng = ChaCha8Rng::seed_from_u64(11);
     for _ in 0..5 {
-        let root = random_root(&mut rng);
+        let root = random_root(&mut rng, 1.0);
         let q = [rng.random_range(-1.0..1.0), rng.random_range(-6.0..6.0)];
         let analytic = model.keypoint_jacobian(&kps, &root, &q).expect("jacobian");
         let numeric = finite_difference(&model, &kps, &root, &q);
@@ -128,7 +103,7 @@ fn prismatic_and_fixed_fk_by_hand() {
 fn fk_batch_equals_per_frame_fk_and_reuses_buffer() {
     let model = RobotModel::h1();
     let mut rng = ChaCha8Rng::seed_from_u64(5);
-    let roots: Vec<_> = (0..4).map(|_| random_root(&mut rng)).collect();
+    let roots: Vec<_> = (0..4).map(|_| random_root(&mut rng, 1.0)).collect();
     let qs: Vec<f64> = (0..4).flat_map(|_| random_q(&model, &mut rng)).collect();
     let mut out = Vec::new();
     model.fk_batch(&roots, &qs, &mut out).expect("batch");

@@ -3,7 +3,32 @@
 #![allow(dead_code)]
 
 use interplay_robot::{KeypointSet, ROOT_DOF, RobotModel, Shape, perturb_root};
-use nalgebra::{DMatrix, Isometry3};
+use nalgebra::{DMatrix, Isometry3, Translation3, UnitQuaternion, Vector3};
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+
+/// A random root pose: x, y in ±1 m at height `z`, any orientation.
+pub fn random_root(rng: &mut ChaCha8Rng, z: f64) -> Isometry3<f64> {
+    let t = Vector3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), z);
+    let axis = Vector3::new(
+        rng.random_range(-1.0..1.0),
+        rng.random_range(-1.0..1.0),
+        rng.random_range(-1.0..1.0),
+    );
+    Isometry3::from_parts(
+        Translation3::from(t),
+        UnitQuaternion::from_scaled_axis(axis),
+    )
+}
+
+/// Joint positions drawn uniformly inside the limits.
+pub fn random_q(model: &RobotModel, rng: &mut ChaCha8Rng) -> Vec<f64> {
+    let (lo, hi) = model.position_limits();
+    lo.iter()
+        .zip(&hi)
+        .map(|(&l, &h)| rng.random_range(l..h))
+        .collect()
+}
 
 pub fn stacked(
     model: &RobotModel,
