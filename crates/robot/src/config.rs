@@ -135,8 +135,9 @@ pub struct RobotConfig {
     pub body_sets: Option<BodySetNames>,
     #[serde(skip)]
     source_name: String,
+    /// The file's key paths and their lines (core's provenance), for errors found after typing.
     #[serde(skip)]
-    source_text: String,
+    spans: Option<interplay_core::config::Config>,
 }
 
 /// Per-joint tables in `q` order (see [`ResolvedConfig`]).
@@ -191,7 +192,14 @@ impl RobotConfig {
                 message: e.to_string(),
             })?;
         config.source_name = source_name.to_owned();
-        config.source_text = text.to_owned();
+        let spans =
+            interplay_core::config::Config::from_yaml_str(text, source_name).map_err(|e| {
+                RobotError::ConfigParse {
+                    file: source_name.to_owned(),
+                    message: e.to_string(),
+                }
+            })?;
+        config.spans = Some(spans);
         Ok(config)
     }
 
@@ -266,7 +274,14 @@ impl RobotConfig {
     fn invalid(&self, key: &str, needle: &str, message: String) -> RobotError {
         RobotError::ConfigInvalid {
             file: self.source_name.clone(),
-            line: line_of(&self.source_text, needle),
+            line: self
+                .spans
+                .as_ref()
+                .and_then(|c| c.locate(key, needle))
+                .map_or(0, |o| match o {
+                    interplay_core::config::Origin::File { line, .. } => *line as usize,
+                    interplay_core::config::Origin::Override(_) => 0,
+                }),
             key: key.to_owned(),
             message,
         }
@@ -364,7 +379,7 @@ impl RobotConfig {
                 "unknown SMPL joint '{unknown}' (known: {})",
                 SMPL_JOINT_NAMES.join(", ")
             );
-            return Err(self.invalid(key, unknown, message));
+            return Err(self.invalid(&format!("{key}.{unknown}"), unknown, message));
         }
         SMPL_JOINT_NAMES
             .iter()
@@ -471,23 +486,4 @@ impl RobotConfig {
             .position(|n| *n == name)
             .ok_or_else(|| self.invalid(key, name, format!("unknown SMPL joint '{name}'")))
     }
-}
-
-/// 1-based line of the first occurrence of `needle` as a whole word outside comment lines
-/// (0 if absent).
-fn line_of(text: &str, needle: &str) -> usize {
-    let is_word = |c: char| c.is_alphanumeric() || c == '_';
-    text.lines()
-        .position(|line| {
-            !line.trim_start().starts_with('#')
-                && line.match_indices(needle).any(|(i, _)| {
-                    let before = line[..i].chars().next_back().is_none_or(|c| !is_word(c));
-                    let after = line[i + needle.len()..]
-                        .chars()
-                        .next()
-                        .is_none_or(|c| !is_word(c));
-                    before && after
-                })
-        })
-        .map_or(0, |i| i + 1)
 }

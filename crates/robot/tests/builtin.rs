@@ -155,6 +155,13 @@ fn bad_robot_data_is_named_with_key_and_line() {
     );
     assert_eq!(line, line_of("  vr: [left_hand_link"));
 
+    let (msg, line) = error_of(
+        "{name: right_toe_link, parent: right_ankle_link,",
+        "{name: right_toe_link, parent: right_ankl_link,",
+    );
+    assert!(msg.contains("extended_keypoints.right_toe_link"), "{msg}");
+    assert_eq!(line, line_of("{name: right_toe_link, parent"));
+
     for (bad, says) in [
         ("armature: -0.1", "armature -0.1 must be finite and >= 0"),
         ("action_scale: 0.0", "action_scale 0 must be finite and > 0"),

@@ -69,7 +69,7 @@ impl fmt::Display for Origin {
 }
 
 /// A resolved, layered configuration: the merged value and where each key came from.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Config {
     value: Value,
     provenance: Provenance,
@@ -191,6 +191,31 @@ impl Config {
     /// Where the value at a dotted key path was set, if it exists.
     pub fn origin(&self, key_path: &str) -> Option<&Origin> {
         self.provenance.get(key_path)
+    }
+
+    /// Where a value named in an error sits: under the deepest existing ancestor of
+    /// `key_path` (itself included), the entry whose value is the string `value`, else that
+    /// ancestor itself. For checks made after typing, which know a key path and a name but
+    /// not the list index (`feet` and `left_ankle_link` → `feet.1`).
+    pub fn locate(&self, key_path: &str, value: &str) -> Option<&Origin> {
+        let mut prefix = key_path;
+        while !self.provenance.contains_key(prefix) {
+            prefix = prefix.rsplit_once('.')?.0;
+        }
+        let under = format!("{prefix}.");
+        let pointer = |path: &str| format!("/{}", path.replace('.', "/"));
+        self.provenance
+            .iter()
+            .filter(|(path, _)| *path == prefix || path.starts_with(&under))
+            .filter(|(path, _)| {
+                self.value.pointer(&pointer(path)).and_then(Value::as_str) == Some(value)
+            })
+            .map(|(_, origin)| origin)
+            .min_by_key(|origin| match origin {
+                Origin::File { line, .. } => *line,
+                Origin::Override(_) => u32::MAX,
+            })
+            .or_else(|| self.provenance.get(prefix))
     }
 
     /// Deserializes into a typed schema; errors name file, key path and line.

@@ -267,3 +267,23 @@ fn printed_yaml_parses_back_to_the_same_value() {
     assert_eq!(again.value(), cfg.value());
     assert_eq!(again.hash(), cfg.hash());
 }
+
+#[test]
+fn locate_finds_a_named_value_under_the_nearest_key() {
+    let text = "name: r\nfeet:\n  - left\n  - right\nkps:\n  - {name: hand, parent: elbow}\n  - {name: head, parent: torso}\njoints:\n  knee: {kp: 1}\n";
+    let cfg = Config::from_yaml_str(text, "r.yaml").expect("parse");
+    let line = |key: &str, value: &str| match cfg.locate(key, value) {
+        Some(Origin::File { line, .. }) => *line,
+        other => panic!("{key} {value}: {other:?}"),
+    };
+    // A list item by its value, under an existing key.
+    assert_eq!(line("feet", "right"), 4);
+    // A key path that is not in the file (`kps.head` is `kps.1`): the nearest ancestor, and
+    // the entry under it holding the value.
+    assert_eq!(line("kps.head", "torso"), 7);
+    assert_eq!(line("kps.head", "head"), 7);
+    // No value matches: the key itself.
+    assert_eq!(line("joints.knee", "knee"), 9);
+    assert_eq!(line("joints", "joints:"), 8);
+    assert!(cfg.locate("nothing.here", "x").is_none());
+}
