@@ -82,7 +82,7 @@ pub fn from_config(config: Config) -> Result<LoadedExperiment, ExperimentError> 
         .bodies
         .filled_from(&robot)
         .map_err(|e| loaded.env_error(e))?;
-    loaded.validate()?;
+    loaded.validate_rest()?;
     Ok(loaded)
 }
 
@@ -95,6 +95,11 @@ impl LoadedExperiment {
     /// cache is touched. Errors name the file and line where the key was set.
     pub fn validate(&self) -> Result<(), ExperimentError> {
         self.robot()?;
+        self.validate_rest()
+    }
+
+    /// [`Self::validate`] less the robot, for a caller that has just loaded it.
+    fn validate_rest(&self) -> Result<(), ExperimentError> {
         self.validate_run()?;
         self.validate_data()?;
         self.experiment

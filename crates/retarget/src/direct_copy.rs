@@ -39,7 +39,7 @@ pub fn direct_copy(
     person: &PersonMotion,
 ) -> Result<RobotMotion> {
     let model = &robot.model;
-    let links = robot.resolved().direct_copy_pairs.clone();
+    let links = &robot.resolved().direct_copy_pairs;
     if links.is_empty() {
         return Err(RetargetError::param(
             "robot.direct_copy_pairs",

@@ -127,9 +127,7 @@ impl ActuationTables {
             t.kp.insert(name.clone(), resolved.kp[dof]);
             t.kd.insert(name.clone(), resolved.kd[dof]);
             t.default_pos.insert(name.clone(), resolved.default_q[dof]);
-            if resolved.armature[dof] != 0.0 || config.armature.is_some() {
-                t.armature.insert(name.clone(), resolved.armature[dof]);
-            }
+            t.armature.insert(name.clone(), resolved.armature[dof]);
             t.joint_action_scale
                 .insert(name.clone(), resolved.action_scale[dof]);
             if let Some(d) = config.joint_damping {
