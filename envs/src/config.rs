@@ -15,7 +15,7 @@ use interplay_sim::SimConfig;
 use crate::bodies::BodySetsConfig;
 use crate::curriculum::CurriculumConfig;
 use crate::error::{EnvsError, Result};
-use crate::obs::ObsTermSpec;
+use crate::obs::{ObsTermSpec, check_group};
 use crate::rewards::{RewardTermSpec, build_terms};
 use crate::sampling::ResetConfig;
 use crate::terminations::TerminationConfig;
@@ -344,6 +344,12 @@ impl EnvConfig {
             ));
         }
         build_terms(self.rewards.iter())?;
+        let groups = &self.observations;
+        check_group("observations.policy", &groups.policy)?;
+        check_group("observations.critic", &groups.critic)?;
+        if let Some(state) = &groups.state {
+            check_group("observations.state", state)?;
+        }
         self.curriculum.validate()?;
         self.terminations.validate()?;
         self.reset.validate()?;

@@ -26,7 +26,7 @@ use crate::context::{AgentStep, JointLimits, StepContext};
 use crate::curriculum::{Curriculum, CurriculumStats};
 use crate::error::{EnvsError, Result};
 use crate::metrics::EpisodeRecord;
-use crate::obs::{ObsContext, ObsEntry, resolve_group};
+use crate::obs::{ObsContext, ObsEntry, ObsGroup, PerGroup, resolve_group};
 use crate::reference::{BodyFrame, ReferencePair, ReferenceTrack};
 use crate::rewards::{ActiveTerm, RewardGroup, build_terms};
 use crate::sampling::{ClipBins, ClipOrder, sample_frame};
@@ -38,16 +38,15 @@ struct Shared {
     sets: BodySets,
     limits: JointLimits,
     terms: Vec<ActiveTerm>,
-    policy: Vec<ObsEntry>,
-    critic: Vec<ObsEntry>,
-    state: Vec<ObsEntry>,
+    observations: PerGroup<Vec<ObsEntry>>,
     tracks: Vec<ReferenceTrack>,
     terminations: TerminationConfig,
     cfg: EnvConfig,
     max_steps: usize,
     dt: f64,
     n_envs: usize,
-    dims: [usize; 3],
+    /// Flat widths of one env's `policy` and `critic` rows (both agents) and of its state.
+    widths: PerGroup<usize>,
 }
 
 /// Per-step inputs computed serially before the parallel section.
@@ -93,8 +92,8 @@ struct Slot {
     terminated: [bool; 2],
     truncated: bool,
     done: bool,
-    obs: [Vec<f32>; 3],
-    final_obs: [Vec<f32>; 3],
+    obs: PerGroup<Vec<f32>>,
+    final_obs: PerGroup<Vec<f32>>,
     finished: Option<Finished>,
     record: Option<EpisodeRecord>,
     /// CPU time of whole steps and of their physics (s), for the benchmark.
@@ -187,16 +186,20 @@ impl InteractionEnv {
         }
         let sets = BodySets::resolve(&cfg.bodies, robot)?;
         let terms = build_terms(cfg.rewards.iter())?;
-        let policy = resolve_group("observations.policy", &cfg.observations.policy, &sets)?;
-        let critic = resolve_group("observations.critic", &cfg.observations.critic, &sets)?;
-        let state_specs = cfg
-            .observations
-            .state
-            .as_ref()
-            .unwrap_or(&cfg.observations.critic);
-        let state = resolve_group("observations.state", state_specs, &sets)?;
-        let dim = |g: &[ObsEntry]| g.iter().map(|e| e.dim).sum::<usize>();
-        let dims = [dim(&policy), dim(&critic), 2 * dim(&state)];
+        let specs = &cfg.observations;
+        let observations = PerGroup {
+            policy: &specs.policy,
+            critic: &specs.critic,
+            state: specs.state.as_ref().unwrap_or(&specs.critic),
+        }
+        .map(|group, specs| resolve_group(&format!("observations.{}", group.name()), specs, &sets));
+        let observations = PerGroup {
+            policy: observations.policy?,
+            critic: observations.critic?,
+            state: observations.state?,
+        };
+        // Per agent; the global state is every agent's `state` terms.
+        let dims = observations.map(|_, g| g.iter().map(|e| e.dim).sum::<usize>());
         let vel_term = terms
             .iter()
             .position(|t| t.name == cfg.curriculum.velocity_term);
@@ -211,9 +214,9 @@ impl InteractionEnv {
             n_envs,
             agent_names: agent_names(2),
             action_space: BoxSpace::unbounded(n_joints),
-            policy_obs_space: BoxSpace::unbounded(dims[0]),
-            critic_obs_space: BoxSpace::unbounded(dims[1]),
-            state_space: BoxSpace::unbounded(dims[2]),
+            policy_obs_space: BoxSpace::unbounded(dims.policy),
+            critic_obs_space: BoxSpace::unbounded(dims.critic),
+            state_space: BoxSpace::unbounded(2 * dims.state),
             reward_terms: terms.iter().map(|t| t.name.clone()).collect(),
         };
         let bins = tracks
@@ -226,16 +229,14 @@ impl InteractionEnv {
             robot: robot.clone(),
             sets,
             terms,
-            policy,
-            critic,
-            state,
+            observations,
             terminations: cfg.terminations.clone(),
             cfg: cfg.clone(),
             tracks,
             max_steps,
             dt,
             n_envs,
-            dims,
+            widths: dims.map(|_, d| 2 * d),
         });
         let slots = (0..n_envs)
             .map(|e| Slot::new(e, &shared))
@@ -261,14 +262,11 @@ impl InteractionEnv {
             .collect()
     }
 
-    /// Names and dimensions of the terms of the `policy`, `critic` and per-agent `state` groups.
-    pub fn observation_layout(&self) -> [Vec<(&'static str, usize)>; 3] {
-        let l = |g: &[ObsEntry]| g.iter().map(|e| (e.name, e.dim)).collect();
-        [
-            l(&self.shared.policy),
-            l(&self.shared.critic),
-            l(&self.shared.state),
-        ]
+    /// Names and per-agent dimensions of the terms of each observation group.
+    pub fn observation_layout(&self) -> PerGroup<Vec<(&'static str, usize)>> {
+        self.shared
+            .observations
+            .map(|_, g| g.iter().map(|e| (e.name, e.dim)).collect())
     }
 
     /// Clip names in play, in index order.
@@ -394,12 +392,16 @@ impl InteractionEnv {
     }
 
     fn write_outputs(&mut self, out: &mut StepOutput) {
-        let [pd, cd, sd] = self.shared.dims;
+        let PerGroup {
+            policy: pw,
+            critic: cw,
+            state: sw,
+        } = self.shared.widths;
         for s in &self.slots {
             let e = s.index;
-            out.policy_obs[e * 2 * pd..(e + 1) * 2 * pd].copy_from_slice(&s.obs[0]);
-            out.critic_obs[e * 2 * cd..(e + 1) * 2 * cd].copy_from_slice(&s.obs[1]);
-            out.state[e * sd..(e + 1) * sd].copy_from_slice(&s.obs[2]);
+            out.policy_obs[e * pw..(e + 1) * pw].copy_from_slice(&s.obs.policy);
+            out.critic_obs[e * cw..(e + 1) * cw].copy_from_slice(&s.obs.critic);
+            out.state[e * sw..(e + 1) * sw].copy_from_slice(&s.obs.state);
             for a in 0..2 {
                 out.rewards[e * 2 + a] = s.rewards[a] as f32;
                 out.terminated[e * 2 + a] = s.terminated[a];
@@ -408,9 +410,9 @@ impl InteractionEnv {
             }
             out.episode_done[e] = s.done;
             if s.done {
-                out.final_policy_obs[e * 2 * pd..(e + 1) * 2 * pd].copy_from_slice(&s.final_obs[0]);
-                out.final_critic_obs[e * 2 * cd..(e + 1) * 2 * cd].copy_from_slice(&s.final_obs[1]);
-                out.final_state[e * sd..(e + 1) * sd].copy_from_slice(&s.final_obs[2]);
+                out.final_policy_obs[e * pw..(e + 1) * pw].copy_from_slice(&s.final_obs.policy);
+                out.final_critic_obs[e * cw..(e + 1) * cw].copy_from_slice(&s.final_obs.critic);
+                out.final_state[e * sw..(e + 1) * sw].copy_from_slice(&s.final_obs.state);
             }
         }
     }
@@ -457,7 +459,7 @@ impl InteractionEnv {
     }
 
     fn check_finite(&self, out: &StepOutput) -> std::result::Result<(), EnvError> {
-        let [pd, _, _] = self.shared.dims;
+        let pd = self.shared.widths.policy / 2;
         if let Some(i) = out.rewards.iter().position(|r| !r.is_finite()) {
             return Err(EnvError::NonFinite {
                 what: "reward",
@@ -621,16 +623,8 @@ impl Slot {
             terminated: [false; 2],
             truncated: false,
             done: false,
-            obs: [
-                vec![0.0; 2 * sh.dims[0]],
-                vec![0.0; 2 * sh.dims[1]],
-                vec![0.0; sh.dims[2]],
-            ],
-            final_obs: [
-                vec![0.0; 2 * sh.dims[0]],
-                vec![0.0; 2 * sh.dims[1]],
-                vec![0.0; sh.dims[2]],
-            ],
+            obs: sh.widths.map(|_, &w| vec![0.0; w]),
+            final_obs: sh.widths.map(|_, &w| vec![0.0; w]),
             finished: None,
             record: None,
             timing: (0.0, 0.0),
@@ -848,7 +842,9 @@ impl Slot {
                 self.frame = next;
                 self.observe(sh, true);
             } else {
-                self.final_obs.iter_mut().for_each(|o| o.fill(0.0));
+                for group in ObsGroup::ALL {
+                    self.final_obs.get_mut(group).fill(0.0);
+                }
             }
             self.finish(reasons);
             self.reset_episode(sh, inp.probs, inp.record)?;
@@ -939,7 +935,9 @@ impl Slot {
         });
         let track = &sh.tracks[self.clip];
         let phase = self.frame as f64 / (track.len() - 1).max(1) as f64;
-        bufs.iter_mut().for_each(Vec::clear);
+        for group in ObsGroup::ALL {
+            bufs.get_mut(group).clear();
+        }
         let mut noisy = Vec::new();
         for a in 0..2 {
             let c = ObsContext {
@@ -951,18 +949,20 @@ impl Slot {
                 contact_threshold: sh.cfg.contact.threshold,
                 sets: &sh.sets,
             };
-            for (g, group) in [&sh.policy, &sh.critic, &sh.state].into_iter().enumerate() {
-                for e in group {
-                    let start = bufs[g].len();
-                    e.term.write(&c, &mut bufs[g]);
-                    if g == 0 && e.noise > 0.0 {
-                        noisy.push((start, bufs[g].len(), e.noise));
+            for group in ObsGroup::ALL {
+                let buf = bufs.get_mut(group);
+                for e in sh.observations.get(group) {
+                    let start = buf.len();
+                    e.term.write(&c, buf);
+                    debug_assert_eq!(buf.len() - start, e.dim, "term `{}`", e.name);
+                    if group == ObsGroup::Policy && e.noise > 0.0 {
+                        noisy.push((start, buf.len(), e.noise));
                     }
                 }
             }
         }
         for (start, end, noise) in noisy {
-            for v in &mut bufs[0][start..end] {
+            for v in &mut bufs.policy[start..end] {
                 *v += self.rng.random_range(-noise..=noise) as f32;
             }
         }

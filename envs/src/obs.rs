@@ -1,5 +1,6 @@
-//! Observation terms: a sorted registry of named terms, selected per group in YAML, each with
-//! optional uniform noise.
+//! Observation terms: a registry of named terms ([`ObservationTerm`]; the built-in ones are
+//! [`ObsTerm`], other crates add theirs with [`register_observation_term`]), selected per
+//! [`ObsGroup`] in YAML, each with optional uniform noise.
 //!
 //! ```yaml
 //! observations:
@@ -11,6 +12,8 @@
 //! Noise is `U(−noise, +noise)` per element, drawn from the env's seeded generator, applied to
 //! the `policy` group only (the critic and the global state see clean values).
 
+use std::sync::{Arc, LazyLock, PoisonError, RwLock};
+
 use nalgebra::{UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -19,7 +22,7 @@ use crate::context::AgentStep;
 use crate::error::{EnvsError, Result};
 use crate::math::{heading_inv, projected_gravity, rot6d};
 
-/// The built-in observation terms.
+/// The built-in observation terms (each registered under its snake-case name).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ObsTerm {
     /// Agent identity (0 or 1); for critics.
@@ -72,8 +75,29 @@ pub enum ObsTerm {
     RefPhase,
 }
 
-/// Name → term, sorted by name.
-pub static OBS_REGISTRY: &[(&str, ObsTerm)] = &[
+/// An observation term: a named block of numbers computed from one agent's view of a step.
+///
+/// The built-in terms are [`ObsTerm`]; another crate adds its own by implementing this trait
+/// and calling [`register_observation_term`] before the env is built (see
+/// `docs/extending.md`).
+pub trait ObservationTerm: Send + Sync + std::fmt::Debug {
+    /// Flat dimension for a robot with these body sets.
+    fn dim(&self, sets: &BodySets) -> usize;
+    /// Appends exactly [`ObservationTerm::dim`] values for `c` to `out`.
+    fn write(&self, c: &ObsContext<'_>, out: &mut Vec<f32>);
+}
+
+/// One registered observation term.
+#[derive(Clone, Debug)]
+pub struct ObsRegistration {
+    /// The name a YAML group list uses.
+    pub name: &'static str,
+    /// The term.
+    pub term: Arc<dyn ObservationTerm>,
+}
+
+/// The built-in terms, sorted by name.
+const BUILTIN_TERMS: [(&str, ObsTerm); 23] = [
     ("agent_id", ObsTerm::AgentId),
     ("base_ang_vel", ObsTerm::BaseAngVel),
     ("base_lin_vel", ObsTerm::BaseLinVel),
@@ -98,6 +122,119 @@ pub static OBS_REGISTRY: &[(&str, ObsTerm)] = &[
     ("ref_joint_vel", ObsTerm::RefJointVel),
     ("ref_phase", ObsTerm::RefPhase),
 ];
+
+static OBS_REGISTRY: LazyLock<RwLock<Vec<ObsRegistration>>> = LazyLock::new(|| {
+    RwLock::new(
+        BUILTIN_TERMS
+            .iter()
+            .map(|&(name, term)| ObsRegistration {
+                name,
+                term: Arc::new(term),
+            })
+            .collect(),
+    )
+});
+
+/// Makes `term` selectable as `name` in the observation groups (replacing a term of the same
+/// name, built-in ones included).
+pub fn register_observation_term(name: &'static str, term: impl ObservationTerm + 'static) {
+    let mut reg = OBS_REGISTRY.write().unwrap_or_else(PoisonError::into_inner);
+    reg.retain(|r| r.name != name);
+    let at = reg.partition_point(|r| r.name < name);
+    reg.insert(
+        at,
+        ObsRegistration {
+            name,
+            term: Arc::new(term),
+        },
+    );
+}
+
+/// Every registered observation term, sorted by name.
+pub fn observation_terms() -> Vec<ObsRegistration> {
+    OBS_REGISTRY
+        .read()
+        .unwrap_or_else(PoisonError::into_inner)
+        .clone()
+}
+
+/// The observation groups: what the actor sees, what a local critic sees, and the global
+/// state a centralized critic sees (every agent's `state` terms, concatenated).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ObsGroup {
+    /// The actor's input (`observations.policy`; the only group that gets noise).
+    Policy,
+    /// A local critic's input (`observations.critic`).
+    Critic,
+    /// One agent's part of the global state (`observations.state`; default: the critic's).
+    State,
+}
+
+impl ObsGroup {
+    /// Every group, in the order the env writes them.
+    pub const ALL: [ObsGroup; 3] = [ObsGroup::Policy, ObsGroup::Critic, ObsGroup::State];
+
+    /// The YAML key under `observations`.
+    pub fn name(self) -> &'static str {
+        match self {
+            ObsGroup::Policy => "policy",
+            ObsGroup::Critic => "critic",
+            ObsGroup::State => "state",
+        }
+    }
+}
+
+/// One value per observation group.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PerGroup<T> {
+    /// The actor's.
+    pub policy: T,
+    /// A local critic's.
+    pub critic: T,
+    /// The global state's.
+    pub state: T,
+}
+
+impl<T> PerGroup<T> {
+    /// The same value for every group.
+    pub fn splat(value: T) -> Self
+    where
+        T: Clone,
+    {
+        PerGroup {
+            policy: value.clone(),
+            critic: value.clone(),
+            state: value,
+        }
+    }
+
+    /// The group's value.
+    pub fn get(&self, group: ObsGroup) -> &T {
+        match group {
+            ObsGroup::Policy => &self.policy,
+            ObsGroup::Critic => &self.critic,
+            ObsGroup::State => &self.state,
+        }
+    }
+
+    /// The group's value, mutably.
+    pub fn get_mut(&mut self, group: ObsGroup) -> &mut T {
+        match group {
+            ObsGroup::Policy => &mut self.policy,
+            ObsGroup::Critic => &mut self.critic,
+            ObsGroup::State => &mut self.state,
+        }
+    }
+
+    /// Applies `f` to every group's value.
+    pub fn map<U>(&self, mut f: impl FnMut(ObsGroup, &T) -> U) -> PerGroup<U> {
+        PerGroup {
+            policy: f(ObsGroup::Policy, &self.policy),
+            critic: f(ObsGroup::Critic, &self.critic),
+            state: f(ObsGroup::State, &self.state),
+        }
+    }
+}
 
 /// A term as written in YAML: a bare name or `{term, noise}`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -124,29 +261,48 @@ impl ObsTermSpec {
 }
 
 /// A resolved term with its noise and dimension.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct ObsEntry {
     /// Name.
     pub name: &'static str,
     /// Term.
-    pub term: ObsTerm,
+    pub term: Arc<dyn ObservationTerm>,
     /// Noise half-width.
     pub noise: f64,
     /// Flat dimension.
     pub dim: usize,
 }
 
-/// Resolves a group's term list (`key` is e.g. `observations.policy`).
+/// Checks a group's term list against the registry without a robot (`key` is e.g.
+/// `observations.policy`): every name registered, every noise finite and ≥ 0.
+pub fn check_group(key: &str, specs: &[ObsTermSpec]) -> Result<()> {
+    registered(key, specs).map(|_| ())
+}
+
+/// Resolves a group's term list for a robot with these body sets.
 pub fn resolve_group(key: &str, specs: &[ObsTermSpec], sets: &BodySets) -> Result<Vec<ObsEntry>> {
+    Ok(registered(key, specs)?
+        .into_iter()
+        .map(|(ObsRegistration { name, term }, noise)| ObsEntry {
+            name,
+            dim: term.dim(sets),
+            term,
+            noise,
+        })
+        .collect())
+}
+
+fn registered(key: &str, specs: &[ObsTermSpec]) -> Result<Vec<(ObsRegistration, f64)>> {
+    let registry = observation_terms();
     specs
         .iter()
         .enumerate()
         .map(|(i, s)| {
             let (name, noise) = s.parts();
-            let idx = OBS_REGISTRY
-                .binary_search_by(|(n, _)| n.cmp(&name))
+            let idx = registry
+                .binary_search_by(|r| r.name.cmp(name))
                 .map_err(|_| {
-                    let known: Vec<&str> = OBS_REGISTRY.iter().map(|e| e.0).collect();
+                    let known: Vec<&str> = registry.iter().map(|r| r.name).collect();
                     EnvsError::config(
                         format!("{key}[{i}]"),
                         format!(
@@ -161,13 +317,7 @@ pub fn resolve_group(key: &str, specs: &[ObsTermSpec], sets: &BodySets) -> Resul
                     "must be finite and >= 0",
                 ));
             }
-            let (name, term) = OBS_REGISTRY[idx];
-            Ok(ObsEntry {
-                name,
-                term,
-                noise,
-                dim: term.dim(sets),
-            })
+            Ok((registry[idx].clone(), noise))
         })
         .collect()
 }
@@ -191,9 +341,8 @@ pub struct ObsContext<'a> {
     pub sets: &'a BodySets,
 }
 
-impl ObsTerm {
-    /// Flat dimension for a robot with these body sets.
-    pub fn dim(self, s: &BodySets) -> usize {
+impl ObservationTerm for ObsTerm {
+    fn dim(&self, s: &BodySets) -> usize {
         use ObsTerm::*;
         match self {
             AgentId | RefPhase => 1,
@@ -208,8 +357,7 @@ impl ObsTerm {
         }
     }
 
-    /// Appends the term's values for `c` to `out`.
-    pub fn write(self, c: &ObsContext<'_>, out: &mut Vec<f32>) {
+    fn write(&self, c: &ObsContext<'_>, out: &mut Vec<f32>) {
         use ObsTerm::*;
         let (me, sim, r, sets) = (&c.me, c.me.sim, c.me.reference, c.sets);
         let root = sim.root();

@@ -73,7 +73,8 @@ fn observation_layout_sums_to_the_spaces() {
     let lib = library(&robot).expect("lib");
     let env = InteractionEnv::new(&EnvConfig::default(), &robot, &lib, 1).expect("env");
     let spec = interplay_core::env::VecMultiAgentEnv::spec(&env);
-    let [p, c, s] = env.observation_layout();
+    let layout = env.observation_layout();
+    let (p, c, s) = (layout.policy, layout.critic, layout.state);
     let sum = |g: &[(&str, usize)]| g.iter().map(|x| x.1).sum::<usize>();
     assert_eq!(sum(&p), spec.policy_dim());
     assert_eq!(sum(&c), spec.critic_dim());

@@ -9,8 +9,8 @@ use interplay_envs::context::{AgentStep, JointLimits, StepContext};
 use interplay_envs::curriculum::{Curriculum, CurriculumConfig, gain};
 use interplay_envs::reference::{BodyFrame, kinematic_frames};
 use interplay_envs::rewards::{
-    Interaction, REGISTRY, RewardGroup, RewardTermSpec, build_terms, expected_contact_reward,
-    interaction_reward, lookup, unexpected_contact_penalty,
+    BUILTIN_FUNCTIONS, Interaction, RewardGroup, RewardTermSpec, build_terms,
+    expected_contact_reward, interaction_reward, lookup, unexpected_contact_penalty,
 };
 use interplay_envs::terminations::{TerminationConfig, TerminationReason};
 use interplay_robot::Robot;
@@ -127,10 +127,10 @@ fn shift(f: &mut BodyFrame, d: Vector3<f64>) {
 #[test]
 fn registry_is_sorted_and_complete() {
     assert!(
-        REGISTRY.windows(2).all(|w| w[0].name < w[1].name),
+        BUILTIN_FUNCTIONS.windows(2).all(|w| w[0].name < w[1].name),
         "sorted for binary search"
     );
-    for e in REGISTRY {
+    for e in BUILTIN_FUNCTIONS {
         assert!(lookup(e.name).is_some());
     }
     assert_eq!(
@@ -143,7 +143,7 @@ fn registry_is_sorted_and_complete() {
 fn tracking_terms_are_one_at_zero_error() {
     let fx = fixture();
     let c = Case::new(&fx);
-    for e in REGISTRY
+    for e in BUILTIN_FUNCTIONS
         .iter()
         .filter(|e| e.default_group == RewardGroup::Tracking)
     {

@@ -15,7 +15,7 @@ import json
 import os
 import tempfile
 from pathlib import Path
-from typing import Any, Dict, List, Optional, Sequence
+from typing import Any, Dict, List, Optional
 
 from interplay._paths import PathLike
 
@@ -62,8 +62,7 @@ def cell_trainable(config: Dict[str, Any], cells: Dict[str, Dict[str, Any]], thr
 
 
 def run_grid(
-    grid_yaml: PathLike,
-    overrides: Sequence[str] = (),
+    spec: Dict[str, Any],
     cpus_per_trial: int = 1,
     storage_path: Optional[PathLike] = None,
     name: Optional[str] = None,
@@ -74,7 +73,8 @@ def run_grid(
     mode: Optional[str] = None,
     ray_init: Optional[Dict[str, Any]] = None,
 ) -> List[Dict[str, Any]]:
-    """Runs every cell of ``grid_yaml`` as a Ray Tune trial; returns one dict per trial
+    """Runs every cell of an expanded grid (``spec``, what :func:`interplay.grid_cells` returns)
+    as a Ray Tune trial; returns one dict per trial
     (``id``, ``status``, ``metrics``, ``path``, ``error``). ``storage_path`` defaults to
     ``runs/ray`` (made absolute); ``resume=True`` restores the sweep ``<storage>/<name>``.
     ``metric``/``mode`` (e.g. ``"eval/success_rate"``, ``"max"``) go to ``TuneConfig``; Tune
@@ -83,9 +83,6 @@ def run_grid(
     import ray
     from ray import tune
 
-    from interplay.training import grid_cells
-
-    spec = grid_cells(grid_yaml, list(overrides))
     cells = {c["id"]: c for c in spec["cells"]}
     name = name or spec["name"]
     storage = str(Path(storage_path or "runs/ray").resolve())

@@ -84,7 +84,7 @@ def grid(
     if backend == "ray":
         from interplay import ray_backend
 
-        return ray_backend.run_grid(path, overrides=sets, **ray_options)
+        return ray_backend.run_grid(grid_cells(path, sets), **ray_options)
     raise ValueError(f"unknown grid backend {backend!r}: expected 'local' or 'ray'")
 
 

@@ -11,7 +11,7 @@ use interplay_retarget::{Method, RetargetContext, RetargetParams};
 /// Parses `--method`: one method name, a comma-separated list, or `all`.
 pub fn parse_methods(method: &str) -> anyhow::Result<Vec<Method>> {
     if method == "all" {
-        return Ok(Method::ALL.to_vec());
+        return Ok(Method::all());
     }
     method
         .split(',')
@@ -121,7 +121,7 @@ pub fn bench_retarget() -> anyhow::Result<String> {
     let rows = interplay_retarget::bench::run(
         &ctx,
         &RetargetParams::default(),
-        &Method::ALL,
+        &Method::all(),
         &["hug", "handshake", "linked_arms"],
         3.0,
     )?;
@@ -137,7 +137,7 @@ mod tests {
         assert_eq!(parse_methods("all").expect("all").len(), 4);
         assert_eq!(
             parse_methods("phc, harmanoid").expect("two"),
-            vec![Method::Phc, Method::Harmanoid]
+            vec![Method::PHC, Method::HARMANOID]
         );
         assert!(parse_methods("nope").is_err());
         let mut base = serde_json::json!({"a": {"b": 1, "c": 2}});

@@ -12,7 +12,6 @@
 //! prepares run directories and runs cells on local workers, each failure kept to
 //! its own cell.
 
-mod constant_search;
 pub mod data;
 pub mod eval;
 pub mod grid;
@@ -271,8 +270,13 @@ pub(crate) fn invalid_at(config: &Config, key_path: &str, message: String) -> Ex
         if let Some(o) = config.origin(path) {
             break Some(o);
         }
-        match path.rsplit_once('.') {
-            Some((parent, _)) => path = parent,
+        // The parent of `a.b[3]` is `a.b`, that of `a.b` is `a`.
+        let parent = match path.strip_suffix(']').and_then(|p| p.rsplit_once('[')) {
+            Some((list, _)) => Some(list),
+            None => path.rsplit_once('.').map(|(parent, _)| parent),
+        };
+        match parent {
+            Some(parent) => path = parent,
             None => break None,
         }
     };

@@ -251,7 +251,7 @@ impl Default for RetargetSection {
 }
 
 fn default_method() -> Method {
-    Method::Harmanoid
+    Method::HARMANOID
 }
 
 impl Default for RunSection {

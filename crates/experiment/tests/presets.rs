@@ -159,11 +159,11 @@ fn ablations_differ_from_harmanoid_only_in_their_rows_terms() {
 fn baselines_see_no_partner_and_train_without_robot_collisions() {
     use interplay_retarget::Method;
     for (file, method) in [
-        ("baselines/exbody.yaml", Method::DirectCopy),
-        ("baselines/hover.yaml", Method::Phc),
-        ("retarget/phc.yaml", Method::Phc),
-        ("retarget/phc_ic.yaml", Method::PhcIc),
-        ("retarget/harmanoid.yaml", Method::Harmanoid),
+        ("baselines/exbody.yaml", Method::DIRECT_COPY),
+        ("baselines/hover.yaml", Method::PHC),
+        ("retarget/phc.yaml", Method::PHC),
+        ("retarget/phc_ic.yaml", Method::PHC_IC),
+        ("retarget/harmanoid.yaml", Method::HARMANOID),
     ] {
         let exp = load(&experiments().join(file), &[]).unwrap().experiment;
         assert_eq!(exp.retarget.method, method, "{file}");

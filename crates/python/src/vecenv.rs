@@ -9,6 +9,7 @@ use interplay_core::config::{Config, Override};
 use interplay_core::env::{StepOutput, VecMultiAgentEnv};
 use interplay_core::spaces::BoxSpace;
 use interplay_envs::InteractionEnv;
+use interplay_envs::obs::{ObsGroup, PerGroup};
 use interplay_experiment::LoadedExperiment;
 use interplay_robot::RobotModel;
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
@@ -55,8 +56,8 @@ pub struct VecEnv {
     inner: Mutex<Inner>,
     exp: LoadedExperiment,
     model: RobotModel,
-    /// `[policy, critic, state]` term layouts.
-    layout: [Vec<(&'static str, usize)>; 3],
+    /// The term layout of each observation group.
+    layout: PerGroup<Vec<(&'static str, usize)>>,
     control_dt: f64,
     max_episode_steps: usize,
 }
@@ -298,8 +299,9 @@ impl VecEnv {
     /// the `state` terms of agent 0 followed by those of agent 1.
     fn observation_layout<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        for (key, group) in ["policy", "critic", "state"].into_iter().zip(&self.layout) {
-            d.set_item(key, PyList::new(py, group.iter().map(|(n, k)| (*n, *k)))?)?;
+        for group in ObsGroup::ALL {
+            let terms = self.layout.get(group).iter().map(|(n, k)| (*n, *k));
+            d.set_item(group.name(), PyList::new(py, terms)?)?;
         }
         Ok(d)
     }

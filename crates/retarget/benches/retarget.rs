@@ -10,7 +10,7 @@ fn main() {
     match run(
         &ctx,
         &params,
-        &Method::ALL,
+        &Method::all(),
         &["hug", "handshake", "linked_arms"],
         3.0,
     ) {

@@ -1,9 +1,8 @@
 //! Throughput of each method on built-in clips: frames/s and the per-frame cost of each stage.
 
+use crate::context::{Method, PreparedClip, RetargetContext, StageTimes};
 use crate::error::Result;
-use crate::methods::{
-    Method, PreparedClip, RetargetContext, RetargetParams, StageTimes, retargeter,
-};
+use crate::methods::{RetargetParams, retargeter};
 use interplay_human::library;
 use std::time::Instant;
 
@@ -43,7 +42,7 @@ pub fn run(
     ctx.shape(&params.harmanoid.shape_fit)?;
     let mut rows = Vec::new();
     for &m in methods {
-        let r = retargeter(m, params);
+        let r = retargeter(m, params)?;
         let (mut frames, mut total, mut acc) = (0usize, 0.0, StageTimes::default());
         for clip in &clips {
             let start = Instant::now();

@@ -12,7 +12,6 @@
 //!
 //! `d_min` guards the denominators when two keypoints touch (the paper leaves it open).
 
-use crate::motion_fit::FrameEval;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
@@ -128,19 +127,21 @@ impl IcTerm {
         (e, grad)
     }
 
-    /// The term's value over all frames; adds `∂L/∂p` of both robots to `ga`, `gb`.
-    pub(crate) fn loss_grad(
+    /// The term's value over all frames, given each robot's keypoints per frame
+    /// (`points_a(t)`, `points_b(t)`); adds `∂L/∂p` of both robots to `ga`, `gb`.
+    pub(crate) fn loss_grad<'p>(
         &self,
-        ea: &[FrameEval],
-        eb: &[FrameEval],
+        points_a: impl Fn(usize) -> &'p [V3],
+        points_b: impl Fn(usize) -> &'p [V3],
         ga: &mut [Vec<V3>],
         gb: &mut [Vec<V3>],
     ) -> f64 {
         let scale = self.weight / self.frames.len().max(1) as f64;
         let mut loss = 0.0;
         for (t, pairs) in self.frames.iter().enumerate() {
+            let (pa, pb) = (points_a(t), points_b(t));
             for &(u, v, dr, w) in pairs {
-                let ds = ea[t].points[u] - eb[t].points[v];
+                let ds = pa[u] - pb[v];
                 let (e, g) = self.pair(&ds, &dr);
                 loss += scale * w * e;
                 ga[t][u] += g * (scale * w);
@@ -154,9 +155,6 @@ impl IcTerm {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::motion_fit::loss_grad;
-    use crate::motion_fit::tests::{fk_problem, perturbed};
-    use interplay_robot::Robot;
 
     #[test]
     fn pair_value_by_hand_and_zero_at_reference() {
@@ -193,43 +191,6 @@ mod tests {
         let z: f64 = raw.iter().sum();
         for (wi, r) in w.iter().zip(raw) {
             assert!((wi - r / z).abs() < 1e-12);
-        }
-    }
-
-    #[test]
-    fn two_robot_gradient_matches_finite_differences() {
-        let robot = Robot::h1();
-        let (pa, _) = fk_problem(&robot, 2, V3::zeros(), 0.0);
-        let (pb, _) = fk_problem(&robot, 2, V3::new(0.6, 0.1, 0.0), 1.0);
-        // Upper-body indices among the 16 PHC pairs: shoulders, elbows, hands, head.
-        let idx = vec![7, 8, 9, 10, 11, 12, 13];
-        let params = IcParams {
-            weight: 2.0,
-            ..IcParams::default()
-        };
-        let term = IcTerm::new(&params, idx, &pa.targets.points, &pb.targets.points);
-        let xs = vec![perturbed(&pa.initial(), 0.1), perturbed(&pb.initial(), 0.9)];
-        let problems = [pa, pb];
-        let mut g: Vec<Vec<f64>> = xs.iter().map(|x| vec![0.0; x.len()]).collect();
-        let mut scratch = g.clone();
-        loss_grad(&problems, Some(&term), &xs, (0.01, 0.0), &mut g).expect("grad");
-        let h = 1e-6;
-        for r in 0..2 {
-            for i in 0..xs[r].len() {
-                let (mut xp, mut xm) = (xs.clone(), xs.clone());
-                xp[r][i] += h;
-                xm[r][i] -= h;
-                let lp = loss_grad(&problems, Some(&term), &xp, (0.01, 0.0), &mut scratch)
-                    .expect("loss");
-                let lm = loss_grad(&problems, Some(&term), &xm, (0.01, 0.0), &mut scratch)
-                    .expect("loss");
-                let fd = (lp - lm) / (2.0 * h);
-                assert!(
-                    (fd - g[r][i]).abs() < 1e-6,
-                    "robot {r} param {i}: fd {fd} vs {}",
-                    g[r][i]
-                );
-            }
         }
     }
 }

@@ -7,7 +7,8 @@
 //! - [`collide`]: the robots' collision shapes (grounding, penetration, link distances);
 //! - [`contact_map`] and [`robot_refine`]: Harmanoid's contact-aware root offset and masks;
 //! - [`direct_copy`]: ExBody's rotation copy;
-//! - [`methods`]: the [`Retargeter`] trait and the four methods;
+//! - [`context`]: what every method shares (the robot and body, a prepared clip, the result);
+//! - [`methods`]: the [`Retargeter`] trait, the method registry and the four built-in methods;
 //! - [`quality`]: the quality report; [`reference`]: the npz export; [`pipeline`]: many clips
 //!   in parallel with caching; [`bench`]: frames/s per method and stage.
 //!
@@ -18,6 +19,7 @@ pub mod adam;
 pub mod bench;
 pub mod collide;
 pub mod contact_map;
+pub mod context;
 pub mod direct_copy;
 pub mod error;
 pub mod interaction;
@@ -32,8 +34,9 @@ pub mod smooth;
 pub mod so3;
 pub mod targets;
 
+pub use context::{Method, PairResult, PreparedClip, RetargetContext, StageTimes};
 pub use error::{Result, RetargetError};
 pub use methods::{
-    DirectCopy, Harmanoid, Method, PairResult, Phc, PhcIc, PreparedClip, RetargetContext,
-    RetargetParams, Retargeter, retargeter,
+    DirectCopy, Harmanoid, MethodKind, Phc, PhcIc, RetargetParams, Retargeter,
+    register_retarget_method, retarget_methods, retargeter,
 };

@@ -1,67 +1,119 @@
-//! The [`Retargeter`] trait and its four methods: [`DirectCopy`] (ExBody), [`Phc`]
-//! (Single PHC), [`PhcIc`] (Single PHC + interaction constraint) and [`Harmanoid`]
-//! (contact-aware Harmanoid-Retarget).
+//! The [`Retargeter`] trait, the method registry, the settings, and the four built-in methods:
+//! [`DirectCopy`] (ExBody), [`Phc`] (Single PHC), [`PhcIc`] (Single PHC + interaction
+//! constraint) and [`Harmanoid`] (contact-aware Harmanoid-Retarget).
 
-use crate::collide::CollisionSet;
-use crate::contact_map::{ContactPoint, RootOffset, RootOffsetParams, optimize_offset, subsample};
+// Re-exported: these were defined here before `context` existed.
+use crate::contact_map::{ContactPoint, RootOffsetParams, optimize_offset, subsample};
+pub use crate::context::{Method, PairResult, PreparedClip, RetargetContext, StageTimes};
 use crate::direct_copy::direct_copy;
 use crate::error::{Result, RetargetError};
 use crate::interaction::{IcParams, IcTerm};
 use crate::motion_fit::{FitProblem, FitTargets, MotionFitParams, RobotMotion, fit_motions};
 use crate::robot_refine::{RefineParams, Refinement, apply_planar};
-use crate::shape_fit::{FittedShape, ShapeFitParams, fit_shape};
+use crate::shape_fit::{FittedShape, ShapeFitParams};
 use crate::targets::{PersonTargets, RobotShapedPerson};
-use interplay_human::BodyModel;
 use interplay_human::clip::TwoPersonClip;
-use interplay_human::contact::{ContactDetector, DEFAULT_EPS, MeshTopology};
-use interplay_robot::{KeypointSet, Robot};
+use interplay_human::contact::DEFAULT_EPS;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
-use std::collections::HashMap;
-use std::sync::{Arc, Mutex};
+use std::sync::{LazyLock, PoisonError, RwLock};
 use std::time::Instant;
 
 type V3 = Vector3<f64>;
 
-/// The retargeting methods.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Method {
-    /// ExBody direct rotation copy.
-    DirectCopy,
-    /// Single PHC, each robot independently.
-    Phc,
-    /// Single PHC + the interaction constraint, both robots jointly.
-    PhcIc,
-    /// Harmanoid contact-aware retargeting.
-    Harmanoid,
+impl Method {
+    /// Every registered method: the built-in ones in report order, then the others in the
+    /// order they were registered.
+    pub fn all() -> Vec<Method> {
+        retarget_methods().iter().map(|k| k.method).collect()
+    }
+
+    /// Parses the name of a registered method.
+    pub fn parse(name: &str) -> Result<Self> {
+        let known = retarget_methods();
+        known
+            .iter()
+            .find(|k| k.method.name() == name)
+            .map(|k| k.method)
+            .ok_or_else(|| {
+                let names: Vec<&str> = known.iter().map(|k| k.method.name()).collect();
+                RetargetError::param(
+                    "method",
+                    format!("unknown method `{name}`; registered: {}", names.join(", ")),
+                )
+            })
+    }
 }
 
-impl Method {
-    /// All methods, in report order.
-    pub const ALL: [Method; 4] = [
-        Method::DirectCopy,
-        Method::Phc,
-        Method::PhcIc,
-        Method::Harmanoid,
-    ];
-
-    /// The method's name as used on the command line and in files.
-    pub fn name(self) -> &'static str {
-        match self {
-            Method::DirectCopy => "direct_copy",
-            Method::Phc => "phc",
-            Method::PhcIc => "phc_ic",
-            Method::Harmanoid => "harmanoid",
-        }
+impl<'de> Deserialize<'de> for Method {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        let name = String::deserialize(d)?;
+        Method::parse(&name).map_err(|e| serde::de::Error::custom(e.to_string()))
     }
+}
 
-    /// Parses a method name.
-    pub fn parse(name: &str) -> Result<Self> {
-        Self::ALL.into_iter().find(|m| m.name() == name).ok_or_else(|| {
-            RetargetError::param("method", format!("unknown method `{name}`; expected one of direct_copy, phc, phc_ic, harmanoid"))
-        })
+/// One registered retargeting method.
+#[derive(Clone, Copy)]
+pub struct MethodKind {
+    /// The method.
+    pub method: Method,
+    /// One line for listings.
+    pub about: &'static str,
+    /// The retargeter, with the experiment's `retarget.params`.
+    pub create: fn(params: &RetargetParams) -> Box<dyn Retargeter>,
+}
+
+impl std::fmt::Debug for MethodKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("MethodKind")
+            .field("method", &self.method)
+            .finish()
     }
+}
+
+fn builtin_methods() -> Vec<MethodKind> {
+    vec![
+        MethodKind {
+            method: Method::DIRECT_COPY,
+            about: "ExBody: copy the person's joint rotations onto the robot's joints",
+            create: |p| Box::new(DirectCopy { params: p.clone() }),
+        },
+        MethodKind {
+            method: Method::PHC,
+            about: "single PHC: shape fit and keypoint motion fit, each person alone",
+            create: |p| Box::new(Phc { params: p.clone() }),
+        },
+        MethodKind {
+            method: Method::PHC_IC,
+            about: "PHC with the interaction constraint, both robots fitted jointly",
+            create: |p| Box::new(PhcIc { params: p.clone() }),
+        },
+        MethodKind {
+            method: Method::HARMANOID,
+            about: "Harmanoid: contact-aware shape fit, root offset and refinement",
+            create: |p| Box::new(Harmanoid { params: p.clone() }),
+        },
+    ]
+}
+
+static METHODS: LazyLock<RwLock<Vec<MethodKind>>> =
+    LazyLock::new(|| RwLock::new(builtin_methods()));
+
+/// Makes a retargeting method selectable by name (replacing one of the same name, in place).
+pub fn register_retarget_method(kind: MethodKind) {
+    let mut reg = METHODS.write().unwrap_or_else(PoisonError::into_inner);
+    match reg.iter_mut().find(|k| k.method == kind.method) {
+        Some(slot) => *slot = kind,
+        None => reg.push(kind),
+    }
+}
+
+/// Every registered retargeting method (see [`Method::all`] for the order).
+pub fn retarget_methods() -> Vec<MethodKind> {
+    METHODS
+        .read()
+        .unwrap_or_else(PoisonError::into_inner)
+        .clone()
 }
 
 /// Harmanoid-specific settings.
@@ -127,162 +179,6 @@ impl RetargetParams {
     }
 }
 
-/// Robot, body model and the shape fits shared by all clips.
-pub struct RetargetContext {
-    /// The robot.
-    pub robot: Robot,
-    /// The body model the clips are expressed in.
-    pub body: Arc<dyn BodyModel + Send + Sync>,
-    /// The robot's collision shapes.
-    pub shapes: CollisionSet,
-    /// The body mesh topology with face part labels.
-    pub topology: MeshTopology,
-    shape_cache: Mutex<HashMap<String, FittedShape>>,
-}
-
-impl RetargetContext {
-    /// A context for `robot` and `body`.
-    pub fn new(robot: Robot, body: Arc<dyn BodyModel + Send + Sync>) -> Self {
-        let shapes = CollisionSet::of_model(&robot.model);
-        let topology = MeshTopology::of_body(body.as_ref());
-        Self {
-            robot,
-            body,
-            shapes,
-            topology,
-            shape_cache: Mutex::new(HashMap::new()),
-        }
-    }
-
-    /// The embedded H1 and the built-in body.
-    pub fn h1_builtin() -> Self {
-        Self::new(
-            Robot::h1(),
-            Arc::new(interplay_human::BuiltinBody::shared().clone()),
-        )
-    }
-
-    /// The shape fit for `params` (computed once per distinct settings).
-    pub fn shape(&self, params: &ShapeFitParams) -> Result<FittedShape> {
-        let key = format!("{params:?}");
-        if let Some(s) = self
-            .shape_cache
-            .lock()
-            .ok()
-            .and_then(|c| c.get(&key).cloned())
-        {
-            return Ok(s);
-        }
-        let fitted = fit_shape(&self.robot, self.body.as_ref(), params)?;
-        if let Ok(mut c) = self.shape_cache.lock() {
-            c.insert(key, fitted.clone());
-        }
-        Ok(fitted)
-    }
-
-    /// The fitted keypoints (the robot ends of the SMPL correspondence pairs).
-    pub fn fit_keypoints(&self) -> KeypointSet {
-        KeypointSet {
-            points: self
-                .robot
-                .resolved()
-                .smpl_pairs
-                .iter()
-                .map(|&(k, _)| self.robot.keypoints().points[k].clone())
-                .collect(),
-        }
-    }
-
-    /// Fit targets from a person's robot-shaped joints.
-    pub fn fit_targets(&self, t: &PersonTargets) -> FitTargets {
-        let pairs = &self.robot.resolved().smpl_pairs;
-        FitTargets {
-            points: t
-                .joints
-                .iter()
-                .map(|j| pairs.iter().map(|&(_, s)| j[s]).collect())
-                .collect(),
-            pelvis: (0..t.len()).map(|f| t.pelvis(f)).collect(),
-            root_rot: t.root_rot.clone(),
-        }
-    }
-
-    /// Detects the human contacts of every frame (face pairs within ε on the humans' own
-    /// shapes).
-    pub fn detect_contacts(&self, clip: &TwoPersonClip, eps: f64) -> Vec<Vec<(u32, u32)>> {
-        let body = self.body.as_ref();
-        let mut det = ContactDetector::new(self.topology.clone(), self.topology.clone(), eps);
-        det.penetration = false;
-        let shaped = [
-            body.shaped(&clip.persons[0].betas),
-            body.shaped(&clip.persons[1].betas),
-        ];
-        (0..clip.num_frames())
-            .map(|t| {
-                let va = body.pose(&shaped[0], &clip.persons[0].frames[t]).vertices;
-                let vb = body.pose(&shaped[1], &clip.persons[1].frames[t]).vertices;
-                det.detect(&va, &vb).pairs
-            })
-            .collect()
-    }
-}
-
-/// A clip prepared for retargeting: validated, with its human contacts.
-#[derive(Debug, Clone)]
-pub struct PreparedClip {
-    /// The clip.
-    pub clip: TwoPersonClip,
-    /// Per frame, the contact face pairs `(face of person 0, face of person 1)`.
-    pub contacts: Vec<Vec<(u32, u32)>>,
-    /// Seconds spent detecting contacts.
-    pub contact_seconds: f64,
-}
-
-impl PreparedClip {
-    /// Validates `clip` and detects its contacts.
-    pub fn new(ctx: &RetargetContext, clip: TwoPersonClip, eps: f64) -> Result<Self> {
-        clip.validate()?;
-        if clip.num_frames() == 0 {
-            return Err(RetargetError::clip(&clip.name, "no frames"));
-        }
-        let start = Instant::now();
-        let contacts = ctx.detect_contacts(&clip, eps);
-        Ok(Self {
-            clip,
-            contacts,
-            contact_seconds: start.elapsed().as_secs_f64(),
-        })
-    }
-}
-
-/// Seconds per stage.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
-pub struct StageTimes {
-    /// Human contact detection.
-    pub contacts: f64,
-    /// Shape fit(s) (0 when cached).
-    pub shape_fit: f64,
-    /// Root-offset optimisation.
-    pub root_offset: f64,
-    /// Motion fit or direct copy.
-    pub motion: f64,
-}
-
-/// A retargeted pair.
-#[derive(Debug, Clone)]
-pub struct PairResult {
-    /// The method.
-    pub method: Method,
-    /// The two robot motions (`humanoid_0`, `humanoid_1`).
-    pub motions: [RobotMotion; 2],
-    /// The keypoint targets the motions were evaluated against (`T × K` per agent).
-    pub targets: [Vec<Vec<V3>>; 2],
-    /// Harmanoid's root offset of agent 0 (and the contact loss before/after).
-    pub root_offset: Option<(RootOffset, f64, f64)>,
-    /// Stage timings.
-    pub times: StageTimes,
-}
-
 /// A retargeting method.
 pub trait Retargeter: Send + Sync {
     /// Which method this is.
@@ -307,22 +203,13 @@ pub trait Retargeter: Send + Sync {
     }
 }
 
-/// The retargeter for `method` with `params`.
-pub fn retargeter(method: Method, params: &RetargetParams) -> Box<dyn Retargeter> {
-    match method {
-        Method::DirectCopy => Box::new(DirectCopy {
-            params: params.clone(),
-        }),
-        Method::Phc => Box::new(Phc {
-            params: params.clone(),
-        }),
-        Method::PhcIc => Box::new(PhcIc {
-            params: params.clone(),
-        }),
-        Method::Harmanoid => Box::new(Harmanoid {
-            params: params.clone(),
-        }),
-    }
+/// The retargeter for `method` with `params` (an error if `method` was never registered).
+pub fn retargeter(method: Method, params: &RetargetParams) -> Result<Box<dyn Retargeter>> {
+    let kind = retarget_methods()
+        .into_iter()
+        .find(|k| k.method == method)
+        .ok_or_else(|| RetargetError::param("method", format!("`{method}` is not registered")))?;
+    Ok((kind.create)(params))
 }
 
 fn timed<T>(acc: &mut f64, f: impl FnOnce() -> Result<T>) -> Result<T> {
@@ -352,7 +239,7 @@ pub struct DirectCopy {
 
 impl Retargeter for DirectCopy {
     fn method(&self) -> Method {
-        Method::DirectCopy
+        Method::DIRECT_COPY
     }
     fn retarget_pair(&self, ctx: &RetargetContext, clip: &PreparedClip) -> Result<PairResult> {
         let mut times = StageTimes {
@@ -407,7 +294,7 @@ fn fit_independently(
 
 impl Retargeter for Phc {
     fn method(&self) -> Method {
-        Method::Phc
+        Method::PHC
     }
     fn retarget_pair(&self, ctx: &RetargetContext, clip: &PreparedClip) -> Result<PairResult> {
         let mut times = StageTimes {
@@ -438,7 +325,7 @@ pub struct PhcIc {
 
 impl Retargeter for PhcIc {
     fn method(&self) -> Method {
-        Method::PhcIc
+        Method::PHC_IC
     }
     fn retarget_pair(&self, ctx: &RetargetContext, clip: &PreparedClip) -> Result<PairResult> {
         let mut times = StageTimes {
@@ -545,7 +432,7 @@ impl Harmanoid {
 
 impl Retargeter for Harmanoid {
     fn method(&self) -> Method {
-        Method::Harmanoid
+        Method::HARMANOID
     }
     fn retarget_pair(&self, ctx: &RetargetContext, clip: &PreparedClip) -> Result<PairResult> {
         let hp = &self.params.harmanoid;

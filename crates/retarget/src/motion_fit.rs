@@ -418,7 +418,12 @@ pub(crate) fn loss_grad(
     }
     if let (Some(ic), [e0, e1]) = (ic, evals.as_slice()) {
         let (g0, g1) = gps.split_at_mut(1);
-        loss += ic.loss_grad(e0, e1, &mut g0[0], &mut g1[0]);
+        loss += ic.loss_grad(
+            |t| e0[t].points.as_slice(),
+            |t| e1[t].points.as_slice(),
+            &mut g0[0],
+            &mut g1[0],
+        );
     }
     for (((p, x), (e, gp)), g) in problems
         .iter()
@@ -674,5 +679,42 @@ pub(crate) mod tests {
             "keypoints alone: {plain:?}"
         );
         assert!(level.iter().all(|t| *t < 3.0), "with foot_level: {level:?}");
+    }
+
+    #[test]
+    fn two_robot_gradient_matches_finite_differences() {
+        let robot = Robot::h1();
+        let (pa, _) = fk_problem(&robot, 2, V3::zeros(), 0.0);
+        let (pb, _) = fk_problem(&robot, 2, V3::new(0.6, 0.1, 0.0), 1.0);
+        // Upper-body indices among the 16 PHC pairs: shoulders, elbows, hands, head.
+        let idx = vec![7, 8, 9, 10, 11, 12, 13];
+        let params = crate::interaction::IcParams {
+            weight: 2.0,
+            ..crate::interaction::IcParams::default()
+        };
+        let term = IcTerm::new(&params, idx, &pa.targets.points, &pb.targets.points);
+        let xs = vec![perturbed(&pa.initial(), 0.1), perturbed(&pb.initial(), 0.9)];
+        let problems = [pa, pb];
+        let mut g: Vec<Vec<f64>> = xs.iter().map(|x| vec![0.0; x.len()]).collect();
+        let mut scratch = g.clone();
+        loss_grad(&problems, Some(&term), &xs, (0.01, 0.0), &mut g).expect("grad");
+        let h = 1e-6;
+        for r in 0..2 {
+            for i in 0..xs[r].len() {
+                let (mut xp, mut xm) = (xs.clone(), xs.clone());
+                xp[r][i] += h;
+                xm[r][i] -= h;
+                let lp = loss_grad(&problems, Some(&term), &xp, (0.01, 0.0), &mut scratch)
+                    .expect("loss");
+                let lm = loss_grad(&problems, Some(&term), &xm, (0.01, 0.0), &mut scratch)
+                    .expect("loss");
+                let fd = (lp - lm) / (2.0 * h);
+                assert!(
+                    (fd - g[r][i]).abs() < 1e-6,
+                    "robot {r} param {i}: fd {fd} vs {}",
+                    g[r][i]
+                );
+            }
+        }
     }
 }

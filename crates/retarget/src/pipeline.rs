@@ -8,10 +8,9 @@
 //! (model and resolved config), the body model and the clip's full content.
 
 use crate::contact_map::{contact_masks, part_links};
+use crate::context::{Method, PreparedClip, RetargetContext, StageTimes};
 use crate::error::{Result, RetargetError};
-use crate::methods::{
-    Method, PreparedClip, RetargetContext, RetargetParams, StageTimes, retargeter,
-};
+use crate::methods::{RetargetParams, retargeter};
 use crate::quality::{QualityReport, evaluate};
 use crate::reference::{AgentReference, write_pair_npz};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -152,7 +151,7 @@ pub fn run_one(
     dir: &Path,
     hash: &str,
 ) -> Result<ClipOutput> {
-    let result = retargeter(method, params).retarget_pair(ctx, clip)?;
+    let result = retargeter(method, params)?.retarget_pair(ctx, clip)?;
     let report = evaluate(ctx, clip, &result)?;
     let model = &ctx.robot.model;
     let face = ctx.topology.face_joint.as_slice();

@@ -11,8 +11,8 @@
 //! | `foot_skating_mm_s` | mean horizontal speed of a foot link whose lowest point is below 2.5 cm in two consecutive frames |
 
 use crate::contact_map::part_links;
+use crate::context::{PairResult, PreparedClip, RetargetContext};
 use crate::error::Result;
-use crate::methods::{PairResult, PreparedClip, RetargetContext};
 use crate::motion_fit::RobotMotion;
 use nalgebra::Isometry3;
 use serde::{Deserialize, Serialize};

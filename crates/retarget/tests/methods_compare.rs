@@ -12,6 +12,7 @@ fn report(
     params: &RetargetParams,
 ) -> QualityReport {
     let r = retargeter(m, params)
+        .expect("registered")
         .retarget_pair(ctx, clip)
         .expect("retarget");
     evaluate(ctx, clip, &r).expect("evaluate")
@@ -41,8 +42,8 @@ fn harmanoid_beats_phc_on_contact_clips() {
             .expect("category");
         let clip = library::generate(library::DEFAULT_SEED, c, 0, Some(3.0)).expect("clip");
         let prepared = PreparedClip::new(&ctx, clip, params.contact_eps).expect("prepare");
-        let phc = report(&ctx, &prepared, Method::Phc, &params);
-        let har = report(&ctx, &prepared, Method::Harmanoid, &params);
+        let phc = report(&ctx, &prepared, Method::PHC, &params);
+        let har = report(&ctx, &prepared, Method::HARMANOID, &params);
         println!(
             "{cat}: mean penetration {:.2} → {:.2} mm ({:+.2}), max {:.1} → {:.1} mm, intended-contact distance {:.1} → {:.1} mm ({:+.1})",
             phc.penetration_mean_mm,

@@ -12,7 +12,7 @@ fn runs_caches_and_reports_bad_clips() {
     let mut params = RetargetParams::quick();
     params.motion_fit.iterations = 40;
     let opts = PipelineOptions {
-        methods: vec![Method::DirectCopy, Method::Phc],
+        methods: vec![Method::DIRECT_COPY, Method::PHC],
         params,
         out_dir: dir.path().to_path_buf(),
         progress: false,
@@ -67,7 +67,7 @@ fn runs_caches_and_reports_bad_clips() {
     // Changing a parameter invalidates the cache.
     let mut changed = opts.clone();
     changed.params.motion_fit.iterations = 41;
-    changed.methods = vec![Method::Phc];
+    changed.methods = vec![Method::PHC];
     let third = run(&ctx, select_clips("handshake_00"), &changed);
     assert!(
         third

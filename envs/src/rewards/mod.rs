@@ -1,5 +1,5 @@
-//! Reward modules: a trait, a sorted registry of built-in functions, typed parameters and the
-//! YAML term specification.
+//! Reward modules: a trait, a registry of functions (the built-in ones, and those another crate
+//! adds with [`register_reward_function`]), typed parameters and the YAML term specification.
 //!
 //! A reward term is a named instance in `env.rewards`:
 //! ```yaml
@@ -20,6 +20,8 @@ mod contact;
 mod interaction;
 mod regularizers;
 mod tracking;
+
+use std::sync::{LazyLock, PoisonError, RwLock};
 
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
@@ -63,19 +65,27 @@ pub trait RewardTerm: Send + Sync + std::fmt::Debug {
     }
 }
 
-type Builder = fn(&Map<String, Value>) -> std::result::Result<Box<dyn RewardTerm>, String>;
+/// Builds a term from the parameters of its YAML entry (every key but `fn`, `weight` and
+/// `group`); the message of an error names the parameter.
+pub type RewardBuilder =
+    fn(params: &Map<String, Value>) -> std::result::Result<Box<dyn RewardTerm>, String>;
 
-/// One registry entry.
+/// One registered reward function.
+#[derive(Clone, Copy, Debug)]
 pub struct RegistryEntry {
     /// Function name (`fn:` in YAML).
     pub name: &'static str,
     /// Group used when the YAML gives none.
     pub default_group: RewardGroup,
     /// Builds the term from its parameter map.
-    pub build: Builder,
+    pub build: RewardBuilder,
 }
 
-fn typed<P: DeserializeOwned>(params: &Map<String, Value>) -> std::result::Result<P, String> {
+/// A term's parameters parsed into its typed struct (use `#[serde(deny_unknown_fields)]` so a
+/// misspelt key is an error).
+pub fn parse_params<P: DeserializeOwned>(
+    params: &Map<String, Value>,
+) -> std::result::Result<P, String> {
     serde_json::from_value(Value::Object(params.clone())).map_err(|e| e.to_string())
 }
 
@@ -84,7 +94,7 @@ macro_rules! entry {
         RegistryEntry {
             name: $name,
             default_group: RewardGroup::$group,
-            build: |p| Ok(Box::new(typed::<$ty>(p)?.validated()?) as Box<dyn RewardTerm>),
+            build: |p| Ok(Box::new(parse_params::<$ty>(p)?.validated()?) as Box<dyn RewardTerm>),
         }
     };
     ($name:literal, $group:ident, tracking $q:ident, $kernel:ident) => {
@@ -102,7 +112,7 @@ macro_rules! entry {
 }
 
 /// The built-in reward functions, sorted by name.
-pub static REGISTRY: &[RegistryEntry] = &[
+pub static BUILTIN_FUNCTIONS: &[RegistryEntry] = &[
     entry!("action_rate_l2", Regularization, ActionRate),
     entry!("contact_expected", Contact, ContactExpected),
     entry!("contact_unexpected", Contact, ContactUnexpected),
@@ -125,17 +135,37 @@ pub static REGISTRY: &[RegistryEntry] = &[
     entry!("undesired_contacts", Regularization, UndesiredContacts),
 ];
 
-/// Looks up a registered function.
-pub fn lookup(name: &str) -> Option<&'static RegistryEntry> {
+static REGISTRY: LazyLock<RwLock<Vec<RegistryEntry>>> =
+    LazyLock::new(|| RwLock::new(BUILTIN_FUNCTIONS.to_vec()));
+
+/// Makes a reward function selectable by `fn:` (replacing one of the same name, built-in
+/// ones included). Call it before the env is built; see `docs/extending.md`.
+pub fn register_reward_function(entry: RegistryEntry) {
+    let mut reg = REGISTRY.write().unwrap_or_else(PoisonError::into_inner);
+    reg.retain(|e| e.name != entry.name);
+    let at = reg.partition_point(|e| e.name < entry.name);
+    reg.insert(at, entry);
+}
+
+/// Every registered reward function, sorted by name.
+pub fn reward_functions() -> Vec<RegistryEntry> {
     REGISTRY
-        .binary_search_by(|e| e.name.cmp(name))
+        .read()
+        .unwrap_or_else(PoisonError::into_inner)
+        .clone()
+}
+
+/// Looks up a registered function.
+pub fn lookup(name: &str) -> Option<RegistryEntry> {
+    let reg = REGISTRY.read().unwrap_or_else(PoisonError::into_inner);
+    reg.binary_search_by(|e| e.name.cmp(name))
         .ok()
-        .map(|i| &REGISTRY[i])
+        .map(|i| reg[i])
 }
 
 /// Names of every registered function.
 pub fn function_names() -> Vec<&'static str> {
-    REGISTRY.iter().map(|e| e.name).collect()
+    reward_functions().iter().map(|e| e.name).collect()
 }
 
 /// A reward term as written in YAML (the function's parameters kept as a map until built).

@@ -6,7 +6,7 @@ use nalgebra::{UnitQuaternion, Vector3};
 use serde::Deserialize;
 use serde_json::{Map, Value};
 
-use super::{RewardTerm, mean, positive, typed};
+use super::{RewardTerm, mean, parse_params, positive};
 use crate::context::{AgentStep, StepContext};
 use crate::math::yaw_quat;
 
@@ -171,14 +171,14 @@ impl TrackingTerm {
     ) -> Result<Self, String> {
         let divisor = match kernel {
             Kernel::Sigma => {
-                let v = typed::<SigmaParams>(p)?
+                let v = parse_params::<SigmaParams>(p)?
                     .sigma
                     .unwrap_or(quantity.default_param());
                 positive("sigma", v)?;
                 v
             }
             Kernel::Std => {
-                let v = typed::<StdParams>(p)?
+                let v = parse_params::<StdParams>(p)?
                     .std
                     .unwrap_or(quantity.default_param());
                 positive("std", v)?;

@@ -12,7 +12,7 @@
 use nalgebra::Vector3;
 
 use super::spatial::{Force, Inertia, Motion};
-use super::tree::{Kinematics, Tree};
+use super::tree::{Ancestors, Kinematics, Tree};
 
 /// The joint-space mass matrix M(q) into `m` (row-major, symmetric, ancestor entries only;
 /// the other entries are zeroed).
@@ -36,40 +36,6 @@ pub(crate) fn crba(tree: &Tree, kin: &Kinematics, composite: &mut Vec<Inertia>, 
             m[jj * nv + i] = v;
             j = tree.dof_parent[jj];
         }
-    }
-}
-
-/// The strict ancestors of every DoF, nearest first, flattened (what the factorization walks;
-/// a flat list avoids chasing `Option` parent links in the inner loops).
-#[derive(Clone, Debug, Default)]
-pub(crate) struct Ancestors {
-    off: Vec<usize>,
-    flat: Vec<usize>,
-}
-
-impl Ancestors {
-    pub(crate) fn new(parent: &[Option<usize>]) -> Ancestors {
-        let mut off = vec![0];
-        let mut flat = Vec::new();
-        for p in parent {
-            let mut j = *p;
-            while let Some(jj) = j {
-                flat.push(jj);
-                j = parent[jj];
-            }
-            off.push(flat.len());
-        }
-        Ancestors { off, flat }
-    }
-
-    /// Number of DoFs.
-    pub(crate) fn len(&self) -> usize {
-        self.off.len() - 1
-    }
-
-    /// The ancestors of DoF `i`, nearest first.
-    pub(crate) fn of(&self, i: usize) -> &[usize] {
-        &self.flat[self.off[i]..self.off[i + 1]]
     }
 }
 

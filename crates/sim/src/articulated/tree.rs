@@ -9,7 +9,6 @@
 
 use nalgebra::{Isometry3, Matrix3, UnitQuaternion, Vector3};
 
-use super::dynamics::Ancestors;
 use super::spatial::{Inertia, Motion};
 use crate::spec::ArticulationSpec;
 
@@ -161,5 +160,41 @@ pub(crate) fn integrate(tree: &Tree, root: &mut Isometry3<f64>, q: &mut [f64], v
     }
     for (qj, vj) in q.iter_mut().zip(&v[tree.nroot..]) {
         *qj += h * vj;
+    }
+}
+
+/// The strict ancestors of every DoF, nearest first, flattened (what the factorization walks;
+/// a flat list avoids chasing `Option` parent links in the inner loops).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Ancestors {
+    // The ancestors of DoF i are flat[off[i]..off[i + 1]] (the factorization indexes them
+    // directly).
+    pub(super) off: Vec<usize>,
+    pub(super) flat: Vec<usize>,
+}
+
+impl Ancestors {
+    pub(crate) fn new(parent: &[Option<usize>]) -> Ancestors {
+        let mut off = vec![0];
+        let mut flat = Vec::new();
+        for p in parent {
+            let mut j = *p;
+            while let Some(jj) = j {
+                flat.push(jj);
+                j = parent[jj];
+            }
+            off.push(flat.len());
+        }
+        Ancestors { off, flat }
+    }
+
+    /// Number of DoFs.
+    pub(crate) fn len(&self) -> usize {
+        self.off.len() - 1
+    }
+
+    /// The ancestors of DoF `i`, nearest first.
+    pub(crate) fn of(&self, i: usize) -> &[usize] {
+        &self.flat[self.off[i]..self.off[i + 1]]
     }
 }

@@ -19,7 +19,7 @@ use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
-use crate::learner::{Learner, LearnerKind, LoadedLearner};
+use super::contract::{Learner, LearnerKind, LoadedLearner};
 
 /// Settings of `constant_search` (`learner.constant_search`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -1,0 +1,229 @@
+//! What every retargeting method shares: the method's name, the robot and body context with
+//! its cached shape fits, a prepared clip (validated, with its human contacts), and the
+//! retargeted pair a method returns. The method registry and the built-in methods are in
+//! [`crate::methods`].
+
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+use interplay_human::BodyModel;
+use interplay_human::clip::TwoPersonClip;
+use interplay_human::contact::{ContactDetector, MeshTopology};
+use interplay_robot::{KeypointSet, Robot};
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+use crate::collide::CollisionSet;
+use crate::contact_map::RootOffset;
+use crate::error::{Result, RetargetError};
+use crate::motion_fit::{FitTargets, RobotMotion};
+use crate::shape_fit::{FittedShape, ShapeFitParams, fit_shape};
+use crate::targets::PersonTargets;
+
+type V3 = Vector3<f64>;
+
+/// A retargeting method, by its registered name (`retarget.method`, `--method`).
+///
+/// The four built-in methods are constants; another crate adds one with
+/// [`register_retarget_method`] (see `docs/extending.md`). Only registered methods parse from
+/// files and the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Method(&'static str);
+
+impl Method {
+    /// ExBody direct rotation copy.
+    pub const DIRECT_COPY: Method = Method("direct_copy");
+    /// Single PHC, each robot independently.
+    pub const PHC: Method = Method("phc");
+    /// Single PHC + the interaction constraint, both robots jointly.
+    pub const PHC_IC: Method = Method("phc_ic");
+    /// Harmanoid contact-aware retargeting.
+    pub const HARMANOID: Method = Method("harmanoid");
+
+    /// The built-in methods, in report order.
+    pub const BUILTIN: [Method; 4] = [
+        Method::DIRECT_COPY,
+        Method::PHC,
+        Method::PHC_IC,
+        Method::HARMANOID,
+    ];
+
+    /// The identity of a method named `name` (register it to make it usable).
+    pub const fn new(name: &'static str) -> Method {
+        Method(name)
+    }
+
+    /// The method's name as used on the command line and in files.
+    pub fn name(self) -> &'static str {
+        self.0
+    }
+}
+
+impl std::fmt::Display for Method {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.0)
+    }
+}
+
+impl Serialize for Method {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        s.serialize_str(self.0)
+    }
+}
+
+/// Robot, body model and the shape fits shared by all clips.
+pub struct RetargetContext {
+    /// The robot.
+    pub robot: Robot,
+    /// The body model the clips are expressed in.
+    pub body: Arc<dyn BodyModel + Send + Sync>,
+    /// The robot's collision shapes.
+    pub shapes: CollisionSet,
+    /// The body mesh topology with face part labels.
+    pub topology: MeshTopology,
+    shape_cache: Mutex<HashMap<String, FittedShape>>,
+}
+
+impl RetargetContext {
+    /// A context for `robot` and `body`.
+    pub fn new(robot: Robot, body: Arc<dyn BodyModel + Send + Sync>) -> Self {
+        let shapes = CollisionSet::of_model(&robot.model);
+        let topology = MeshTopology::of_body(body.as_ref());
+        Self {
+            robot,
+            body,
+            shapes,
+            topology,
+            shape_cache: Mutex::new(HashMap::new()),
+        }
+    }
+
+    /// The embedded H1 and the built-in body.
+    pub fn h1_builtin() -> Self {
+        Self::new(
+            Robot::h1(),
+            Arc::new(interplay_human::BuiltinBody::shared().clone()),
+        )
+    }
+
+    /// The shape fit for `params` (computed once per distinct settings).
+    pub fn shape(&self, params: &ShapeFitParams) -> Result<FittedShape> {
+        let key = format!("{params:?}");
+        if let Some(s) = self
+            .shape_cache
+            .lock()
+            .ok()
+            .and_then(|c| c.get(&key).cloned())
+        {
+            return Ok(s);
+        }
+        let fitted = fit_shape(&self.robot, self.body.as_ref(), params)?;
+        if let Ok(mut c) = self.shape_cache.lock() {
+            c.insert(key, fitted.clone());
+        }
+        Ok(fitted)
+    }
+
+    /// The fitted keypoints (the robot ends of the SMPL correspondence pairs).
+    pub fn fit_keypoints(&self) -> KeypointSet {
+        KeypointSet {
+            points: self
+                .robot
+                .resolved()
+                .smpl_pairs
+                .iter()
+                .map(|&(k, _)| self.robot.keypoints().points[k].clone())
+                .collect(),
+        }
+    }
+
+    /// Fit targets from a person's robot-shaped joints.
+    pub fn fit_targets(&self, t: &PersonTargets) -> FitTargets {
+        let pairs = &self.robot.resolved().smpl_pairs;
+        FitTargets {
+            points: t
+                .joints
+                .iter()
+                .map(|j| pairs.iter().map(|&(_, s)| j[s]).collect())
+                .collect(),
+            pelvis: (0..t.len()).map(|f| t.pelvis(f)).collect(),
+            root_rot: t.root_rot.clone(),
+        }
+    }
+
+    /// Detects the human contacts of every frame (face pairs within ε on the humans' own
+    /// shapes).
+    pub fn detect_contacts(&self, clip: &TwoPersonClip, eps: f64) -> Vec<Vec<(u32, u32)>> {
+        let body = self.body.as_ref();
+        let mut det = ContactDetector::new(self.topology.clone(), self.topology.clone(), eps);
+        det.penetration = false;
+        let shaped = [
+            body.shaped(&clip.persons[0].betas),
+            body.shaped(&clip.persons[1].betas),
+        ];
+        (0..clip.num_frames())
+            .map(|t| {
+                let va = body.pose(&shaped[0], &clip.persons[0].frames[t]).vertices;
+                let vb = body.pose(&shaped[1], &clip.persons[1].frames[t]).vertices;
+                det.detect(&va, &vb).pairs
+            })
+            .collect()
+    }
+}
+
+/// A clip prepared for retargeting: validated, with its human contacts.
+#[derive(Debug, Clone)]
+pub struct PreparedClip {
+    /// The clip.
+    pub clip: TwoPersonClip,
+    /// Per frame, the contact face pairs `(face of person 0, face of person 1)`.
+    pub contacts: Vec<Vec<(u32, u32)>>,
+    /// Seconds spent detecting contacts.
+    pub contact_seconds: f64,
+}
+
+impl PreparedClip {
+    /// Validates `clip` and detects its contacts.
+    pub fn new(ctx: &RetargetContext, clip: TwoPersonClip, eps: f64) -> Result<Self> {
+        clip.validate()?;
+        if clip.num_frames() == 0 {
+            return Err(RetargetError::clip(&clip.name, "no frames"));
+        }
+        let start = Instant::now();
+        let contacts = ctx.detect_contacts(&clip, eps);
+        Ok(Self {
+            clip,
+            contacts,
+            contact_seconds: start.elapsed().as_secs_f64(),
+        })
+    }
+}
+
+/// Seconds per stage.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct StageTimes {
+    /// Human contact detection.
+    pub contacts: f64,
+    /// Shape fit(s) (0 when cached).
+    pub shape_fit: f64,
+    /// Root-offset optimisation.
+    pub root_offset: f64,
+    /// Motion fit or direct copy.
+    pub motion: f64,
+}
+
+/// A retargeted pair.
+#[derive(Debug, Clone)]
+pub struct PairResult {
+    /// The method.
+    pub method: Method,
+    /// The two robot motions (`humanoid_0`, `humanoid_1`).
+    pub motions: [RobotMotion; 2],
+    /// The keypoint targets the motions were evaluated against (`T × K` per agent).
+    pub targets: [Vec<Vec<V3>>; 2],
+    /// Harmanoid's root offset of agent 0 (and the contact loss before/after).
+    pub root_offset: Option<(RootOffset, f64, f64)>,
+    /// Stage timings.
+    pub times: StageTimes,
+}

@@ -1,0 +1,150 @@
+//! A reward function and an observation term defined outside the crate, registered at run
+//! time, selected by name in the env config exactly like the built-in ones (`docs/extending.md`).
+
+use std::collections::BTreeMap;
+
+use interplay_core::env::{StepOutput, VecMultiAgentEnv};
+use interplay_envs::bodies::BodySets;
+use interplay_envs::context::StepContext;
+use interplay_envs::obs::{ObsContext, ObsTermSpec, ObservationTerm, register_observation_term};
+use interplay_envs::rewards::{
+    RegistryEntry, RewardGroup, RewardTerm, RewardTermSpec, parse_params, register_reward_function,
+};
+use interplay_envs::scripted::library;
+use interplay_envs::{EnvConfig, EnvsError, InteractionEnv};
+use interplay_robot::Robot;
+use serde::Deserialize;
+use serde_json::json;
+
+/// A reward that pays `value` to every agent on every step.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Constant {
+    value: f64,
+}
+
+impl RewardTerm for Constant {
+    fn compute(&self, _ctx: &StepContext<'_>, out: &mut [f64; 2]) {
+        out.fill(self.value);
+    }
+}
+
+fn register_constant() {
+    register_reward_function(RegistryEntry {
+        name: "test_constant",
+        default_group: RewardGroup::Regularization,
+        build: |params| Ok(Box::new(parse_params::<Constant>(params)?)),
+    });
+}
+
+/// The distance from my root to the partner's first interaction keypoint (m).
+#[derive(Debug)]
+struct PartnerDistance;
+
+impl ObservationTerm for PartnerDistance {
+    fn dim(&self, _sets: &BodySets) -> usize {
+        1
+    }
+    fn write(&self, c: &ObsContext<'_>, out: &mut Vec<f32>) {
+        let keypoint = c.partner.sim.keypoints[c.sets.interaction[0]];
+        let root = c.me.sim.root().translation.vector;
+        out.push((keypoint - root).norm() as f32);
+    }
+}
+
+fn config(rewards: BTreeMap<String, Option<RewardTermSpec>>) -> EnvConfig {
+    let mut cfg = EnvConfig {
+        episode_s: 0.5,
+        rewards,
+        ..EnvConfig::default()
+    };
+    cfg.curriculum.enabled = false;
+    cfg.observations.policy = vec![
+        ObsTermSpec::Name("test_partner_distance".into()),
+        ObsTermSpec::Name("partner_summary".into()),
+    ];
+    cfg
+}
+
+fn build(cfg: &EnvConfig) -> Result<InteractionEnv, EnvsError> {
+    let robot = Robot::h1();
+    let lib = library(&robot).expect("scripted library");
+    InteractionEnv::new(cfg, &robot, &lib, 2)
+}
+
+fn build_error(cfg: &EnvConfig) -> String {
+    match build(cfg) {
+        Ok(_) => panic!("the env should not build"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn terms_from_outside_the_crate_are_selected_by_name() {
+    register_constant();
+    register_observation_term("test_partner_distance", PartnerDistance);
+    let rewards = BTreeMap::from([(
+        "bonus".to_owned(),
+        Some(RewardTermSpec::new(
+            "test_constant",
+            0.5,
+            json!({"value": 3.0}),
+        )),
+    )]);
+    let mut env = build(&config(rewards)).expect("env builds");
+    let table = env.reward_table();
+    assert_eq!(table.len(), 1);
+    assert_eq!(
+        (table[0].1, table[0].3),
+        ("test_constant", RewardGroup::Regularization)
+    );
+    let layout = env.observation_layout();
+    assert_eq!(layout.policy[0], ("test_partner_distance", 1));
+
+    let spec = env.spec().clone();
+    let mut out = StepOutput::new(&spec);
+    env.reset(7, &mut out).expect("reset");
+    let zeros = vec![0.0f32; spec.n_envs * 2 * spec.act_dim()];
+    for _ in 0..5 {
+        env.step(&zeros, &mut out).expect("step");
+        // weight × value, unscaled (regularization group, no dt scaling).
+        assert!(out.rewards.iter().all(|&r| r == 1.5), "{:?}", out.rewards);
+        // The distance equals the norm of partner_summary's first vector (the same point in
+        // my heading frame): an independent path through the built-in term.
+        for row in out.policy_obs.chunks(spec.policy_dim()) {
+            let summary = &row[1..4];
+            let norm = summary.iter().map(|v| v * v).sum::<f32>().sqrt();
+            assert!((row[0] - norm).abs() < 1e-5 * norm.max(1.0), "{row:?}");
+            assert!(row[0] > 0.1, "the robots stand apart");
+        }
+    }
+}
+
+#[test]
+fn an_outside_term_checks_its_parameters_like_a_built_in_one() {
+    register_constant();
+    register_observation_term("test_partner_distance", PartnerDistance);
+    let rewards = BTreeMap::from([(
+        "bonus".to_owned(),
+        Some(RewardTermSpec::new(
+            "test_constant",
+            1.0,
+            json!({"valeu": 3.0}),
+        )),
+    )]);
+    let text = build_error(&config(rewards));
+    assert!(
+        text.contains("rewards.bonus") && text.contains("valeu"),
+        "{text}"
+    );
+
+    let rewards = BTreeMap::from([(
+        "bonus".to_owned(),
+        Some(RewardTermSpec::new("no_such_function", 1.0, json!({}))),
+    )]);
+    let text = build_error(&config(rewards));
+    assert!(
+        text.contains("no_such_function") && text.contains("test_constant"),
+        "the known list names the registered function: {text}"
+    );
+}
