@@ -6,7 +6,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use interplay_experiment::stats::{iqm_bootstrap_ci, mean_ci95};
+use interplay_report::stats::{iqm_bootstrap_ci, mean_ci95};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{BenchmarkError, Result};

@@ -3,10 +3,10 @@
 use std::path::Path;
 
 use anyhow::Context;
-use interplay_experiment::report::{ReportSpec, write_plots, write_report};
 use interplay_experiment::run::{OpenRun, clamp_threads, run_dir_for};
 use interplay_experiment::train::train_run;
 use interplay_experiment::{GridOptions, load_grid, run_grid};
+use interplay_report::{ReportSpec, write_plots, write_report};
 
 /// Trains one experiment (or, with `resume`, continues a killed run); returns where the run
 /// went and its final evaluation. `resume`: `Some(None)` (a bare `--resume`) resumes the run

@@ -40,7 +40,7 @@ pub struct GridSpec {
     pub set: Vec<String>,
     /// How `interplay report` lays out the results table.
     #[serde(default)]
-    pub report: crate::report::ReportSpec,
+    pub report: interplay_report::ReportSpec,
 }
 
 /// One grid cell: an experiment file with overrides and one seed.

@@ -16,11 +16,8 @@ pub mod data;
 pub mod eval;
 pub mod grid;
 pub mod learner;
-pub mod plot;
-pub mod report;
 pub mod run;
 mod schema;
-pub mod stats;
 pub mod train;
 
 pub use grid::{Cell, Grid, GridSpec, load_grid};

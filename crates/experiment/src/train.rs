@@ -150,7 +150,7 @@ pub fn train_experiment_with(
         &run_dir.join("eval.json"),
         &eval_json(Some(&before), &after, run_dir),
     )?;
-    let report = crate::report::write_run_report(run_dir, &exp.experiment.name)
+    let report = interplay_report::write_run_report(run_dir, &exp.experiment.name)
         .map_err(|e| format!("cannot write the report in {}: {e}", run_dir.display()))?;
     Ok(json!({
         "learner": exp.experiment.learner.name,

@@ -4,9 +4,9 @@
 
 use std::path::{Path, PathBuf};
 
-use interplay_experiment::report::write_report;
 use interplay_experiment::train::TrainRunner;
 use interplay_experiment::{GridOptions, load_grid, run_grid};
+use interplay_report::write_report;
 
 fn grid_file(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../experiments/grids/{name}.yaml"))

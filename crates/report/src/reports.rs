@@ -1,5 +1,6 @@
-//! Result tables from a grid run: one row per experiment × axis values, one column
-//! per metric, mean ± 95 % CI over seeds (plus IQM with bootstrap intervals in the CSV).
+//! Result tables from a grid run (one row per experiment × axis values, one column per
+//! metric, mean ± 95 % CI over seeds, plus IQM with bootstrap intervals in the CSV), the grid's
+//! curves and success bars, and the report of one trained run.
 
 use std::collections::BTreeMap;
 use std::path::Path;
