@@ -29,12 +29,21 @@ impl RewardTerm for Constant {
     }
 }
 
-fn register_constant() {
+fn register() {
     register_reward_function(RegistryEntry {
         name: "test_constant",
         default_group: RewardGroup::Regularization,
         build: |params| Ok(Box::new(parse_params::<Constant>(params)?)),
     });
+    register_observation_term("test_partner_distance", PartnerDistance);
+}
+
+/// One reward term `bonus`.
+fn bonus(function: &str, weight: f64, params: serde_json::Value) -> EnvConfig {
+    config(BTreeMap::from([(
+        "bonus".to_owned(),
+        Some(RewardTermSpec::new(function, weight, params)),
+    )]))
 }
 
 /// The distance from my root to the partner's first interaction keypoint (m).
@@ -81,17 +90,8 @@ fn build_error(cfg: &EnvConfig) -> String {
 
 #[test]
 fn terms_from_outside_the_crate_are_selected_by_name() {
-    register_constant();
-    register_observation_term("test_partner_distance", PartnerDistance);
-    let rewards = BTreeMap::from([(
-        "bonus".to_owned(),
-        Some(RewardTermSpec::new(
-            "test_constant",
-            0.5,
-            json!({"value": 3.0}),
-        )),
-    )]);
-    let mut env = build(&config(rewards)).expect("env builds");
+    register();
+    let mut env = build(&bonus("test_constant", 0.5, json!({"value": 3.0}))).expect("env builds");
     let table = env.reward_table();
     assert_eq!(table.len(), 1);
     assert_eq!(
@@ -122,27 +122,14 @@ fn terms_from_outside_the_crate_are_selected_by_name() {
 
 #[test]
 fn an_outside_term_checks_its_parameters_like_a_built_in_one() {
-    register_constant();
-    register_observation_term("test_partner_distance", PartnerDistance);
-    let rewards = BTreeMap::from([(
-        "bonus".to_owned(),
-        Some(RewardTermSpec::new(
-            "test_constant",
-            1.0,
-            json!({"valeu": 3.0}),
-        )),
-    )]);
-    let text = build_error(&config(rewards));
+    register();
+    let text = build_error(&bonus("test_constant", 1.0, json!({"valeu": 3.0})));
     assert!(
         text.contains("rewards.bonus") && text.contains("valeu"),
         "{text}"
     );
 
-    let rewards = BTreeMap::from([(
-        "bonus".to_owned(),
-        Some(RewardTermSpec::new("no_such_function", 1.0, json!({}))),
-    )]);
-    let text = build_error(&config(rewards));
+    let text = build_error(&bonus("no_such_function", 1.0, json!({})));
     assert!(
         text.contains("no_such_function") && text.contains("test_constant"),
         "the known list names the registered function: {text}"
