@@ -196,18 +196,6 @@ pub struct PerGroup<T> {
 }
 
 impl<T> PerGroup<T> {
-    /// The same value for every group.
-    pub fn splat(value: T) -> Self
-    where
-        T: Clone,
-    {
-        PerGroup {
-            policy: value.clone(),
-            critic: value.clone(),
-            state: value,
-        }
-    }
-
     /// The group's value.
     pub fn get(&self, group: ObsGroup) -> &T {
         match group {
