@@ -244,7 +244,8 @@ enum RobotCommand {
     },
 }
 
-/// A failure with its exit code.
+/// A failure with its exit code: 2 for input errors (a bad file, key or value: fix the input
+/// and run again), 1 for runtime errors (the run itself failed).
 struct Failure {
     code: u8,
     error: anyhow::Error,
@@ -254,6 +255,13 @@ impl Failure {
     fn input(error: impl Into<anyhow::Error>) -> Self {
         Self {
             code: 2,
+            error: error.into(),
+        }
+    }
+
+    fn runtime(error: impl Into<anyhow::Error>) -> Self {
+        Self {
+            code: 1,
             error: error.into(),
         }
     }
@@ -418,8 +426,7 @@ fn run(cli: Cli) -> Result<String, Failure> {
                 run_id.as_deref(),
                 resume.as_ref().map(Option::as_deref),
                 force,
-            )
-            .map_err(Failure::input)?;
+            )?;
             printed.push_str(&text);
         }
         Command::Eval {

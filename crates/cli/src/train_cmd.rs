@@ -1,25 +1,77 @@
 //! `interplay train`, `interplay grid` and `interplay report`.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use anyhow::Context;
-use interplay_experiment::run::{OpenRun, clamp_threads, run_dir_for};
+use interplay_experiment::run::{OpenRun, RunDirError, RunnerError, clamp_threads, run_dir_for};
 use interplay_experiment::train::train_run;
-use interplay_experiment::{GridOptions, load_grid, run_grid};
+use interplay_experiment::{ExperimentError, GridOptions, LoadedExperiment, load_grid, run_grid};
+
+use crate::Failure;
 use interplay_report::{ReportSpec, write_plots, write_report};
 
 /// Trains one experiment (or, with `resume`, continues a killed run); returns where the run
 /// went and its final evaluation. `resume`: `Some(None)` (a bare `--resume`) resumes the run
 /// directory of `file` and `run_id`; `Some(Some(dir))` resumes `dir` from its own
 /// `config.resolved.yaml` (`file` optional).
-pub fn train(
+///
+/// An unusable experiment or run directory is an input error (exit 2), whenever it is found;
+/// a run that fails once started (non-finite values, a file that cannot be written, the
+/// benchmark protocol) is a runtime error (exit 1).
+pub(crate) fn train(
     file: Option<&Path>,
     overrides: &[String],
     run_id: Option<&str>,
     resume: Option<Option<&Path>>,
     force: bool,
-) -> anyhow::Result<String> {
-    let (exp, dir) = match (file, resume) {
+) -> Result<String, Failure> {
+    let (exp, dir) = experiment_and_dir(file, overrides, run_id, resume).map_err(Failure::input)?;
+    // A benchmark task file trains on its train split and ends with the task's protocol.
+    let task = interplay_benchmark::runner::as_task(&exp).map_err(Failure::input)?;
+    let exp = task.as_ref().map_or(exp, |t| t.train.clone());
+    let how = OpenRun {
+        resume: resume.is_some(),
+        force,
+    };
+    let progress = std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(clamp_threads(exp.experiment.run.threads))
+        .build()
+        .map_err(Failure::runtime)?;
+    // The experiment validated above; only now is the run directory touched.
+    let (mut summary, _lock) = pool
+        .install(|| train_run(&exp, &dir, how, progress))
+        .map_err(runner_failure)?;
+    if let Some(t) = &task {
+        let result = pool
+            .install(|| interplay_benchmark::runner::evaluate_run(t, &dir))
+            .map_err(Failure::runtime)?;
+        if let Some(obj) = summary.as_object_mut() {
+            let all = serde_json::to_value(&result.report.all).map_err(Failure::runtime)?;
+            obj.insert("benchmark".into(), all);
+        }
+    }
+    // The run's report (before/after table, per category) after the summary.
+    let report = summary
+        .get("report")
+        .and_then(serde_json::Value::as_str)
+        .and_then(|p| std::fs::read_to_string(p).ok())
+        .unwrap_or_default();
+    let summary = serde_json::to_string_pretty(&summary).map_err(Failure::runtime)?;
+    Ok(format!(
+        "run directory: {}\n{summary}\n\n{report}",
+        dir.display()
+    ))
+}
+
+/// The experiment to train and its run directory.
+fn experiment_and_dir(
+    file: Option<&Path>,
+    overrides: &[String],
+    run_id: Option<&str>,
+    resume: Option<Option<&Path>>,
+) -> anyhow::Result<(LoadedExperiment, PathBuf)> {
+    match (file, resume) {
         (_, Some(Some(d))) => {
             let cfg = d.join("config.resolved.yaml");
             if !cfg.is_file() {
@@ -32,50 +84,28 @@ pub fn train(
                 Some(f) => interplay_experiment::load(f, overrides)?,
                 None => interplay_experiment::load(&cfg, overrides)?,
             };
-            (exp, d.to_owned())
+            Ok((exp, d.to_owned()))
         }
         (Some(f), _) => {
             let exp = interplay_experiment::load(f, overrides)?;
             let dir = run_dir_for(&exp, run_id)?;
-            (exp, dir)
+            Ok((exp, dir))
         }
         (None, _) => anyhow::bail!("give an experiment YAML, or --resume <run-dir>"),
-    };
-    // A benchmark task file trains on its train split and ends with the task's protocol.
-    let task = interplay_benchmark::runner::as_task(&exp)?;
-    let exp = task.as_ref().map_or(exp, |t| t.train.clone());
-    let how = OpenRun {
-        resume: resume.is_some(),
-        force,
-    };
-    let progress = std::io::IsTerminal::is_terminal(&std::io::stderr());
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(clamp_threads(exp.experiment.run.threads))
-        .build()?;
-    // The experiment validated above; only now is the run directory touched.
-    let (mut summary, _lock) = pool
-        .install(|| train_run(&exp, &dir, how, progress))
-        .map_err(|e| anyhow::anyhow!("{e}"))?;
-    if let Some(t) = &task {
-        let result = pool.install(|| interplay_benchmark::runner::evaluate_run(t, &dir))?;
-        if let Some(obj) = summary.as_object_mut() {
-            obj.insert(
-                "benchmark".into(),
-                serde_json::to_value(&result.report.all)?,
-            );
-        }
     }
-    // The run's report (before/after table, per category) after the summary.
-    let report = summary
-        .get("report")
-        .and_then(serde_json::Value::as_str)
-        .and_then(|p| std::fs::read_to_string(p).ok())
-        .unwrap_or_default();
-    Ok(format!(
-        "run directory: {}\n{}\n\n{report}",
-        dir.display(),
-        serde_json::to_string_pretty(&summary)?
-    ))
+}
+
+/// A failed run, classified: its experiment or run directory being unusable is an input
+/// error; anything else happened while the run ran.
+fn runner_failure(error: RunnerError) -> Failure {
+    let input = error.downcast_ref::<ExperimentError>().is_some()
+        || error.downcast_ref::<RunDirError>().is_some();
+    let error = anyhow::anyhow!("{error}");
+    if input {
+        Failure::input(error)
+    } else {
+        Failure::runtime(error)
+    }
 }
 
 /// What `interplay grid` prints, and how many cells failed (dry run: were invalid).

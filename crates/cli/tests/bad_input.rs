@@ -440,6 +440,26 @@ fn tiny_train(out: &Path, extra: &[&str]) -> (i32, String, String) {
 }
 
 #[test]
+fn a_run_that_fails_once_started_exits_1_and_says_why() {
+    // The experiment is valid, so this is not an input error: a learning rate of 1e30 makes
+    // the first update's loss non-finite, and the run stops there.
+    let dir = tempfile::tempdir().expect("tmp");
+    let out = dir.path().join("runs");
+    let (code, stdout, stderr) = tiny_train(&out, &["--set", "algo.learning_rate=1.0e30"]);
+    assert_eq!(code, 1, "{stdout}\n{stderr}");
+    assert!(stderr.contains("non-finite"), "{stderr}");
+    let status = std::fs::read_to_string(out.join("scripted/seed0/status.json")).expect("status");
+    assert!(
+        status.contains("failed"),
+        "the run directory records the failure: {status}"
+    );
+    // The same command again meets a run directory that holds a run: an input error.
+    let (code, _, stderr) = tiny_train(&out, &["--set", "algo.learning_rate=1.0e30"]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("--resume"), "{stderr}");
+}
+
+#[test]
 fn runs_are_never_overwritten_or_shared() {
     let dir = tempfile::tempdir().expect("tmp");
     let out = dir.path().join("runs");
