@@ -51,5 +51,6 @@ pub mod terminations;
 pub use config::{ClipSelection, EnvConfig};
 pub use env::InteractionEnv;
 pub use error::{EnvsError, Result};
+pub use interplay_robot::RobotMotion;
 pub use metrics::{AgentOutcome, EpisodeOutcome, EpisodeRecord, EvalReport, EvalSummary};
-pub use reference::{BodyFrame, ReferenceMotion, ReferencePair, ReferenceTrack};
+pub use reference::{BodyFrame, ReferencePair, ReferenceTrack};

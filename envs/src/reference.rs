@@ -1,6 +1,6 @@
 //! Reference motions: the env's input type and its control-rate, forward-kinematics view.
 //!
-//! A [`ReferencePair`] holds one [`ReferenceMotion`] per agent at a source frame rate: root
+//! A [`ReferencePair`] holds one [`RobotMotion`] per agent at a source frame rate: root
 //! pose, joint positions (robot `q` order) and per-link contact masks (model link order). The
 //! env resamples it to the control rate and runs forward kinematics once at load time
 //! ([`ReferenceTrack`]): every control frame then has link poses, link and keypoint velocities
@@ -8,26 +8,12 @@
 //!
 //! Rotations are nalgebra `UnitQuaternion<f64>` (i, j, k, w storage); files store w, x, y, z.
 
-use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Translation3, Vector3};
 
-use interplay_robot::Robot;
+use interplay_robot::{Robot, RobotMotion};
 
 use crate::error::{EnvsError, Result};
 use crate::math::angular_velocity;
-
-/// One robot's reference motion at `fps` frames per second.
-#[derive(Clone, Debug, PartialEq, Default)]
-pub struct ReferenceMotion {
-    /// Root (pelvis) world positions (m), one per frame.
-    pub root_pos: Vec<Vector3<f64>>,
-    /// Root world orientations, one per frame.
-    pub root_rot: Vec<UnitQuaternion<f64>>,
-    /// Joint positions (rad), `frames × dof`, robot `q` order.
-    pub joint_pos: Vec<Vec<f64>>,
-    /// Reference contact mask, `frames × links` (model link order); `true` = the link is meant
-    /// to touch the partner.
-    pub contact: Vec<Vec<bool>>,
-}
 
 /// A synchronised pair of reference motions (`humanoid_0`, `humanoid_1`).
 #[derive(Clone, Debug, PartialEq)]
@@ -38,8 +24,8 @@ pub struct ReferencePair {
     pub category: String,
     /// Source frame rate (Hz).
     pub fps: f64,
-    /// Agent 0 and agent 1.
-    pub agents: [ReferenceMotion; 2],
+    /// Agent 0 and agent 1, each with its contact mask (`frames × links`).
+    pub agents: [RobotMotion; 2],
 }
 
 /// The kinematic state of one robot at one instant (simulated or reference), world frame.
@@ -111,7 +97,7 @@ impl ReferenceTrack {
             let mut qs = Vec::with_capacity(n);
             for k in 0..n {
                 let s = (k as f64 * dt * pair.fps).min((src_frames - 1) as f64);
-                let (root, q, mask) = motion.sample(s);
+                let (root, q, mask) = sample(motion, s, robot.model.dof());
                 roots.push(root);
                 qs.push(q);
                 contact[a].push(mask);
@@ -128,28 +114,23 @@ impl ReferenceTrack {
     }
 }
 
-impl ReferenceMotion {
-    /// Number of frames.
-    pub fn frames(&self) -> usize {
-        self.root_pos.len()
-    }
-
-    /// Interpolated root pose, joints and nearest contact mask at fractional frame `s`.
-    fn sample(&self, s: f64) -> (Isometry3<f64>, Vec<f64>, Vec<bool>) {
-        let last = self.frames() - 1;
-        let i0 = (s.floor() as usize).min(last);
-        let i1 = (i0 + 1).min(last);
-        let u = s - i0 as f64;
-        let pos = self.root_pos[i0].lerp(&self.root_pos[i1], u);
-        let rot = self.root_rot[i0].slerp(&self.root_rot[i1], u);
-        let q = self.joint_pos[i0]
-            .iter()
-            .zip(&self.joint_pos[i1])
-            .map(|(a, b)| a + (b - a) * u)
-            .collect();
-        let mask = self.contact[if u < 0.5 { i0 } else { i1 }].clone();
-        (Isometry3::from_parts(Translation3::from(pos), rot), q, mask)
-    }
+/// The interpolated root pose and joints and the nearest contact mask of `motion` at
+/// fractional frame `s`.
+fn sample(motion: &RobotMotion, s: f64, dof: usize) -> (Isometry3<f64>, Vec<f64>, Vec<bool>) {
+    let last = motion.frames() - 1;
+    let i0 = (s.floor() as usize).min(last);
+    let i1 = (i0 + 1).min(last);
+    let u = s - i0 as f64;
+    let pos = motion.root_pos[i0].lerp(&motion.root_pos[i1], u);
+    let rot = motion.root_rot[i0].slerp(&motion.root_rot[i1], u);
+    let q = motion
+        .q_at(i0, dof)
+        .iter()
+        .zip(motion.q_at(i1, dof))
+        .map(|(a, b)| a + (b - a) * u)
+        .collect();
+    let mask = motion.contact[if u < 0.5 { i0 } else { i1 }].clone();
+    (Isometry3::from_parts(Translation3::from(pos), rot), q, mask)
 }
 
 impl ReferencePair {
@@ -168,22 +149,23 @@ impl ReferencePair {
             let lens = [
                 ("root_pos", m.root_pos.len()),
                 ("root_rot", m.root_rot.len()),
-                ("joint_pos", m.joint_pos.len()),
                 ("contact", m.contact.len()),
             ];
             if let Some((what, len)) = lens.iter().find(|(_, l)| *l != t) {
                 return bad(format!("agent {a}: {what} has {len} frames, expected {t}"));
             }
-            for (f, q) in m.joint_pos.iter().enumerate() {
-                if q.len() != dof {
-                    return bad(format!(
-                        "agent {a}: joint_pos[{f}] has {} values, expected {dof}",
-                        q.len()
-                    ));
-                }
-                if let Some(j) = q.iter().position(|v| !v.is_finite()) {
-                    return bad(format!("agent {a}: joint_pos[{f}][{j}] is not finite"));
-                }
+            if m.q.len() != t * dof {
+                return bad(format!(
+                    "agent {a}: {} joint values, expected {t} frames × {dof} joints",
+                    m.q.len()
+                ));
+            }
+            if let Some(i) = m.q.iter().position(|v| !v.is_finite()) {
+                return bad(format!(
+                    "agent {a}: joint {} of frame {} is not finite",
+                    i % dof,
+                    i / dof
+                ));
             }
             if let Some(f) = m.contact.iter().position(|c| c.len() != links) {
                 return bad(format!(

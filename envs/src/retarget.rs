@@ -3,7 +3,7 @@
 use interplay_retarget::PairResult;
 
 use crate::error::{EnvsError, Result};
-use crate::reference::{ReferenceMotion, ReferencePair};
+use crate::reference::ReferencePair;
 
 impl ReferencePair {
     /// A pair from a retargeted result: its two robot motions (`dof` joints per frame, robot
@@ -17,8 +17,8 @@ impl ReferencePair {
         masks: [Vec<Vec<bool>>; 2],
         dof: usize,
     ) -> Result<Self> {
-        let mut agents: [ReferenceMotion; 2] = Default::default();
-        for (a, (motion, mask)) in result.motions.iter().zip(masks).enumerate() {
+        let mut agents = result.motions.clone();
+        for (a, (motion, mask)) in agents.iter_mut().zip(masks).enumerate() {
             let t = motion.frames();
             if dof == 0 || motion.q.len() != t * dof {
                 return Err(EnvsError::reference(
@@ -29,12 +29,7 @@ impl ReferencePair {
                     ),
                 ));
             }
-            agents[a] = ReferenceMotion {
-                root_pos: motion.root_pos.clone(),
-                root_rot: motion.root_rot.clone(),
-                joint_pos: motion.q.chunks(dof).map(<[f64]>::to_vec).collect(),
-                contact: mask,
-            };
+            motion.contact = mask;
         }
         Ok(ReferencePair {
             name: name.into(),

@@ -17,7 +17,8 @@ use interplay_sim::ArticulationSpec;
 use interplay_sim::scenes::standing_height;
 
 use crate::error::Result;
-use crate::reference::{ReferenceMotion, ReferencePair};
+use crate::reference::ReferencePair;
+use interplay_robot::RobotMotion;
 
 /// Hand-keypoint distance (m) under which the scripted references mark a contact.
 pub const CONTACT_DISTANCE: f64 = 0.12;
@@ -88,7 +89,7 @@ pub fn scripted_pair(robot: &Robot, o: &ScriptOptions) -> Result<ReferencePair> 
             ))
         })
         .collect();
-    let mut agents: [ReferenceMotion; 2] = Default::default();
+    let mut agents: [RobotMotion; 2] = Default::default();
     for (a, agent) in agents.iter_mut().enumerate() {
         let (x, yaw) = if a == 0 {
             (-o.distance / 2.0, 0.0)
@@ -109,7 +110,7 @@ pub fn scripted_pair(robot: &Robot, o: &ScriptOptions) -> Result<ReferencePair> 
             let z = standing_height(&spec, &q, 0.0);
             agent.root_pos.push(Vector3::new(x, 0.0, z));
             agent.root_rot.push(rot);
-            agent.joint_pos.push(q);
+            agent.q.extend(q);
         }
     }
     let contact = hand_contacts(robot, &agents)?;
@@ -130,7 +131,7 @@ fn reach_profile(u: f64) -> f64 {
 }
 
 /// Contact masks from hand-keypoint proximity.
-fn hand_contacts(robot: &Robot, agents: &[ReferenceMotion; 2]) -> Result<[Vec<Vec<bool>>; 2]> {
+fn hand_contacts(robot: &Robot, agents: &[RobotMotion; 2]) -> Result<[Vec<Vec<bool>>; 2]> {
     let kps = robot.keypoints();
     let hands: Vec<usize> = ["left_hand_link", "right_hand_link"]
         .iter()
@@ -150,7 +151,7 @@ fn hand_contacts(robot: &Robot, agents: &[ReferenceMotion; 2]) -> Result<[Vec<Ve
                 Translation3::from(agent.root_pos[f]),
                 agent.root_rot[f],
             );
-            pts.push(kps.positions(&robot.model.fk(&root, &agent.joint_pos[f])?)?);
+            pts.push(kps.positions(&robot.model.fk(&root, agent.q_at(f, robot.model.dof()))?)?);
         }
         for &h0 in &hands {
             for &h1 in &hands {

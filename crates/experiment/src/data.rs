@@ -14,7 +14,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use interplay_envs::obs::ObsTermSpec;
 use interplay_envs::sampling::{ClipOrder, PhaseSampling};
-use interplay_envs::{EnvConfig, InteractionEnv, ReferenceMotion, ReferencePair};
+use interplay_envs::{EnvConfig, InteractionEnv, ReferencePair, RobotMotion};
 use interplay_human::BodyModel;
 use interplay_human::clip::TwoPersonClip;
 use interplay_human::npz::NpzIn;
@@ -293,14 +293,12 @@ pub fn read_reference(
     let pos: Vec<f64> = pos.iter().copied().collect();
     let rot: Vec<f64> = rot.iter().copied().collect();
     let mask: Vec<f64> = mask.iter().copied().collect();
-    let agent = |a: usize| ReferenceMotion {
+    let agent = |a: usize| RobotMotion {
         root_pos: (0..t)
             .map(|f| Vector3::from_column_slice(&pos[(a * t + f) * 3..][..3]))
             .collect(),
         root_rot: (0..t).map(|f| wxyz(&rot[(a * t + f) * 4..][..4])).collect(),
-        joint_pos: (0..t)
-            .map(|f| q[(a * t + f) * dof..][..dof].to_vec())
-            .collect(),
+        q: q[a * t * dof..(a + 1) * t * dof].to_vec(),
         contact: (0..t)
             .map(|f| {
                 mask[(a * t + f) * links..][..links]

@@ -56,8 +56,8 @@ fn library_clips_retarget_into_reference_pairs_and_the_cache_is_reused() {
     for p in &pairs {
         assert_eq!(p.fps, 30.0);
         for a in &p.agents {
-            assert_eq!(a.joint_pos.len(), 12);
-            assert_eq!(a.joint_pos[0].len(), robot.model.dof());
+            assert_eq!(a.frames(), 12);
+            assert_eq!(a.q.len(), 12 * robot.model.dof());
             assert_eq!(a.contact[0].len(), robot.model.links.len());
         }
     }
@@ -75,7 +75,7 @@ fn library_clips_retarget_into_reference_pairs_and_the_cache_is_reused() {
     // Another method is another cache entry.
     let other = load(&f, &["retarget.method=direct_copy".into()]).unwrap();
     let copied = references(&other, &robot).unwrap();
-    assert_ne!(copied[0].agents[0].joint_pos, pairs[0].agents[0].joint_pos);
+    assert_ne!(copied[0].agents[0].q, pairs[0].agents[0].q);
     assert_eq!(cache_files(&dir.path().join("cache")).len(), 8);
 }
 

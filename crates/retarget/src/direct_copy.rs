@@ -54,11 +54,7 @@ pub fn direct_copy(
     let rest = body.rest_joints(&person.betas);
     let rest_aligned = global_rotations(body, &rest, &rest_modifier());
     let mut q = vec![0.0; dof];
-    let mut out = RobotMotion {
-        root_pos: Vec::new(),
-        root_rot: Vec::new(),
-        q: Vec::new(),
-    };
+    let mut out = RobotMotion::default();
     for frame in &person.frames {
         let g = global_rotations(body, &rest, &frame.rotations());
         let delta = |j: usize| g[j] * rest_aligned[j].transpose();

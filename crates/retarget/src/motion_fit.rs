@@ -117,45 +117,19 @@ impl FitTargets {
     }
 }
 
-/// A robot motion: root pose and joint angles per frame.
-#[derive(Debug, Clone, PartialEq)]
-pub struct RobotMotion {
-    /// Root (pelvis) positions, world.
-    pub root_pos: Vec<V3>,
-    /// Root orientations, world (nalgebra quaternion; written `w, x, y, z` to files).
-    pub root_rot: Vec<UnitQuaternion<f64>>,
-    /// Joint angles, `frames × dof`, row-major, model `q` order.
-    pub q: Vec<f64>,
-}
+pub use interplay_robot::RobotMotion;
 
-impl RobotMotion {
-    /// Number of frames.
-    pub fn frames(&self) -> usize {
-        self.root_pos.len()
+/// Lowers the whole motion so the lowest collision point at frame 0 is at z = 0.
+pub fn ground(motion: &mut RobotMotion, model: &RobotModel, shapes: &CollisionSet) -> Result<()> {
+    if motion.frames() == 0 {
+        return Ok(());
     }
-
-    /// Root pose of frame `t`.
-    pub fn root(&self, t: usize) -> Isometry3<f64> {
-        Isometry3::from_parts(Translation3::from(self.root_pos[t]), self.root_rot[t])
+    let poses = model.fk(&motion.root(0), motion.q_at(0, model.dof()))?;
+    let low = shapes.lowest_z(&poses);
+    for p in &mut motion.root_pos {
+        p.z -= low;
     }
-
-    /// Joint angles of frame `t` (`dof` entries).
-    pub fn q_at(&self, t: usize, dof: usize) -> &[f64] {
-        &self.q[t * dof..(t + 1) * dof]
-    }
-
-    /// Lowers the whole motion so the lowest collision point at frame 0 is at z = 0.
-    pub fn ground(&mut self, model: &RobotModel, shapes: &CollisionSet) -> Result<()> {
-        if self.frames() == 0 {
-            return Ok(());
-        }
-        let poses = model.fk(&self.root(0), self.q_at(0, model.dof()))?;
-        let low = shapes.lowest_z(&poses);
-        for p in &mut self.root_pos {
-            p.z -= low;
-        }
-        Ok(())
-    }
+    Ok(())
 }
 
 /// One robot's fit problem: robot, fitted keypoints and targets.
@@ -336,6 +310,7 @@ impl<'a> FitProblem<'a> {
             root_pos: roots.iter().map(|r| r.translation.vector).collect(),
             root_rot: roots.iter().map(|r| r.rotation).collect(),
             q: x[..l.frames * l.dof].to_vec(),
+            contact: Vec::new(),
         }
     }
 }
@@ -479,7 +454,11 @@ pub fn fit_motions(
     for (p, x) in problems.iter().zip(&xs) {
         let mut m = p.motion(x);
         if params.ground {
-            m.ground(&p.robot.model, &CollisionSet::of_model(&p.robot.model))?;
+            ground(
+                &mut m,
+                &p.robot.model,
+                &CollisionSet::of_model(&p.robot.model),
+            )?;
         }
         out.push(m);
     }
@@ -538,6 +517,7 @@ pub(crate) mod tests {
             root_pos: roots.iter().map(|r| r.translation.vector).collect(),
             root_rot: roots.iter().map(|r| r.rotation).collect(),
             q,
+            contact: Vec::new(),
         };
         let targets = FitTargets {
             points,
@@ -638,6 +618,7 @@ pub(crate) mod tests {
             root_pos: vec![V3::new(0.0, 0.0, 1.0); frames],
             root_rot: vec![UnitQuaternion::identity(); frames],
             q,
+            contact: Vec::new(),
         };
         let keypoints = KeypointSet {
             points: robot

@@ -12,7 +12,7 @@ use crate::context::{Method, PreparedClip, RetargetContext, StageTimes};
 use crate::error::{Result, RetargetError};
 use crate::methods::{RetargetParams, retargeter};
 use crate::quality::{QualityReport, evaluate};
-use crate::reference::{AgentReference, write_pair_npz};
+use crate::reference::write_pair_npz;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use interplay_human::clip::TwoPersonClip;
 use rayon::prelude::*;
@@ -161,11 +161,10 @@ pub fn run_one(
         &part_links(&ctx.robot)?,
         model.links.len(),
     );
-    let [m0, m1] = masks;
-    let agents = [
-        AgentReference::new(&ctx.robot, &result.motions[0], m0)?,
-        AgentReference::new(&ctx.robot, &result.motions[1], m1)?,
-    ];
+    let mut motions = result.motions.clone();
+    for (motion, mask) in motions.iter_mut().zip(masks) {
+        motion.contact = mask;
+    }
     let provenance = serde_json::json!({
         "method": method.name(),
         "params": params,
@@ -183,7 +182,7 @@ pub fn run_one(
         message: e.to_string(),
     })?;
     let npz = dir.join(format!("{}.npz", method.name()));
-    write_pair_npz(&npz, &ctx.robot, clip.clip.fps, &agents, &provenance)?;
+    write_pair_npz(&npz, &ctx.robot, clip.clip.fps, &motions, &provenance)?;
     let rec = CacheRecord {
         input_hash: hash.to_string(),
         report: report.clone(),

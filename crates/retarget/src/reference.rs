@@ -60,22 +60,17 @@ pub fn fd_angular(q: &[UnitQuaternion<f64>], fps: f64) -> Vec<V3> {
         .collect()
 }
 
-/// One agent's reference motion with everything the npz holds.
-#[derive(Debug, Clone)]
-pub struct AgentReference {
-    /// Joint angles `T × J`.
-    pub joint_pos: Vec<f64>,
+/// One agent's motion with what forward kinematics adds for the npz: link poses and keypoints.
+struct Kinematics {
     /// Link poses per frame.
-    pub body: Vec<Vec<Isometry3<f64>>>,
+    body: Vec<Vec<Isometry3<f64>>>,
     /// Keypoints per frame.
-    pub keypoints: Vec<Vec<V3>>,
-    /// Contact mask per frame and link.
-    pub contact_mask: Vec<Vec<bool>>,
+    keypoints: Vec<Vec<V3>>,
 }
 
-impl AgentReference {
+impl Kinematics {
     /// Runs FK over `motion`.
-    pub fn new(robot: &Robot, motion: &RobotMotion, contact_mask: Vec<Vec<bool>>) -> Result<Self> {
+    fn of(robot: &Robot, motion: &RobotMotion) -> Result<Self> {
         let model = &robot.model;
         let dof = model.dof();
         let mut body = Vec::with_capacity(motion.frames());
@@ -85,26 +80,26 @@ impl AgentReference {
             keypoints.push(robot.keypoints().positions(&poses)?);
             body.push(poses);
         }
-        Ok(Self {
-            joint_pos: motion.q.clone(),
-            body,
-            keypoints,
-            contact_mask,
-        })
+        Ok(Self { body, keypoints })
     }
 }
 
-/// Writes a pair's reference npz (schema in the module docs).
+/// Writes a pair's reference npz (schema in the module docs): the two motions, with their
+/// contact masks, and what forward kinematics and finite differences give.
 pub fn write_pair_npz(
     path: &Path,
     robot: &Robot,
     fps: f64,
-    agents: &[AgentReference; 2],
+    motions: &[RobotMotion; 2],
     provenance: &serde_json::Value,
 ) -> Result<()> {
     let model = &robot.model;
+    let kinematics = [
+        Kinematics::of(robot, &motions[0])?,
+        Kinematics::of(robot, &motions[1])?,
+    ];
     let (t, j, l, k) = (
-        agents[0].body.len(),
+        motions[0].frames(),
         model.dof(),
         model.links.len(),
         robot.keypoints().len(),
@@ -122,13 +117,13 @@ pub fn write_pair_npz(
     out.utf8("provenance", &provenance.to_string());
     let mut cols: [Vec<f64>; 9] = Default::default();
     let mut mask = Vec::new();
-    for a in agents {
-        let qs: Vec<[f64; 1]> = a.joint_pos.iter().map(|&q| [q]).collect();
+    for (motion, a) in motions.iter().zip(&kinematics) {
+        let qs: Vec<[f64; 1]> = motion.q.iter().map(|&q| [q]).collect();
         let per_joint: Vec<Vec<[f64; 1]>> = (0..j)
             .map(|jj| (0..t).map(|tt| qs[tt * j + jj]).collect())
             .collect();
         let vel: Vec<Vec<[f64; 1]>> = per_joint.iter().map(|s| fd_linear(s, fps)).collect();
-        cols[0].extend_from_slice(&a.joint_pos);
+        cols[0].extend_from_slice(&motion.q);
         cols[1].extend(
             (0..t)
                 .flat_map(|tt| (0..j).map(move |jj| (tt, jj)))
@@ -166,7 +161,8 @@ pub fn write_pair_npz(
             }
             cols[8].extend(a.keypoints[tt].iter().flat_map(|p| p.iter().copied()));
             mask.extend((0..l).map(|li| {
-                if a.contact_mask
+                if motion
+                    .contact
                     .get(tt)
                     .and_then(|m| m.get(li))
                     .copied()

@@ -19,6 +19,7 @@ pub mod config;
 pub mod error;
 pub mod kinematics;
 pub mod model;
+pub mod motion;
 mod robot;
 mod urdf;
 
@@ -36,6 +37,7 @@ pub use model::{
     Collision, Inertial, Joint, JointDynamics, JointKind, JointLimit, Link, RobotModel, Shape,
     quat_from_wxyz, quat_wxyz, rotation_from_rpy,
 };
+pub use motion::RobotMotion;
 pub use robot::Robot;
 
 /// H1 actuated joint names in MJCF depth-first order: the single source of truth for H1 joint
