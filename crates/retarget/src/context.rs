@@ -41,14 +41,6 @@ impl Method {
     /// Harmanoid contact-aware retargeting.
     pub const HARMANOID: Method = Method("harmanoid");
 
-    /// The built-in methods, in report order.
-    pub const BUILTIN: [Method; 4] = [
-        Method::DIRECT_COPY,
-        Method::PHC,
-        Method::PHC_IC,
-        Method::HARMANOID,
-    ];
-
     /// The identity of a method named `name` (register it to make it usable).
     pub const fn new(name: &'static str) -> Method {
         Method(name)

@@ -57,8 +57,6 @@ impl<'de> Deserialize<'de> for Method {
 pub struct MethodKind {
     /// The method.
     pub method: Method,
-    /// One line for listings.
-    pub about: &'static str,
     /// The retargeter, with the experiment's `retarget.params`.
     pub create: fn(params: &RetargetParams) -> Box<dyn Retargeter>,
 }
@@ -75,22 +73,18 @@ fn builtin_methods() -> Vec<MethodKind> {
     vec![
         MethodKind {
             method: Method::DIRECT_COPY,
-            about: "ExBody: copy the person's joint rotations onto the robot's joints",
             create: |p| Box::new(DirectCopy { params: p.clone() }),
         },
         MethodKind {
             method: Method::PHC,
-            about: "single PHC: shape fit and keypoint motion fit, each person alone",
             create: |p| Box::new(Phc { params: p.clone() }),
         },
         MethodKind {
             method: Method::PHC_IC,
-            about: "PHC with the interaction constraint, both robots fitted jointly",
             create: |p| Box::new(PhcIc { params: p.clone() }),
         },
         MethodKind {
             method: Method::HARMANOID,
-            about: "Harmanoid: contact-aware shape fit, root offset and refinement",
             create: |p| Box::new(Harmanoid { params: p.clone() }),
         },
     ]

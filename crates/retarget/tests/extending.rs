@@ -44,7 +44,6 @@ fn a_method_from_outside_the_crate_runs_through_the_pipeline() {
     );
     register_retarget_method(MethodKind {
         method: HOLD,
-        about: "direct copy's first frame, held",
         create: |params| {
             Box::new(HoldFirstFrame {
                 params: params.clone(),
