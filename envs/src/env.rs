@@ -192,12 +192,9 @@ impl InteractionEnv {
             critic: &specs.critic,
             state: specs.state.as_ref().unwrap_or(&specs.critic),
         }
-        .map(|group, specs| resolve_group(&format!("observations.{}", group.name()), specs, &sets));
-        let observations = PerGroup {
-            policy: observations.policy?,
-            critic: observations.critic?,
-            state: observations.state?,
-        };
+        .try_map(|group, specs| {
+            resolve_group(&format!("observations.{}", group.name()), specs, &sets)
+        })?;
         // Per agent; the global state is every agent's `state` terms.
         let dims = observations.map(|_, g| g.iter().map(|e| e.dim).sum::<usize>());
         let vel_term = terms

@@ -214,6 +214,18 @@ impl<T> PerGroup<T> {
         }
     }
 
+    /// Applies a fallible `f` to every group's value (the first error, in group order).
+    pub fn try_map<U, E>(
+        &self,
+        mut f: impl FnMut(ObsGroup, &T) -> std::result::Result<U, E>,
+    ) -> std::result::Result<PerGroup<U>, E> {
+        Ok(PerGroup {
+            policy: f(ObsGroup::Policy, &self.policy)?,
+            critic: f(ObsGroup::Critic, &self.critic)?,
+            state: f(ObsGroup::State, &self.state)?,
+        })
+    }
+
     /// Applies `f` to every group's value.
     pub fn map<U>(&self, mut f: impl FnMut(ObsGroup, &T) -> U) -> PerGroup<U> {
         PerGroup {

@@ -262,21 +262,7 @@ fn available_memory_bytes() -> Option<u64> {
 /// An [`ExperimentError::Invalid`] pointing at where `key_path` was set: the key itself, or
 /// its nearest ancestor that a file or `--set` set (or the file).
 pub(crate) fn invalid_at(config: &Config, key_path: &str, message: String) -> ExperimentError {
-    let mut path = key_path;
-    let found = loop {
-        if let Some(o) = config.origin(path) {
-            break Some(o);
-        }
-        // The parent of `a.b[3]` is `a.b`, that of `a.b` is `a`.
-        let parent = match path.strip_suffix(']').and_then(|p| p.rsplit_once('[')) {
-            Some((list, _)) => Some(list),
-            None => path.rsplit_once('.').map(|(parent, _)| parent),
-        };
-        match parent {
-            Some(parent) => path = parent,
-            None => break None,
-        }
-    };
+    let found = config.nearest_origin(key_path);
     let origin = found.map_or_else(
         || config.source().display().to_string(),
         ToString::to_string,

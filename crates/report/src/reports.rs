@@ -264,15 +264,20 @@ fn csv_field(text: &str) -> String {
     }
 }
 
-/// Reads `<grid>.grid.json` and writes `report.md` and `report.csv` beside it (atomically).
-pub fn write_report(summary_path: &Path, spec: &ReportSpec) -> std::io::Result<Table> {
+/// A grid's `<grid>.grid.json`.
+fn read_summary(summary_path: &Path) -> std::io::Result<Value> {
     let text = std::fs::read_to_string(summary_path)?;
-    let summary: Value = serde_json::from_str(&text).map_err(|e| {
+    serde_json::from_str(&text).map_err(|e| {
         std::io::Error::other(format!(
             "{}: not a grid summary: {e}",
             summary_path.display()
         ))
-    })?;
+    })
+}
+
+/// Reads `<grid>.grid.json` and writes `report.md` and `report.csv` beside it (atomically).
+pub fn write_report(summary_path: &Path, spec: &ReportSpec) -> std::io::Result<Table> {
+    let summary = read_summary(summary_path)?;
     let cells = summary
         .get("cells")
         .and_then(Value::as_array)
@@ -302,13 +307,7 @@ pub struct Plots {
 /// Reads the runs of `<grid>.grid.json` (their `metrics.jsonl` and `eval.json`) and writes
 /// the learning-curve and per-category success plots beside the summary.
 pub fn write_plots(summary_path: &Path, spec: &ReportSpec) -> std::io::Result<Plots> {
-    let text = std::fs::read_to_string(summary_path)?;
-    let summary: Value = serde_json::from_str(&text).map_err(|e| {
-        std::io::Error::other(format!(
-            "{}: not a grid summary: {e}",
-            summary_path.display()
-        ))
-    })?;
+    let summary = read_summary(summary_path)?;
     let root = summary_path.parent().unwrap_or(Path::new("."));
     let groups = run_groups(&summary, root);
     let label = |id: &str| {

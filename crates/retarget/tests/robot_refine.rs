@@ -4,12 +4,13 @@
 use interplay_human::library;
 use interplay_retarget::robot_refine::{RefineParams, Refinement};
 use interplay_retarget::{Method, PreparedClip, RetargetContext, RetargetParams, retargeter};
+use interplay_robot::RobotMotion;
 use nalgebra::Vector3;
 
 type V3 = Vector3<f64>;
 
-#[test]
-fn gradient_agrees_with_finite_differences() {
+/// The H1 context, a 1-s library clip prepared, and its single-PHC motions.
+fn phc_pair() -> (RetargetContext, PreparedClip, [RobotMotion; 2]) {
     let ctx = RetargetContext::h1_builtin();
     let params = RetargetParams::quick();
     let clip = library::generate(library::DEFAULT_SEED, 0, 0, Some(1.0)).expect("clip");
@@ -18,8 +19,14 @@ fn gradient_agrees_with_finite_differences() {
         .expect("registered")
         .retarget_pair(&ctx, &prepared)
         .expect("phc");
+    (ctx, prepared, r.motions)
+}
+
+#[test]
+fn gradient_agrees_with_finite_differences() {
+    let (ctx, prepared, motions) = phc_pair();
     let problem =
-        Refinement::new(&ctx, &prepared, &r.motions, &RefineParams::default()).expect("problem");
+        Refinement::new(&ctx, &prepared, &motions, &RefineParams::default()).expect("problem");
     // parry's shape-pair distances are f32 and only approximately differentiable (its
     // capsule–capsule closest points were seen to change faster than the 1-Lipschitz
     // bound allows), so the analytic gradient is checked for direction and magnitude
@@ -51,19 +58,12 @@ fn gradient_agrees_with_finite_differences() {
 /// differences to 1 %, per component.
 #[test]
 fn gradient_matches_finite_differences_on_smooth_distances() {
-    let mut ctx = RetargetContext::h1_builtin();
-    let params = RetargetParams::quick();
-    let clip = library::generate(library::DEFAULT_SEED, 0, 0, Some(1.0)).expect("clip");
-    let prepared = PreparedClip::new(&ctx, clip, params.contact_eps).expect("prepare");
-    let r = retargeter(Method::PHC, &params)
-        .expect("registered")
-        .retarget_pair(&ctx, &prepared)
-        .expect("phc");
+    let (mut ctx, prepared, motions) = phc_pair();
     ctx.shapes = ctx
         .shapes
         .with_shape(interplay_robot::Shape::Sphere { radius: 0.06 });
     let problem =
-        Refinement::new(&ctx, &prepared, &r.motions, &RefineParams::default()).expect("problem");
+        Refinement::new(&ctx, &prepared, &motions, &RefineParams::default()).expect("problem");
     let mut checked = 0;
     for x in [[0.01, -0.02, 0.03], [-0.03, 0.01, -0.02], [0.02, 0.02, 0.0]] {
         let (l, g) = problem.loss_grad(&x);

@@ -245,7 +245,7 @@ impl Config {
         {
             key_path = node::join_path(&key_path, field);
         }
-        let origin = self.nearest_origin(&key_path).map_or_else(
+        let origin = self.nearest_origin(&key_path).cloned().map_or_else(
             || SchemaOrigin::File(self.source.clone()),
             SchemaOrigin::Known,
         );
@@ -260,12 +260,14 @@ impl Config {
         }
     }
 
-    /// The origin of the key, or of its nearest ancestor that has one.
-    fn nearest_origin(&self, key_path: &str) -> Option<Origin> {
-        let mut path = key_path;
+    /// The origin of the key, or of its nearest ancestor that has one. A list item may be
+    /// written `a.b[3]` or, as provenance stores it, `a.b.3`.
+    pub fn nearest_origin(&self, key_path: &str) -> Option<&Origin> {
+        let dotted = key_path.replace('[', ".").replace(']', "");
+        let mut path = dotted.as_str();
         loop {
             if let Some(o) = self.provenance.get(path) {
-                return Some(o.clone());
+                return Some(o);
             }
             path = path.rsplit_once('.')?.0;
         }

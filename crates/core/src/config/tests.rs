@@ -286,4 +286,13 @@ fn locate_finds_a_named_value_under_the_nearest_key() {
     assert_eq!(line("joints.knee", "knee"), 9);
     assert_eq!(line("joints", "joints:"), 8);
     assert!(cfg.locate("nothing.here", "x").is_none());
+    // The nearest origin of a list item written with brackets is the item's own line.
+    let nearest = |key: &str| match cfg.nearest_origin(key) {
+        Some(Origin::File { line, .. }) => *line,
+        other => panic!("{key}: {other:?}"),
+    };
+    assert_eq!(nearest("feet[1]"), 4);
+    assert_eq!(nearest("kps[0].parent"), 6);
+    assert_eq!(nearest("joints.knee.kd"), 9);
+    assert!(cfg.nearest_origin("nothing.here").is_none());
 }
