@@ -41,6 +41,11 @@ data:
   # or categories (hug, handshake, high_five, linked_arms, shoulder_to_shoulder,
   # dance_holding_hands, push, pat_on_back). Unknown names are errors.
   clips: [all]
+  # Held-out clips, the same syntax as `clips` and none of them a training clip: the final
+  # evaluation also plays them (retargeted like the training clips) and writes
+  # `test_eval.json` and the summary's `test.*` (the small-scale table grids use it).
+  # Default: none.
+  # test_clips: [hug_05, handshake_05]
   # Keep only the first N frames of every clip (null: whole clips). Short clips make quick
   # runs: 45 frames = 1.5 s.
   max_frames: null

@@ -3,7 +3,7 @@
 # collisions off in training), with its own proprioception and reference only (no partner
 # or contact terms), tracking rewards only, no curriculum; evaluated as pairs (evaluation
 # always simulates robot–robot contact).
-extends: ../base.yaml
+extends: [../base.yaml, ../layers/recipe.yaml]
 name: single_robot
 env:
   sim:

@@ -2,7 +2,7 @@
 # interactive observations, the interaction reward, the contact reward and penalty and the
 # curriculum, one shared PPO policy for both robots. These are base.yaml's defaults; this
 # file names them so ablations and grids can point at the method.
-extends: ../base.yaml
+extends: [../base.yaml, ../layers/recipe.yaml]
 name: harmanoid
 description: Harmanoid-Retarget + interactive observations + interaction and contact rewards + curriculum
 retarget:

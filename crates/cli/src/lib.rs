@@ -135,8 +135,8 @@ enum Command {
     /// Results of a grid run: table (mean ± 95 % CI over seeds) as Markdown and CSV,
     /// learning curves and per-category success as PNG.
     Report {
-        /// The grid's output folder or its summary `<grid name>.grid.json` (or, with SUMMARY,
-        /// the grid YAML).
+        /// The grid YAML (its summary is found where `interplay grid` wrote it), the grid's
+        /// output folder, or its summary `<grid name>.grid.json`.
         grid: PathBuf,
         /// The grid summary, when the first argument is the grid YAML.
         summary: Option<PathBuf>,

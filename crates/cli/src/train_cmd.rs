@@ -178,12 +178,27 @@ pub fn grid(
     })
 }
 
-/// Writes `<grid>.report.md` / `.csv` and the `.curves.png` / `.success.png` plots beside a
-/// grid summary and returns the Markdown. `first` is the grid's output folder (holding one
-/// `<grid>.grid.json`) or the summary itself; with `summary`, `first` is the grid YAML.
+/// Writes `<grid>.report.md` / `.csv` and the `.curves.png` / `.success.png` (and, with
+/// held-out clips, `.test_success.png`) plots beside a grid summary and returns the Markdown.
+/// `first` is the grid YAML, the grid's output folder (holding one `<grid>.grid.json`) or the
+/// summary itself; with `summary`, `first` is the grid YAML.
 pub fn report(first: &Path, summary: Option<&Path>) -> anyhow::Result<String> {
     let (spec, summary) = match summary {
         Some(s) => (load_grid(first, &[])?.spec.report, s.to_owned()),
+        // The grid file alone: its summary is where `interplay grid` wrote it.
+        None if is_yaml(first) => {
+            let grid = load_grid(first, &[])?;
+            let s = interplay_experiment::run::grid_summary_path(&grid)?;
+            if !s.is_file() {
+                anyhow::bail!(
+                    "{}: no summary at {} (run `interplay grid {}` first)",
+                    first.display(),
+                    s.display(),
+                    first.display()
+                );
+            }
+            (grid.spec.report, s)
+        }
         None => {
             let s = find_summary(first)?;
             (spec_of_summary(&s), s)
@@ -193,12 +208,24 @@ pub fn report(first: &Path, summary: Option<&Path>) -> anyhow::Result<String> {
         write_report(&summary, &spec).with_context(|| format!("reading {}", summary.display()))?;
     let plots =
         write_plots(&summary, &spec).with_context(|| format!("plotting {}", summary.display()))?;
+    let test = plots
+        .test_success
+        .map(|p| format!(", {}", p.display()))
+        .unwrap_or_default();
     Ok(format!(
-        "{}\nplots: {}, {}\n",
+        "{}\nplots: {}, {}{test}\n",
         table.to_markdown(),
         plots.curves.display(),
         plots.success.display()
     ))
+}
+
+fn is_yaml(path: &Path) -> bool {
+    path.is_file()
+        && path
+            .extension()
+            .and_then(|e| e.to_str())
+            .is_some_and(|e| e == "yaml" || e == "yml")
 }
 
 fn find_summary(path: &Path) -> anyhow::Result<std::path::PathBuf> {

@@ -231,6 +231,11 @@ fn report_writes_tables_and_png_plots_from_a_grid_folder() {
             let succ = 0.25 * base + 0.1 * f64::from(seed);
             let eval = serde_json::json!({"per_category": {"handshake": {"success_rate": succ}, "hug": {"success_rate": succ / 2.0}}});
             std::fs::write(run.join("eval.json"), eval.to_string()).expect("write");
+            if exp == "ppo" {
+                // Held-out clips for one row only: the test plot has that row alone.
+                let test = serde_json::json!({"per_category": {"push": {"success_rate": 0.5}}});
+                std::fs::write(run.join("test_eval.json"), test.to_string()).expect("write");
+            }
             cells.push(serde_json::json!({
                 "id": format!("{exp}/seed{seed}"), "run_dir": run.display().to_string(),
                 "status": "completed", "detail": {"eval": {"success_rate": succ}}, "seconds": 1.0
@@ -259,6 +264,27 @@ fn report_writes_tables_and_png_plots_from_a_grid_folder() {
     ));
     let reader = decoder.read_info().expect("png header");
     assert_eq!((reader.info().width, reader.info().height), (720, 420));
+    assert!(stdout.contains("g.test_success.png"), "{stdout}");
+    assert!(root.join("g.test_success.png").is_file());
     let (code, _, stderr) = interplay(&["report", &root.join("nothing").display().to_string()]);
     assert_eq!(code, 2, "{stderr}");
+
+    // The grid YAML alone finds the summary where `interplay grid` writes it.
+    let scripted = common::scripted();
+    let grid = root.join("g.yaml");
+    let text = format!(
+        "name: g\nexperiments: [{}]\nset: [run.output_dir={root_s}]\nreport:\n  rows: {{ppo: PPO}}\n",
+        scripted
+    );
+    std::fs::write(&grid, text).expect("write");
+    let (code, stdout, stderr) = interplay(&["report", &grid.display().to_string()]);
+    assert_eq!(code, 0, "{stdout}\n{stderr}");
+    assert!(
+        stdout.contains("| PPO |"),
+        "the grid's row labels: {stdout}"
+    );
+    std::fs::remove_file(root.join("g.grid.json")).expect("rm");
+    let (code, _, stderr) = interplay(&["report", &grid.display().to_string()]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("run `interplay grid"), "{stderr}");
 }

@@ -83,8 +83,65 @@ pub fn load_clips(exp: &LoadedExperiment) -> Result<Vec<TwoPersonClip>, Experime
         .collect()
 }
 
+/// The experiment of the held-out evaluation: `data.test_clips` loaded in place of
+/// `data.clips`, every one of them played (`env.clips: all`); `None` without test clips.
+pub fn held_out(exp: &LoadedExperiment) -> Result<Option<LoadedExperiment>, ExperimentError> {
+    let test = &exp.experiment.data.test_clips;
+    if test.is_empty() {
+        return Ok(None);
+    }
+    let names = serde_json::to_string(test).unwrap_or_default();
+    let mut config = exp.config.clone();
+    // Merge patches merge maps: drop the env's clip selection first, then select all.
+    for text in [
+        format!("data.clips={names}"),
+        "data.test_clips=[]".into(),
+        "env.clips=null".into(),
+        "env.clips=all".into(),
+    ] {
+        let o = interplay_core::config::Override::parse(&text)
+            .map_err(|e| invalid(exp, "data.test_clips", e))?;
+        config.apply(&o);
+    }
+    crate::from_config(config).map(Some)
+}
+
+/// Checks `data.test_clips`: every item selects clips and none of them is a training clip.
+pub fn check_test_clips(exp: &LoadedExperiment) -> Result<(), ExperimentError> {
+    let data = &exp.experiment.data;
+    if data.test_clips.is_empty() {
+        return Ok(());
+    }
+    if data.source == DataSource::Scripted {
+        return Err(invalid(
+            exp,
+            "data.test_clips",
+            "scripted data has no held-out clips (remove data.test_clips)",
+        ));
+    }
+    let train = clip_specs(exp)?;
+    let test = specs_of(exp, &data.test_clips, "data.test_clips")?;
+    if let Some(both) = test.iter().find(|s| train.contains(s)) {
+        return Err(invalid(
+            exp,
+            "data.test_clips",
+            format!("`{both}` is also a training clip (data.clips); held-out clips must not be"),
+        ));
+    }
+    Ok(())
+}
+
 /// The load specs (`load_any` arguments) of the selected clips, in selection order.
 fn clip_specs(exp: &LoadedExperiment) -> Result<Vec<String>, ExperimentError> {
+    specs_of(exp, &exp.experiment.data.clips, "data.clips")
+}
+
+/// The load specs of the clips `items` select (`key`: where the items were set).
+fn specs_of(
+    exp: &LoadedExperiment,
+    items: &[String],
+    key: &str,
+) -> Result<Vec<String>, ExperimentError> {
     let data = &exp.experiment.data;
     let folder = match data.source {
         DataSource::Library | DataSource::Scripted => None,
@@ -100,7 +157,7 @@ fn clip_specs(exp: &LoadedExperiment) -> Result<Vec<String>, ExperimentError> {
         }
     };
     let mut specs = Vec::new();
-    for (i, item) in data.clips.iter().enumerate() {
+    for (i, item) in items.iter().enumerate() {
         let picked = match &folder {
             None => library_items(item),
             Some(items) => items
@@ -112,7 +169,7 @@ fn clip_specs(exp: &LoadedExperiment) -> Result<Vec<String>, ExperimentError> {
         if picked.is_empty() {
             return Err(invalid(
                 exp,
-                &format!("data.clips.{i}"),
+                &format!("{key}.{i}"),
                 format!("`{item}` matches no clip (give `all`, a clip name or a category)"),
             ));
         }

@@ -175,7 +175,7 @@ impl LoadedExperiment {
                 return Err(self.invalid("data.path", format!("{}: not a folder", dir.display())));
             }
         }
-        Ok(())
+        crate::data::check_test_clips(self)
     }
 
     /// An env-section error at the key it names (`env.rewards.pos.sigma`, `env.sim.dt`).

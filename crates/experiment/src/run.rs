@@ -557,20 +557,34 @@ fn panic_text(panic: &Box<dyn std::any::Any + Send>) -> String {
     }
 }
 
+/// Where a grid's summary is written: `<run.output_dir of its first cell>/<grid>.grid.json`.
+pub fn grid_summary_path(grid: &Grid) -> Result<PathBuf, crate::ExperimentError> {
+    let first = grid
+        .cells
+        .first()
+        .ok_or_else(|| crate::ExperimentError::Invalid {
+            origin: grid.path.display().to_string(),
+            key_path: "experiments".into(),
+            message: "the grid has no cells".into(),
+        })?;
+    let exp = grid.load_cell(first)?;
+    let root = exp.resolve("run.output_dir", &exp.experiment.run.output_dir);
+    Ok(root.join(format!("{}.grid.json", crate::grid::slug(&grid.spec.name))))
+}
+
 fn write_grid_summary(grid: &Grid, outcomes: &[CellOutcome]) {
-    let Some(root) = outcomes
-        .iter()
-        .find_map(|o| o.run_dir.as_ref())
-        .and_then(|d| d.parent()?.parent())
-    else {
-        return;
+    let path = match grid_summary_path(grid) {
+        Ok(path) => path,
+        Err(e) => {
+            tracing::warn!("cannot place the grid summary: {e}");
+            return;
+        }
     };
     let summary = serde_json::json!({
         "grid": grid.spec.name,
         "file": grid.path.display().to_string(),
         "cells": outcomes,
     });
-    let path = root.join(format!("{}.grid.json", crate::grid::slug(&grid.spec.name)));
     let written = serde_json::to_string_pretty(&summary)
         .map_err(std::io::Error::other)
         .and_then(|text| write_atomic(&path, text));

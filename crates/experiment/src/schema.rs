@@ -175,6 +175,12 @@ pub struct DataSection {
     /// id) or category names (`hug`); ignored by `scripted` (use `env.clips`).
     #[serde(default = "default_clips")]
     pub clips: Vec<String>,
+    /// Held-out clips (same syntax as `clips`, none of them a training clip): the final
+    /// evaluation also plays them, retargeted like the training clips, and writes
+    /// `test_eval.json` and the summary's `test`. Empty: no held-out evaluation. Left out of
+    /// the serialized section when empty, so that task definitions keep their hashes.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub test_clips: Vec<String>,
     /// Crop every clip to its first this many frames (30 fps for the library); `null`: whole
     /// clips.
     #[serde(default)]
@@ -191,6 +197,7 @@ impl Default for DataSection {
             source: DataSource::default(),
             path: None,
             clips: default_clips(),
+            test_clips: Vec::new(),
             max_frames: None,
             body: default_body(),
         }

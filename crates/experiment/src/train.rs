@@ -102,6 +102,12 @@ pub fn train_experiment_with(
     let run = &exp.experiment.run;
     let mut env = build_env(exp, run.n_envs, false)?;
     let mut eval_env = build_env(exp, 1, true)?;
+    // Built before training so that a held-out clip that cannot be retargeted fails the run
+    // at once, not after hours of training.
+    let mut test_env = match crate::data::held_out(exp)? {
+        Some(test) => Some(build_env(&test, 1, true)?),
+        None => None,
+    };
     let seed = run.seeds.first().copied().unwrap_or(0);
     let mut learner = start_learner(exp, run_dir, &mut env, seed, settings.resume)?;
     let opts = TrainOptions {
@@ -150,9 +156,21 @@ pub fn train_experiment_with(
         &run_dir.join("eval.json"),
         &eval_json(Some(&before), &after, run_dir),
     )?;
+    // The same final policy on the held-out clips (`data.test_clips`), without videos.
+    let test = match test_env.as_mut() {
+        Some(env) => {
+            let ev = crate::eval::evaluate(learner.as_ref(), env, seed, run.eval_episodes, None)?;
+            write_json(
+                &run_dir.join("test_eval.json"),
+                &eval_json(None, &ev, run_dir),
+            )?;
+            Some(ev.report.all)
+        }
+        None => None,
+    };
     let report = interplay_report::write_run_report(run_dir, &exp.experiment.name)
         .map_err(|e| format!("cannot write the report in {}: {e}", run_dir.display()))?;
-    Ok(json!({
+    let mut summary = json!({
         "learner": exp.experiment.learner.name,
         "iterations": learner.iteration(),
         "env_steps": learner.env_steps(),
@@ -161,7 +179,11 @@ pub fn train_experiment_with(
         "eval_initial": before.report.all,
         "videos": after.videos.len(),
         "report": report.markdown,
-    }))
+    });
+    if let (Some(test), Some(obj)) = (test, summary.as_object_mut()) {
+        obj.insert("test".into(), serde_json::to_value(test)?);
+    }
+    Ok(summary)
 }
 
 /// A fresh learner, or (resume) the one of the newest valid checkpoint: its env schedule

@@ -194,3 +194,68 @@ fn a_clip_named_like_a_path_stays_inside_the_cache() {
         "where `a/b/cache/../../../escaped` is"
     );
 }
+
+#[test]
+fn a_held_out_clip_that_is_also_a_training_clip_is_refused_at_its_line() {
+    let dir = tempfile::tempdir().unwrap();
+    // `push` selects push_00 ... push_06, so push_05 is a training clip.
+    let f = quick(
+        dir.path(),
+        "data:\n  clips: [push]\n  test_clips:\n    - hug_05\n    - push_05\n",
+    );
+    let err = load(&f, &[]).unwrap_err().to_string();
+    assert!(err.contains("data.test_clips"), "{err}");
+    assert!(err.contains("`push_05` is also a training clip"), "{err}");
+    assert!(err.contains("e.yaml"), "the file is named: {err}");
+    let f = quick(
+        dir.path(),
+        "data:\n  clips: [push_00]\n  test_clips: [nope_99]\n",
+    );
+    let err = load(&f, &[]).unwrap_err().to_string();
+    assert!(err.contains("data.test_clips.0"), "{err}");
+    assert!(err.contains("`nope_99` matches no clip"), "{err}");
+}
+
+#[test]
+fn the_final_policy_is_also_evaluated_on_the_held_out_clips() {
+    use interplay_experiment::learner::load_for_eval;
+    use interplay_experiment::train::{build_env, evaluate, train_experiment};
+    let dir = tempfile::tempdir().unwrap();
+    let sets = "run:\n  iterations: 1\n  n_envs: 1\n  threads: 1\n  eval_episodes: 2\n  eval_video: false\n\
+                algo:\n  n_steps: 4\n  n_minibatches: 1\nenv:\n  episode_s: 0.2\n";
+    let f = quick(
+        dir.path(),
+        &format!("data:\n  clips: [push_00]\n  test_clips: [hug_05, push_05]\n{sets}"),
+    );
+    let exp = load(&f, &[]).unwrap();
+    let run = dir.path().join("run");
+    std::fs::create_dir_all(&run).unwrap();
+    let summary = train_experiment(&exp, &run, false).unwrap();
+    let test: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("test_eval.json")).unwrap())
+            .unwrap();
+    let cats: Vec<&String> = test["per_category"].as_object().unwrap().keys().collect();
+    assert_eq!(cats, ["hug", "push"], "one episode of each held-out clip");
+    assert_eq!(summary["test"]["episodes"], 2);
+
+    // A second way to the same numbers: an experiment that trains on the held-out clips,
+    // built by hand, evaluating the run's final checkpoint.
+    let by_hand = quick(
+        dir.path(),
+        &format!("data:\n  clips: [hug_05, push_05]\n{sets}"),
+    );
+    let by_hand = load(&by_hand, &[]).unwrap();
+    let mut env = build_env(&by_hand, 1, true).unwrap();
+    let (ckpt, _) = interplay_algos::checkpoint::latest_valid(&run.join("checkpoints"));
+    let policy = load_for_eval(
+        &ckpt.unwrap().0,
+        interplay_core::env::VecMultiAgentEnv::spec(&env),
+    )
+    .unwrap();
+    let report = evaluate(policy.as_ref(), &mut env, 0, 2).unwrap();
+    assert_eq!(
+        serde_json::to_value(&report.all).unwrap(),
+        summary["test"],
+        "the held-out evaluation differs from evaluating the checkpoint on those clips"
+    );
+}

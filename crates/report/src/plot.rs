@@ -281,6 +281,7 @@ fn frame(
     x: (f64, f64),
     y: (f64, f64),
     right_margin: f64,
+    x_ticks: bool,
 ) -> Axes {
     let (w, h) = (c.width as f64, c.height as f64);
     let xt = nice_ticks(x.0, x.1, 6);
@@ -309,7 +310,7 @@ fn frame(
         );
     }
     let xstep = xt.get(1).map_or(1.0, |v| v - xt[0]);
-    for v in &xt {
+    for v in xt.iter().filter(|_| x_ticks) {
         let (px, _) = axes.px(*v, yr.0);
         c.line((px, b), (px, b + 4.0), BLACK, 1);
         let s = tick_label(*v, xstep);
@@ -375,7 +376,7 @@ pub fn line_chart(
         xs = (0.0, 1.0);
         ys = (0.0, 1.0);
     }
-    let axes = frame(&mut c, title, xlabel, ylabel, xs, ys, 20.0);
+    let axes = frame(&mut c, title, xlabel, ylabel, xs, ys, 20.0, true);
     for (i, cv) in curves.iter().enumerate() {
         let col = COLORS[i % COLORS.len()];
         fill_band(&mut c, &axes, &cv.points, col);
@@ -444,7 +445,8 @@ pub fn bar_chart(
         .map(|(m, ci)| m + ci.unwrap_or(0.0))
         .fold(y_max, f64::max);
     let n = bars.groups.len().max(1) as f64;
-    let axes = frame(&mut c, title, "", ylabel, (0.0, n), (0.0, top), 20.0);
+    // No x ticks: the groups are named under their bars.
+    let axes = frame(&mut c, title, "", ylabel, (0.0, n), (0.0, top), 20.0, false);
     let axes = Axes {
         x: (0.0, n),
         ..axes
@@ -478,22 +480,55 @@ pub fn bar_chart(
             }
         }
         let (cx, _) = axes.px(g as f64 + 0.5, 0.0);
-        c.text(
-            cx as i64 - text_width(name, 1) / 2,
-            base as i64 + 8,
-            name,
-            BLACK,
-            1,
-        );
+        for (i, line) in wrap_label(name, (gx1 - gx0) as i64).iter().enumerate() {
+            c.text(
+                cx as i64 - text_width(line, 1) / 2,
+                base as i64 + 8 + 10 * i as i64,
+                line,
+                BLACK,
+                1,
+            );
+        }
     }
     let labels: Vec<String> = bars.series.iter().map(|(l, _)| l.clone()).collect();
     legend(&mut c, &axes, &labels);
     c
 }
 
+/// A group name broken at its underscores into lines of at most `width` pixels (a word
+/// longer than that keeps its own line), so that long category names under neighbouring bars
+/// do not run into each other.
+fn wrap_label(name: &str, width: i64) -> Vec<String> {
+    let mut lines: Vec<String> = Vec::new();
+    for word in name.split('_') {
+        match lines.last_mut() {
+            Some(line) if text_width(&format!("{line}_{word}"), 1) <= width => {
+                line.push('_');
+                line.push_str(word);
+            }
+            _ => lines.push(word.to_owned()),
+        }
+    }
+    lines
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn long_group_names_wrap_at_underscores() {
+        let w = text_width("holding", 1);
+        assert_eq!(
+            wrap_label("dance_holding_hands", w),
+            ["dance", "holding", "hands"]
+        );
+        assert_eq!(
+            wrap_label("dance_holding_hands", text_width("dance_holding", 1)),
+            ["dance_holding", "hands"]
+        );
+        assert_eq!(wrap_label("hug", 1), ["hug"]);
+    }
 
     #[test]
     fn data_points_land_on_computed_pixels() {

@@ -302,6 +302,9 @@ pub struct Plots {
     pub curves: std::path::PathBuf,
     /// `<stem>.success.png`: success rate per category (final evaluation), mean ± 95 % CI.
     pub success: std::path::PathBuf,
+    /// `<stem>.test_success.png`: the same on the held-out clips (`test_eval.json`), when
+    /// any run has them.
+    pub test_success: Option<std::path::PathBuf>,
 }
 
 /// Reads the runs of `<grid>.grid.json` (their `metrics.jsonl` and `eval.json`) and writes
@@ -335,19 +338,31 @@ pub fn write_plots(summary_path: &Path, spec: &ReportSpec) -> std::io::Result<Pl
         &spec.title
     };
     let chart = crate::plot::line_chart(title, "env steps", "episodic return", &curves, (720, 420));
-    let plots = Plots {
-        curves: root.join(format!("{stem}.curves.png")),
-        success: root.join(format!("{stem}.success.png")),
+    let curves_png = root.join(format!("{stem}.curves.png"));
+    chart.save_png(&curves_png).map_err(std::io::Error::other)?;
+    let bar_png = |bars: &crate::plot::Bars, y_label: &str, png: &Path| {
+        let chart = crate::plot::bar_chart(title, y_label, bars, 1.0, (720, 420));
+        chart.save_png(png).map_err(std::io::Error::other)
     };
-    chart
-        .save_png(&plots.curves)
-        .map_err(std::io::Error::other)?;
-    let bars = success_bars(&groups, &label);
-    let chart = crate::plot::bar_chart(title, "success rate", &bars, 1.0, (720, 420));
-    chart
-        .save_png(&plots.success)
-        .map_err(std::io::Error::other)?;
-    Ok(plots)
+    let success = root.join(format!("{stem}.success.png"));
+    bar_png(
+        &success_bars(&groups, &label, "eval.json"),
+        "success rate",
+        &success,
+    )?;
+    let held_out = success_bars(&groups, &label, "test_eval.json");
+    let test_success = if held_out.groups.is_empty() {
+        None
+    } else {
+        let png = root.join(format!("{stem}.test_success.png"));
+        bar_png(&held_out, "success rate (held-out clips)", &png)?;
+        Some(png)
+    };
+    Ok(Plots {
+        curves: curves_png,
+        success,
+        test_success,
+    })
 }
 
 /// Completed runs grouped by row id, in grid order: `(row id, run directories)`.
@@ -434,13 +449,15 @@ pub fn mean_curve(seeds: &[Vec<(u64, f64, f64)>]) -> Vec<crate::plot::CurvePoint
         .collect()
 }
 
+/// Success per category of every row, from each run's evaluation file `file`.
 fn success_bars(
     groups: &[(String, Vec<std::path::PathBuf>)],
     label: &dyn Fn(&str) -> String,
+    file: &str,
 ) -> crate::plot::Bars {
     let per_run: Vec<Vec<BTreeMap<String, f64>>> = groups
         .iter()
-        .map(|(_, dirs)| dirs.iter().map(|d| category_success(d)).collect())
+        .map(|(_, dirs)| dirs.iter().map(|d| category_success(d, file)).collect())
         .collect();
     let categories: std::collections::BTreeSet<String> = per_run
         .iter()
@@ -468,9 +485,10 @@ fn success_bars(
     }
 }
 
-/// `per_category.<cat>.success_rate` of a run's `eval.json`.
-fn category_success(run_dir: &Path) -> BTreeMap<String, f64> {
-    let Some(v) = std::fs::read_to_string(run_dir.join("eval.json"))
+/// `per_category.<cat>.success_rate` of a run's evaluation file (`eval.json`,
+/// `test_eval.json`).
+fn category_success(run_dir: &Path, file: &str) -> BTreeMap<String, f64> {
+    let Some(v) = std::fs::read_to_string(run_dir.join(file))
         .ok()
         .and_then(|t| serde_json::from_str::<Value>(&t).ok())
     else {
