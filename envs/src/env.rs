@@ -26,7 +26,7 @@ use crate::context::{AgentStep, JointLimits, StepContext};
 use crate::curriculum::{Curriculum, CurriculumStats};
 use crate::error::{EnvsError, Result};
 use crate::metrics::EpisodeRecord;
-use crate::obs::{ObsContext, ObsEntry, ObsGroup, PerGroup, resolve_group};
+use crate::obs::{ObsContext, ObsEntry, ObsGroup, ObsLayout, PerGroup, resolve_group};
 use crate::reference::{BodyFrame, ReferencePair, ReferenceTrack};
 use crate::rewards::{ActiveTerm, RewardGroup, build_terms};
 use crate::sampling::{ClipBins, ClipOrder, sample_frame};
@@ -160,6 +160,25 @@ fn joint_limits(robot: &Robot) -> JointLimits {
     }
 }
 
+/// The observation groups of `cfg` resolved for a robot with these body sets; a `state` of
+/// `null` is the critic's terms.
+fn resolve_observations(cfg: &EnvConfig, sets: &BodySets) -> Result<PerGroup<Vec<ObsEntry>>> {
+    let specs = &cfg.observations;
+    PerGroup {
+        policy: &specs.policy,
+        critic: &specs.critic,
+        state: specs.state.as_ref().unwrap_or(&specs.critic),
+    }
+    .try_map(|group, specs| resolve_group(&format!("observations.{}", group.name()), specs, sets))
+}
+
+/// The observation layout `(term, dim)` per group that an env of `cfg` on `robot` has
+/// ([`InteractionEnv::observation_layout`]), without building one (no references needed).
+pub fn observation_layout_of(cfg: &EnvConfig, robot: &Robot) -> Result<ObsLayout> {
+    let sets = BodySets::resolve(&cfg.bodies, robot)?;
+    Ok(resolve_observations(cfg, &sets)?.map(|_, g| g.iter().map(|e| (e.name, e.dim)).collect()))
+}
+
 impl InteractionEnv {
     /// Builds `n_envs` scenes of `robot` playing the clips of `library` that `cfg.clips`
     /// selects.
@@ -186,15 +205,7 @@ impl InteractionEnv {
         }
         let sets = BodySets::resolve(&cfg.bodies, robot)?;
         let terms = build_terms(cfg.rewards.iter())?;
-        let specs = &cfg.observations;
-        let observations = PerGroup {
-            policy: &specs.policy,
-            critic: &specs.critic,
-            state: specs.state.as_ref().unwrap_or(&specs.critic),
-        }
-        .try_map(|group, specs| {
-            resolve_group(&format!("observations.{}", group.name()), specs, &sets)
-        })?;
+        let observations = resolve_observations(cfg, &sets)?;
         // Per agent; the global state is every agent's `state` terms.
         let dims = observations.map(|_, g| g.iter().map(|e| e.dim).sum::<usize>());
         let vel_term = terms
@@ -260,7 +271,7 @@ impl InteractionEnv {
     }
 
     /// Names and per-agent dimensions of the terms of each observation group.
-    pub fn observation_layout(&self) -> PerGroup<Vec<(&'static str, usize)>> {
+    pub fn observation_layout(&self) -> ObsLayout {
         self.shared
             .observations
             .map(|_, g| g.iter().map(|e| (e.name, e.dim)).collect())

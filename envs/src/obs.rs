@@ -260,6 +260,9 @@ impl ObsTermSpec {
     }
 }
 
+/// The `(term, dim)` list of every observation group, per agent.
+pub type ObsLayout = PerGroup<Vec<(&'static str, usize)>>;
+
 /// A resolved term with its noise and dimension.
 #[derive(Clone, Debug)]
 pub struct ObsEntry {

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use crate::error::{BenchmarkError, Result};
 use crate::leaderboard::{Entry, Leaderboard, SeedMetrics};
 use crate::policy::{Policy, RandomPolicy, TrainedPolicy, ZeroPolicy};
-use crate::protocol::{ProtocolResult, run_policy};
+use crate::protocol::{ProtocolResult, ProtocolRun, run_policy};
 use crate::task::{TASKS, task};
 
 /// The leaderboard file of the repository (its Markdown is written beside it).
@@ -41,11 +41,7 @@ pub fn show(id: &str, overrides: &[String]) -> Result<String> {
 
 /// A policy from the command line: `zero`, `random`, a run directory (its newest checkpoint)
 /// or a checkpoint file.
-pub fn policy_from_spec(
-    spec: &str,
-    seed: u64,
-    env: &interplay_core::env::EnvSpec,
-) -> Result<Box<dyn Policy>> {
+pub fn policy_from_spec(spec: &str, seed: u64, run: &ProtocolRun) -> Result<Box<dyn Policy>> {
     match spec {
         "zero" => Ok(Box::new(ZeroPolicy)),
         "random" => Ok(Box::new(RandomPolicy::new(seed))),
@@ -56,7 +52,7 @@ pub fn policy_from_spec(
             } else {
                 path.to_owned()
             };
-            Ok(Box::new(TrainedPolicy::load(&ckpt, env, spec)?))
+            Ok(Box::new(TrainedPolicy::for_protocol(&ckpt, run, spec)?))
         }
     }
 }
@@ -77,7 +73,7 @@ pub(crate) fn newest_checkpoint(run: &Path) -> Result<PathBuf> {
 pub fn evaluate(id: &str, spec: &str, seed: u64, overrides: &[String]) -> Result<ProtocolResult> {
     let t = task(id)?.load(overrides)?;
     let run = t.start_protocol()?;
-    let mut policy = policy_from_spec(spec, seed, run.spec())?;
+    let mut policy = policy_from_spec(spec, seed, &run)?;
     run_policy(run, policy.as_mut())
 }
 

@@ -3,11 +3,15 @@
 use std::path::Path;
 
 use interplay_core::env::EnvSpec;
+use interplay_core::spaces::BoxSpace;
+use interplay_envs::env::observation_layout_of;
+use interplay_envs::obs::ObsLayout;
 use interplay_experiment::learner::{Learner, load_for_eval};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::error::{BenchmarkError, Result};
+use crate::protocol::ProtocolRun;
 
 /// A policy under evaluation. Observations are `[n_envs, n_agents, policy_dim]` and actions
 /// `[n_envs, n_agents, act_dim]`, both contiguous in the env's layout ([`EnvSpec`]).
@@ -61,33 +65,162 @@ impl Policy for RandomPolicy {
 pub struct TrainedPolicy {
     learner: Box<dyn Learner>,
     name: String,
+    /// For a policy that reads only some of the env's policy terms: the columns of one
+    /// agent's observation it reads, in its own order.
+    columns: Option<Vec<usize>>,
 }
 
 impl TrainedPolicy {
     /// Loads a checkpoint written by `interplay train` for envs shaped like `spec`; the file
     /// says which learner reads it.
     pub fn load(path: &Path, spec: &EnvSpec, name: impl Into<String>) -> Result<Self> {
-        let learner = load_for_eval(path, spec).map_err(|e| BenchmarkError::Policy {
-            policy: path.display().to_string(),
-            message: e.to_string(),
-        })?;
         Ok(Self {
-            learner,
+            learner: load_checkpoint(path, spec)?,
             name: name.into(),
+            columns: None,
         })
     }
+
+    /// The policy of checkpoint `path` for the protocol `run`. When the checkpoint's run
+    /// directory says the policy was trained on a subset of the task's policy terms (the
+    /// paper's proprioception-only baselines read no partner or contact terms), it is given
+    /// those columns of the task's observation, in its own order: the task, its env and its
+    /// metrics stay as they are, and the policy ignores what it never learned to read. Its
+    /// name then says how many terms it reads.
+    pub fn for_protocol(path: &Path, run: &ProtocolRun, name: &str) -> Result<Self> {
+        let task_terms = run.policy_layout();
+        let Some(own) = own_layout(path) else {
+            return Self::load(path, run.spec(), name);
+        };
+        if own.policy == task_terms {
+            return Self::load(path, run.spec(), name);
+        }
+        let columns = subset_columns(&task_terms, &own.policy).ok_or_else(|| {
+            let missing: Vec<&str> = own
+                .policy
+                .iter()
+                .filter(|t| !task_terms.contains(t))
+                .map(|(n, _)| *n)
+                .collect();
+            BenchmarkError::Policy {
+                policy: path.display().to_string(),
+                message: format!(
+                    "reads observation terms the task's policy group does not have: {}",
+                    missing.join(", ")
+                ),
+            }
+        })?;
+        let dim = |g: &[(&str, usize)]| g.iter().map(|(_, d)| d).sum::<usize>();
+        let spec = run.spec();
+        let own_spec = EnvSpec {
+            policy_obs_space: BoxSpace::unbounded(dim(&own.policy)),
+            critic_obs_space: BoxSpace::unbounded(dim(&own.critic)),
+            state_space: BoxSpace::unbounded(spec.n_agents() * dim(&own.state)),
+            ..spec.clone()
+        };
+        Ok(Self {
+            learner: load_checkpoint(path, &own_spec)?,
+            name: format!(
+                "{name} (reads {} of the task's {} policy terms)",
+                own.policy.len(),
+                task_terms.len()
+            ),
+            columns: Some(columns),
+        })
+    }
+}
+
+fn load_checkpoint(path: &Path, spec: &EnvSpec) -> Result<Box<dyn Learner>> {
+    load_for_eval(path, spec).map_err(|e| BenchmarkError::Policy {
+        policy: path.display().to_string(),
+        message: e.to_string(),
+    })
+}
+
+/// The observation layout of the run a checkpoint belongs to (`<run>/checkpoints/<file>`,
+/// read from `<run>/config.resolved.yaml`); `None` for a checkpoint outside a run directory.
+fn own_layout(path: &Path) -> Option<ObsLayout> {
+    let config = path
+        .parent()
+        .and_then(Path::parent)
+        .map(|run| run.join("config.resolved.yaml"))
+        .filter(|c| c.is_file())?;
+    // A run whose config no longer loads here (its data folder moved, say) is loaded as a
+    // bare checkpoint: that works whenever its observations are the task's.
+    let layout = interplay_experiment::load(&config, &[])
+        .map_err(|e| e.to_string())
+        .and_then(|exp| {
+            let robot = exp.robot().map_err(|e| e.to_string())?;
+            observation_layout_of(&exp.experiment.env, &robot).map_err(|e| e.to_string())
+        });
+    match layout {
+        Ok(layout) => Some(layout),
+        Err(e) => {
+            tracing::warn!(
+                "{}: cannot read its run's observations: {e}",
+                config.display()
+            );
+            None
+        }
+    }
+}
+
+/// The columns of the task's per-agent observation (`task` terms in order) that hold the
+/// `own` terms, in `own`'s order; `None` when a term (name and size) is not in `task`.
+pub fn subset_columns(task: &[(&str, usize)], own: &[(&str, usize)]) -> Option<Vec<usize>> {
+    let mut offsets = Vec::with_capacity(task.len());
+    let mut at = 0;
+    for (_, d) in task {
+        offsets.push(at);
+        at += d;
+    }
+    let mut columns = Vec::new();
+    for term in own {
+        let i = task.iter().position(|t| t == term)?;
+        columns.extend(offsets[i]..offsets[i] + term.1);
+    }
+    Some(columns)
 }
 
 impl Policy for TrainedPolicy {
     fn name(&self) -> String {
         self.name.clone()
     }
-    fn act(&mut self, _spec: &EnvSpec, policy_obs: &[f32]) -> Result<Vec<f32>> {
+    fn act(&mut self, spec: &EnvSpec, policy_obs: &[f32]) -> Result<Vec<f32>> {
+        let picked: Vec<f32>;
+        let obs = match &self.columns {
+            None => policy_obs,
+            Some(cols) => {
+                picked = policy_obs
+                    .chunks_exact(spec.policy_dim())
+                    .flat_map(|row| cols.iter().map(|&c| row[c]))
+                    .collect();
+                &picked
+            }
+        };
         self.learner
-            .act_deterministic(policy_obs)
+            .act_deterministic(obs)
             .map_err(|e| BenchmarkError::Policy {
                 policy: self.name.clone(),
                 message: e.to_string(),
             })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::subset_columns;
+
+    #[test]
+    fn subset_columns_follow_the_policys_order() {
+        // Task: a (2 values), b (3), c (1); columns 0-1, 2-4, 5.
+        let task = [("a", 2), ("b", 3), ("c", 1)];
+        assert_eq!(
+            subset_columns(&task, &[("c", 1), ("a", 2)]),
+            Some(vec![5, 0, 1])
+        );
+        assert_eq!(subset_columns(&task, &[("b", 3)]), Some(vec![2, 3, 4]));
+        assert_eq!(subset_columns(&task, &[("d", 1)]), None, "not offered");
+        assert_eq!(subset_columns(&task, &[("b", 2)]), None, "another size");
     }
 }

@@ -104,6 +104,11 @@ impl ProtocolRun {
         self.env.spec()
     }
 
+    /// The `(term, dim)` layout of one agent's policy observation.
+    pub fn policy_layout(&self) -> Vec<(&'static str, usize)> {
+        self.env.observation_layout().policy
+    }
+
     /// The current policy observations `[1, n_agents, policy_dim]`.
     pub fn observations(&self) -> &[f32] {
         &self.out.policy_obs

@@ -51,30 +51,33 @@ const PROTOCOL: Protocol = Protocol {
     seed: 0,
 };
 
+/// The test split of the InteractionTrack tasks: variants 05 and 06 of every category.
+const INTERACTION_TRACK_TEST: &[&str] = &[
+    "hug_05",
+    "hug_06",
+    "handshake_05",
+    "handshake_06",
+    "high_five_05",
+    "high_five_06",
+    "linked_arms_05",
+    "linked_arms_06",
+    "shoulder_to_shoulder_05",
+    "shoulder_to_shoulder_06",
+    "dance_holding_hands_05",
+    "dance_holding_hands_06",
+    "push_05",
+    "push_06",
+    "pat_on_back_05",
+    "pat_on_back_06",
+];
+
 /// Every task. Test clips are variants 05 and 06 of each category; 00–04 train.
 pub const TASKS: &[TaskInfo] = &[
     TaskInfo {
         id: "InteractionTrack-H1-v0",
         summary: "all 8 built-in contact-rich categories (40 train / 16 test clips)",
         yaml: include_str!("../../../experiments/tasks/InteractionTrack-H1-v0.yaml"),
-        test: TestSplit::Clips(&[
-            "hug_05",
-            "hug_06",
-            "handshake_05",
-            "handshake_06",
-            "high_five_05",
-            "high_five_06",
-            "linked_arms_05",
-            "linked_arms_06",
-            "shoulder_to_shoulder_05",
-            "shoulder_to_shoulder_06",
-            "dance_holding_hands_05",
-            "dance_holding_hands_06",
-            "push_05",
-            "push_06",
-            "pat_on_back_05",
-            "pat_on_back_06",
-        ]),
+        test: TestSplit::Clips(INTERACTION_TRACK_TEST),
         protocol: PROTOCOL,
         frozen_hash: "bdf4cb3bc5f74a7e244815220133d1605abcdc2f82c8472615d26c73f9eb82ea",
     },
@@ -119,6 +122,14 @@ pub const TASKS: &[TaskInfo] = &[
         ]),
         protocol: PROTOCOL,
         frozen_hash: "8ddfde99bbec7c9122c35d54f64b4e0bb44ce5eecc1d6804f0d08dabae2d09c7",
+    },
+    TaskInfo {
+        id: "InteractionTrack-H1-v1",
+        summary: "all 8 categories on the main job's env (40 train / 16 test clips)",
+        yaml: include_str!("../../../experiments/tasks/InteractionTrack-H1-v1.yaml"),
+        test: TestSplit::Clips(INTERACTION_TRACK_TEST),
+        protocol: PROTOCOL,
+        frozen_hash: "6fc01f74af3303a2a80759d1522ad8866f9bf3a2e2f61a6e4593d34c08927fe4",
     },
     TaskInfo {
         id: "LinkArms-H1-v0",

@@ -37,6 +37,7 @@ fn ids_are_unique_versioned_and_unknown_ids_are_named() {
         "InteractionTrack-InterX-H1-v0",
         "Hug-H1-v1",
         "Handshake-H1-v1",
+        "InteractionTrack-H1-v1",
     ] {
         assert!(ids.contains(want), "{want}");
     }
@@ -456,7 +457,7 @@ fn the_v1_tasks_are_the_main_jobs_env_on_their_clips() {
     let main_job = interplay_experiment::load(&root.join("experiments/quickstart.yaml"), &[])
         .expect("quickstart loads");
     let main_job = &main_job.experiment;
-    for id in ["Handshake-H1-v1", "Hug-H1-v1"] {
+    for id in ["Handshake-H1-v1", "Hug-H1-v1", "InteractionTrack-H1-v1"] {
         let t = task(id).expect("registered").load(&[]).expect("loads");
         let e = &t.train.experiment;
         assert_eq!(e.robot, main_job.robot, "{id}: robot");
@@ -469,4 +470,73 @@ fn the_v1_tasks_are_the_main_jobs_env_on_their_clips() {
         assert_eq!(env, main_job.env, "{id}: env");
         assert_eq!(e.data.max_frames, None, "{id}: whole clips");
     }
+}
+
+/// A policy trained on a subset of the task's policy terms (the paper's proprioception-only
+/// baselines) is evaluated on the task with those columns picked out; an env built with only
+/// those terms gives the same episodes, so the metrics match exactly.
+#[test]
+fn a_policy_that_reads_fewer_terms_is_evaluated_on_the_tasks_observations() {
+    use interplay_benchmark::TrainedPolicy;
+    use interplay_experiment::run::OpenRun;
+    // Proprioception and the robot's own targets, in another order than the task's.
+    let own = "env.observations.policy=[ref_phase, base_ang_vel, projected_gravity, \
+               joint_pos_rel, joint_vel, last_action, ref_joint_pos, ref_joint_vel, \
+               ref_anchor_pos_b, ref_anchor_ori_b]";
+    let tiny = [
+        "data.source=scripted",
+        "env.episode_s=0.3",
+        "run.iterations=1",
+        "run.n_envs=1",
+        "run.eval_episodes=1",
+        "run.eval_video=false",
+        "algo.n_steps=8",
+        "algo.n_minibatches=1",
+        "algo.n_epochs=1",
+    ];
+    let with = |extra: &[&str]| -> Vec<String> {
+        tiny.iter().chain(extra).map(|s| (*s).to_owned()).collect()
+    };
+    let info = task("Dance-H1-v0").expect("registered");
+    let own_task = info.load(&with(&[own])).expect("loads");
+    let dir = tempfile::tempdir().expect("tmp");
+    let how = OpenRun {
+        resume: false,
+        force: false,
+    };
+    interplay_experiment::train::train_run(&own_task.train, dir.path(), how, false)
+        .expect("trains");
+    let ckpt = dir.path().join("checkpoints/iter_000001.safetensors");
+
+    let full = info.load(&with(&[])).expect("loads");
+    let run = full.start_protocol().expect("starts");
+    let mut picked = TrainedPolicy::for_protocol(&ckpt, &run, "own").expect("policy");
+    let picked = run_policy(run, &mut picked).expect("runs");
+    assert_eq!(
+        picked.policy,
+        "own (reads 10 of the task's 15 policy terms)"
+    );
+
+    let run = own_task.start_protocol().expect("starts");
+    let mut native = TrainedPolicy::load(&ckpt, run.spec(), "own").expect("policy");
+    let native = run_policy(run, &mut native).expect("runs");
+    assert_eq!(
+        serde_json::to_value(&picked.report).expect("json"),
+        serde_json::to_value(&native.report).expect("json"),
+    );
+    assert_eq!(picked.definition_hash, full.definition_hash());
+
+    // A term the task does not offer is named.
+    let dir = tempfile::tempdir().expect("tmp");
+    let extra = info
+        .load(&with(&["env.observations.policy=[agent_id, base_ang_vel]"]))
+        .expect("loads");
+    interplay_experiment::train::train_run(&extra.train, dir.path(), how, false).expect("trains");
+    let run = full.start_protocol().expect("starts");
+    let ckpt = dir.path().join("checkpoints/iter_000001.safetensors");
+    let err = TrainedPolicy::for_protocol(&ckpt, &run, "x")
+        .err()
+        .expect("refused")
+        .to_string();
+    assert!(err.contains("agent_id"), "{err}");
 }

@@ -9,7 +9,7 @@ use interplay_core::config::{Config, Override};
 use interplay_core::env::{StepOutput, VecMultiAgentEnv};
 use interplay_core::spaces::BoxSpace;
 use interplay_envs::InteractionEnv;
-use interplay_envs::obs::{ObsGroup, PerGroup};
+use interplay_envs::obs::{ObsGroup, ObsLayout};
 use interplay_experiment::LoadedExperiment;
 use interplay_robot::RobotModel;
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
@@ -57,7 +57,7 @@ pub struct VecEnv {
     exp: LoadedExperiment,
     model: RobotModel,
     /// The term layout of each observation group.
-    layout: PerGroup<Vec<(&'static str, usize)>>,
+    layout: ObsLayout,
     control_dt: f64,
     max_episode_steps: usize,
 }

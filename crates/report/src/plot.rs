@@ -280,9 +280,9 @@ fn frame(
     ylabel: &str,
     x: (f64, f64),
     y: (f64, f64),
-    right_margin: f64,
     x_ticks: bool,
 ) -> Axes {
+    let right_margin = 20.0;
     let (w, h) = (c.width as f64, c.height as f64);
     let xt = nice_ticks(x.0, x.1, 6);
     let yt = nice_ticks(y.0, y.1, 5);
@@ -376,7 +376,7 @@ pub fn line_chart(
         xs = (0.0, 1.0);
         ys = (0.0, 1.0);
     }
-    let axes = frame(&mut c, title, xlabel, ylabel, xs, ys, 20.0, true);
+    let axes = frame(&mut c, title, xlabel, ylabel, xs, ys, true);
     for (i, cv) in curves.iter().enumerate() {
         let col = COLORS[i % COLORS.len()];
         fill_band(&mut c, &axes, &cv.points, col);
@@ -446,7 +446,7 @@ pub fn bar_chart(
         .fold(y_max, f64::max);
     let n = bars.groups.len().max(1) as f64;
     // No x ticks: the groups are named under their bars.
-    let axes = frame(&mut c, title, "", ylabel, (0.0, n), (0.0, top), 20.0, false);
+    let axes = frame(&mut c, title, "", ylabel, (0.0, n), (0.0, top), false);
     let axes = Axes {
         x: (0.0, n),
         ..axes
