@@ -14,7 +14,13 @@ fn grid_file(name: &str) -> PathBuf {
 
 /// Overrides that shrink every cell to one iteration of a few steps on one short clip.
 fn tiny(out: &Path) -> Vec<String> {
-    let set = [
+    let list = serde_json::to_string(&tiny_set(out)).unwrap();
+    vec!["seeds=[0]".into(), format!("set={list}")]
+}
+
+/// The grid `set` items of [`tiny`].
+fn tiny_set(out: &Path) -> Vec<String> {
+    vec![
         format!("run.output_dir={}", out.display()),
         format!("retarget.cache_dir={}", out.join("cache").display()),
         "run.iterations=1".into(),
@@ -35,9 +41,7 @@ fn tiny(out: &Path) -> Vec<String> {
         "retarget.params.harmanoid.shape_fit.iterations=40".into(),
         "retarget.params.harmanoid.root_offset.iterations=10".into(),
         "retarget.params.harmanoid.refine.iterations=5".into(),
-    ];
-    let list = serde_json::to_string(&set).unwrap();
-    vec!["seeds=[0]".into(), format!("set={list}")]
+    ]
 }
 
 fn run_tiny(name: &str, rows: usize) {
@@ -75,4 +79,76 @@ fn table2_runs_to_a_report() {
 #[test]
 fn table3_runs_to_a_report() {
     run_tiny("table3", 4);
+}
+
+/// The small-scale grids (docs/reproduction.md) share one scale, line for line, so their
+/// shared rows are the same runs: table1-small's Harmanoid cells are table3-small's row 4, and
+/// its HOVER cells are table2-small's Single PHC (same config hash, same run directory).
+#[test]
+fn the_small_table_grids_share_their_scale_and_their_common_runs() {
+    let grids: Vec<_> = ["table1-small", "table2-small", "table3-small"]
+        .iter()
+        .map(|n| load_grid(&grid_file(n), &[]).unwrap())
+        .collect();
+    assert_eq!(grids[0].spec.set, grids[1].spec.set);
+    assert_eq!(grids[0].spec.set, grids[2].spec.set);
+    let hash = |g: usize, id: &str| {
+        let cell = grids[g].cells.iter().find(|c| c.id == id).unwrap();
+        let exp = grids[g].load_cell(cell).unwrap();
+        (
+            exp.config.hash(),
+            interplay_experiment::run::run_dir(&exp, "seed0"),
+        )
+    };
+    assert_eq!(hash(0, "harmanoid/seed0"), hash(2, "harmanoid/seed0"));
+    assert_eq!(hash(0, "hover/seed0"), hash(1, "hover/seed0"));
+    // Every category trains on its variant 00 and is tested on its variant 05.
+    let cell = grids[0].load_cell(&grids[0].cells[0]).unwrap();
+    let data = &cell.experiment.data;
+    for cat in interplay_human::library::CATEGORIES {
+        assert!(data.clips.contains(&format!("{cat}_00")), "{cat}");
+        assert!(data.test_clips.contains(&format!("{cat}_05")), "{cat}");
+    }
+    assert_eq!((data.clips.len(), data.test_clips.len()), (8, 8));
+}
+
+#[test]
+fn table1_small_runs_to_a_report_with_held_out_columns() {
+    let out = tempfile::tempdir().unwrap();
+    let name = "table1-small";
+    let file = grid_file(name);
+    let own = load_grid(&file, &[]).unwrap().spec.set;
+    // The grid's own list, then the tiny budget; a held-out clip of another category.
+    let mut set: Vec<String> = own;
+    set.extend(tiny_set(out.path()));
+    set.push("data.test_clips=[hug_05]".into());
+    let list = serde_json::to_string(&set).unwrap();
+    let grid = load_grid(&file, &["seeds=[0]".into(), format!("set={list}")]).unwrap();
+    let outcomes = run_grid(
+        &grid,
+        &TrainRunner,
+        &GridOptions {
+            workers: 1,
+            threads: 1,
+            force: false,
+        },
+    );
+    for o in &outcomes {
+        assert_eq!(o.status, "completed", "{}: {}", o.id, o.detail);
+        assert_eq!(o.detail["test"]["episodes"], 1, "{}", o.detail);
+    }
+    let table = write_report(
+        &out.path().join(format!("{name}.grid.json")),
+        &grid.spec.report,
+    )
+    .unwrap();
+    let test_col = table
+        .columns
+        .iter()
+        .position(|(key, _)| key == "test.success_rate")
+        .unwrap();
+    assert!(
+        table.rows.iter().all(|r| r.cells[test_col].is_some()),
+        "{table:?}"
+    );
 }
