@@ -150,8 +150,8 @@ fn own_layout(path: &Path) -> Option<ObsLayout> {
     let layout = interplay_experiment::load(&config, &[])
         .map_err(|e| e.to_string())
         .and_then(|exp| {
-            let robot = exp.robot().map_err(|e| e.to_string())?;
-            observation_layout_of(&exp.experiment.env, &robot).map_err(|e| e.to_string())
+            observation_layout_of(&exp.experiment.env, &exp.resolved.robot)
+                .map_err(|e| e.to_string())
         });
     match layout {
         Ok(layout) => Some(layout),

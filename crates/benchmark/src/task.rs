@@ -333,11 +333,11 @@ impl LoadedTask {
             task: self.info.id.to_owned(),
             source,
         };
-        let robot = test.robot().map_err(exp_err)?;
-        let refs = interplay_experiment::data::references(&test, &robot).map_err(exp_err)?;
+        let robot = &test.resolved.robot;
+        let refs = interplay_experiment::data::references(&test).map_err(exp_err)?;
         let max_clip_steps = max_steps(&test, &refs);
         let cfg = protocol_env_config(&test.experiment.env);
-        let env = InteractionEnv::new(&cfg, &robot, &refs, 1).map_err(|e| BenchmarkError::Env {
+        let env = InteractionEnv::new(&cfg, robot, &refs, 1).map_err(|e| BenchmarkError::Env {
             task: self.info.id.to_owned(),
             message: e.to_string(),
         })?;

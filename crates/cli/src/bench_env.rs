@@ -88,16 +88,15 @@ pub fn bench_env(opts: &BenchEnvOpts) -> anyhow::Result<String> {
         ))
         .build()?;
     let threads = pool.current_num_threads();
-    let robot = exp.robot()?;
     // References once (retargeted or from the cache), shared by both backends' envs.
-    let library = pool.install(|| references(&exp, &robot))?;
+    let library = pool.install(|| references(&exp))?;
     let mut rows = Vec::new();
     for backend in backends {
         let mut exp = exp.clone();
         exp.experiment.env.sim.backend = backend;
         let row = pool
             .install(|| {
-                let mut env = env_on(&exp, &robot, &library, n_envs, false)?;
+                let mut env = env_on(&exp, &library, n_envs, false)?;
                 measure(&mut env, opts, threads)
             })
             .with_context(|| format!("stepping the env on {backend:?}"))?;

@@ -24,14 +24,12 @@ use interplay_robot::Robot;
 use nalgebra::{UnitQuaternion, Vector3};
 use rayon::prelude::*;
 
-use crate::schema::{BUILTIN_BODY, DataSource};
+use crate::schema::DataSource;
 use crate::{ExperimentError, LoadedExperiment};
 
 /// The reference pairs an experiment trains on.
-pub fn references(
-    exp: &LoadedExperiment,
-    robot: &Robot,
-) -> Result<Vec<ReferencePair>, ExperimentError> {
+pub fn references(exp: &LoadedExperiment) -> Result<Vec<ReferencePair>, ExperimentError> {
+    let robot = &exp.resolved.robot;
     let data = &exp.experiment.data;
     if data.source == DataSource::Scripted {
         return interplay_envs::scripted::library(robot)
@@ -41,10 +39,7 @@ pub fn references(
     let body = body_model(exp)?;
     let ctx = RetargetContext::new(robot.clone(), body);
     let section = &exp.experiment.retarget;
-    let cache = section
-        .cache_dir
-        .as_ref()
-        .map(|d| exp.resolve("retarget.cache_dir", d));
+    let cache = &exp.resolved.cache_dir;
     clips
         .into_par_iter()
         .map(|clip| {
@@ -146,14 +141,14 @@ fn specs_of(
     let folder = match data.source {
         DataSource::Library | DataSource::Scripted => None,
         DataSource::Clips | DataSource::Interx => {
-            let Some(path) = &data.path else {
+            let Some(path) = &exp.resolved.data_path else {
                 return Err(invalid(
                     exp,
                     "data.source",
                     "`clips` and `interx` need data.path (a folder)",
                 ));
             };
-            Some(folder_items(exp, &exp.resolve("data.path", path))?)
+            Some(folder_items(exp, path)?)
         }
     };
     let mut specs = Vec::new();
@@ -235,13 +230,11 @@ fn folder_items(
 
 /// The body model `data.body` names.
 fn body_model(exp: &LoadedExperiment) -> Result<Arc<dyn BodyModel + Send + Sync>, ExperimentError> {
-    let body = &exp.experiment.data.body;
-    if body == BUILTIN_BODY {
+    let Some(path) = &exp.resolved.body_file else {
         return Ok(Arc::new(interplay_human::BuiltinBody::shared().clone()));
-    }
-    let path = exp.resolve("data.body", Path::new(body));
+    };
     let model =
-        interplay_human::SmplModel::load(&path, None).map_err(|e| invalid(exp, "data.body", e))?;
+        interplay_human::SmplModel::load(path, None).map_err(|e| invalid(exp, "data.body", e))?;
     Ok(Arc::new(model))
 }
 
@@ -384,15 +377,13 @@ pub fn build_env(
     n_envs: usize,
     eval: bool,
 ) -> Result<InteractionEnv, ExperimentError> {
-    let robot = exp.robot()?;
-    let library = references(exp, &robot)?;
-    env_on(exp, &robot, &library, n_envs, eval)
+    let library = references(exp)?;
+    env_on(exp, &library, n_envs, eval)
 }
 
 /// The env of an experiment on already loaded references (see [`build_env`]).
 pub fn env_on(
     exp: &LoadedExperiment,
-    robot: &Robot,
     library: &[ReferencePair],
     n_envs: usize,
     eval: bool,
@@ -401,7 +392,8 @@ pub fn env_on(
     if eval {
         cfg = eval_config(cfg);
     }
-    InteractionEnv::new(&cfg, robot, library, n_envs).map_err(|e| invalid(exp, "env", e))
+    InteractionEnv::new(&cfg, &exp.resolved.robot, library, n_envs)
+        .map_err(|e| invalid(exp, "env", e))
 }
 
 /// The evaluation variant of an env config: every episode starts at frame 0, clips go round

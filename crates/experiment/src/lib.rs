@@ -49,13 +49,52 @@ pub enum ExperimentError {
     },
 }
 
-/// A loaded experiment: the layered config (for printing, hashing, provenance) and its typed view.
+/// A loaded experiment: the layered config (for printing, hashing, provenance), its typed
+/// view, and what its names and relative paths resolve to.
 #[derive(Debug, Clone)]
 pub struct LoadedExperiment {
     /// The resolved, layered config.
     pub config: Config,
     /// The typed experiment.
     pub experiment: Experiment,
+    /// The robot and the paths, resolved once when the experiment loads.
+    pub resolved: Resolved,
+}
+
+/// What an experiment's names and relative paths resolve to, computed once by
+/// [`from_config`] so that everything downstream reads values instead of resolving sections
+/// again (each relative path against the file that set it).
+#[derive(Debug, Clone)]
+pub struct Resolved {
+    /// The robot (`robot.name`, or `robot.urdf` + `robot.config`), `robot.joints`' changes
+    /// applied.
+    pub robot: Robot,
+    /// `data.path`: the clips or Inter-X folder, if set.
+    pub data_path: Option<PathBuf>,
+    /// `data.body` as a file; `None` for the built-in body.
+    pub body_file: Option<PathBuf>,
+    /// `retarget.cache_dir`, if set.
+    pub cache_dir: Option<PathBuf>,
+    /// `run.output_dir`.
+    pub output_dir: PathBuf,
+}
+
+impl Resolved {
+    fn of(config: &Config, e: &Experiment) -> Result<Self, ExperimentError> {
+        let path = |key: &str, p: &Path| resolve_path(config, key, p);
+        Ok(Self {
+            robot: load_robot(config, &e.robot)?,
+            data_path: e.data.path.as_deref().map(|p| path("data.path", p)),
+            body_file: (e.data.body != schema::BUILTIN_BODY)
+                .then(|| path("data.body", Path::new(&e.data.body))),
+            cache_dir: e
+                .retarget
+                .cache_dir
+                .as_deref()
+                .map(|p| path("retarget.cache_dir", p)),
+            output_dir: path("run.output_dir", &e.run.output_dir),
+        })
+    }
 }
 
 /// Loads, types and validates an experiment file with `--set` overrides.
@@ -70,32 +109,31 @@ pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedExperiment, Exper
 /// a task's hashed definition) sees the sets in use.
 pub fn from_config(config: Config) -> Result<LoadedExperiment, ExperimentError> {
     let experiment: Experiment = config.deserialize()?;
-    let mut loaded = LoadedExperiment { config, experiment };
-    let robot = loaded.robot()?;
+    let resolved = Resolved::of(&config, &experiment)?;
+    let mut loaded = LoadedExperiment {
+        config,
+        experiment,
+        resolved,
+    };
     loaded.experiment.env.bodies = loaded
         .experiment
         .env
         .bodies
-        .filled_from(&robot)
+        .filled_from(&loaded.resolved.robot)
         .map_err(|e| loaded.env_error(e))?;
-    loaded.validate_rest()?;
+    loaded.validate()?;
     Ok(loaded)
 }
 
 impl LoadedExperiment {
-    /// Checks what the types cannot: the robot loads, the run section is usable and the learner
-    /// is registered and accepts its params.
+    /// Checks what the types cannot (the robot loaded when the experiment did): the run
+    /// section is usable, the data is there, the env and PPO settings are valid, and the
+    /// learner is registered and accepts its params.
     ///
     /// This is the one check `config check`, grid dry runs and `train` share: whatever
     /// `train` would reject for its config is rejected here, before any run directory or
     /// cache is touched. Errors name the file and line where the key was set.
     pub fn validate(&self) -> Result<(), ExperimentError> {
-        self.robot()?;
-        self.validate_rest()
-    }
-
-    /// [`Self::validate`] less the robot, for a caller that has just loaded it.
-    fn validate_rest(&self) -> Result<(), ExperimentError> {
         self.validate_run()?;
         self.validate_data()?;
         self.experiment
@@ -164,13 +202,12 @@ impl LoadedExperiment {
             ));
         }
         if matches!(data.source, DataSource::Clips | DataSource::Interx) {
-            let Some(path) = &data.path else {
+            let Some(dir) = &self.resolved.data_path else {
                 return Err(self.invalid(
                     "data.source",
                     "data.source clips / interx needs data.path (the dataset folder)".into(),
                 ));
             };
-            let dir = self.resolve("data.path", path);
             if !dir.is_dir() {
                 return Err(self.invalid("data.path", format!("{}: not a folder", dir.display())));
             }
@@ -192,51 +229,9 @@ impl LoadedExperiment {
         }
     }
 
-    /// Loads the robot the experiment names (built-in, or URDF + robot config files), with
-    /// `robot.joints`' changes applied.
-    pub fn robot(&self) -> Result<Robot, ExperimentError> {
-        let mut robot = self.base_robot()?;
-        for (name, change) in &self.experiment.robot.joints {
-            robot = robot.with_joint_overrides([(name, change)]).map_err(|e| {
-                let message = match e {
-                    interplay_robot::RobotError::ConfigInvalid { message, .. } => message,
-                    other => other.to_string(),
-                };
-                self.invalid(&format!("robot.joints.{name}"), message)
-            })?;
-        }
-        Ok(robot)
-    }
-
-    fn base_robot(&self) -> Result<Robot, ExperimentError> {
-        let section = &self.experiment.robot;
-        match (&section.urdf, &section.config) {
-            (None, None) => {
-                Robot::builtin(&section.name).map_err(|e| self.invalid("robot.name", e.to_string()))
-            }
-            (Some(urdf), Some(cfg)) => {
-                let urdf = self.resolve("robot.urdf", urdf);
-                let cfg = self.resolve("robot.config", cfg);
-                Robot::load(&urdf, &cfg).map_err(|e| self.invalid("robot.urdf", e.to_string()))
-            }
-            (Some(_), None) => {
-                Err(self.invalid("robot.urdf", "robot.urdf needs robot.config too".into()))
-            }
-            (None, Some(_)) => {
-                Err(self.invalid("robot.config", "robot.config needs robot.urdf too".into()))
-            }
-        }
-    }
-
     /// A relative path resolved against the directory of the file that set the key.
     pub fn resolve(&self, key_path: &str, path: &Path) -> PathBuf {
-        if path.is_absolute() {
-            return path.to_owned();
-        }
-        match self.config.origin(key_path) {
-            Some(Origin::File { file, .. }) => file.parent().unwrap_or(Path::new(".")).join(path),
-            _ => path.to_owned(),
-        }
+        resolve_path(&self.config, key_path, path)
     }
 
     pub(crate) fn invalid(&self, key_path: &str, message: String) -> ExperimentError {
@@ -261,6 +256,56 @@ fn available_memory_bytes() -> Option<u64> {
 
 /// An [`ExperimentError::Invalid`] pointing at where `key_path` was set: the key itself, or
 /// its nearest ancestor that a file or `--set` set (or the file).
+/// A relative path resolved against the directory of the file that set `key_path` (as given
+/// when a command-line override or no file set it).
+fn resolve_path(config: &Config, key_path: &str, path: &Path) -> PathBuf {
+    if path.is_absolute() {
+        return path.to_owned();
+    }
+    match config.origin(key_path) {
+        Some(Origin::File { file, .. }) => file.parent().unwrap_or(Path::new(".")).join(path),
+        _ => path.to_owned(),
+    }
+}
+
+/// The robot a `robot` section names (built-in, or URDF + robot config files), with
+/// `robot.joints`' changes applied.
+fn load_robot(config: &Config, section: &RobotSection) -> Result<Robot, ExperimentError> {
+    let invalid = |key: &str, message: String| invalid_at(config, key, message);
+    let mut robot = match (&section.urdf, &section.config) {
+        (None, None) => {
+            Robot::builtin(&section.name).map_err(|e| invalid("robot.name", e.to_string()))?
+        }
+        (Some(urdf), Some(cfg)) => {
+            let urdf = resolve_path(config, "robot.urdf", urdf);
+            let cfg = resolve_path(config, "robot.config", cfg);
+            Robot::load(&urdf, &cfg).map_err(|e| invalid("robot.urdf", e.to_string()))?
+        }
+        (Some(_), None) => {
+            return Err(invalid(
+                "robot.urdf",
+                "robot.urdf needs robot.config too".into(),
+            ));
+        }
+        (None, Some(_)) => {
+            return Err(invalid(
+                "robot.config",
+                "robot.config needs robot.urdf too".into(),
+            ));
+        }
+    };
+    for (name, change) in &section.joints {
+        robot = robot.with_joint_overrides([(name, change)]).map_err(|e| {
+            let message = match e {
+                interplay_robot::RobotError::ConfigInvalid { message, .. } => message,
+                other => other.to_string(),
+            };
+            invalid(&format!("robot.joints.{name}"), message)
+        })?;
+    }
+    Ok(robot)
+}
+
 pub(crate) fn invalid_at(config: &Config, key_path: &str, message: String) -> ExperimentError {
     let found = config.nearest_origin(key_path);
     let origin = found.map_or_else(

@@ -112,8 +112,7 @@ pub struct GridOptions {
 
 /// The run directory of an experiment: `<run.output_dir>/<name>/<run_id>`.
 pub fn run_dir(experiment: &LoadedExperiment, run_id: &str) -> PathBuf {
-    let run = &experiment.experiment.run;
-    let root = experiment.resolve("run.output_dir", &run.output_dir);
+    let root = &experiment.resolved.output_dir;
     root.join(crate::grid::slug(&experiment.experiment.name))
         .join(run_id)
 }
@@ -568,8 +567,10 @@ pub fn grid_summary_path(grid: &Grid) -> Result<PathBuf, crate::ExperimentError>
             message: "the grid has no cells".into(),
         })?;
     let exp = grid.load_cell(first)?;
-    let root = exp.resolve("run.output_dir", &exp.experiment.run.output_dir);
-    Ok(root.join(format!("{}.grid.json", crate::grid::slug(&grid.spec.name))))
+    Ok(exp
+        .resolved
+        .output_dir
+        .join(format!("{}.grid.json", crate::grid::slug(&grid.spec.name))))
 }
 
 fn write_grid_summary(grid: &Grid, outcomes: &[CellOutcome]) {

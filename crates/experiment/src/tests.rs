@@ -52,11 +52,7 @@ fn urdf_paths_resolve_relative_to_the_file_that_set_them() {
     let text = err.to_string();
     assert!(text.contains("robot.urdf"), "{text}");
     let config = Config::load(&f).expect("config");
-    let loaded = LoadedExperiment {
-        experiment: config.deserialize().expect("typed"),
-        config,
-    };
-    let resolved = loaded.resolve("robot.urdf", Path::new("model/r.urdf"));
+    let resolved = crate::resolve_path(&config, "robot.urdf", Path::new("model/r.urdf"));
     assert_eq!(resolved, dir.path().join("sub/model/r.urdf"));
 }
 

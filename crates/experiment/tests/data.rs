@@ -46,9 +46,9 @@ fn library_clips_retarget_into_reference_pairs_and_the_cache_is_reused() {
         "data:\n  clips: [handshake_00, hug_01]\nretarget:\n  method: phc\n  cache_dir: cache\n",
     );
     let exp = load(&f, &[]).unwrap();
-    let robot = exp.robot().unwrap();
+    let robot = &exp.resolved.robot;
     let t0 = std::time::Instant::now();
-    let pairs = references(&exp, &robot).unwrap();
+    let pairs = references(&exp).unwrap();
     let first = t0.elapsed();
     assert_eq!(pairs.len(), 2);
     assert_eq!(pairs[0].name, "handshake_00");
@@ -69,12 +69,12 @@ fn library_clips_retarget_into_reference_pairs_and_the_cache_is_reused() {
             .any(|f| f.to_string_lossy().contains("handshake_00/phc-"))
     );
     let t1 = std::time::Instant::now();
-    let again = references(&exp, &robot).unwrap();
+    let again = references(&exp).unwrap();
     assert_eq!(again, pairs, "the cached pairs are the computed ones");
     assert!(t1.elapsed() < first, "cache hit is faster");
     // Another method is another cache entry.
     let other = load(&f, &["retarget.method=direct_copy".into()]).unwrap();
-    let copied = references(&other, &robot).unwrap();
+    let copied = references(&other).unwrap();
     assert_ne!(copied[0].agents[0].q, pairs[0].agents[0].q);
     assert_eq!(cache_files(&dir.path().join("cache")).len(), 8);
 }
@@ -179,7 +179,7 @@ fn a_clip_named_like_a_path_stays_inside_the_cache() {
         "data:\n  source: clips\n  path: clips\n  clips: [push]\nretarget:\n  method: direct_copy\n  cache_dir: a/b/cache\n",
     );
     let exp = load(&f, &[]).unwrap();
-    references(&exp, &exp.robot().unwrap()).unwrap();
+    references(&exp).unwrap();
     let cache = dir.path().join("a/b/cache");
     let files = cache_files(&cache);
     assert!(!files.is_empty());

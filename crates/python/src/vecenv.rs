@@ -74,10 +74,9 @@ impl VecEnv {
         let (env, model) = py
             .detach(|| {
                 pool.install(|| -> Result<_, String> {
-                    let robot = exp.robot().map_err(|e| e.to_string())?;
                     let env = interplay_experiment::data::build_env(&exp, n_envs, eval)
                         .map_err(|e| e.to_string())?;
-                    Ok((env, robot.model))
+                    Ok((env, exp.resolved.robot.model.clone()))
                 })
             })
             .map_err(errors::config)?;
