@@ -50,3 +50,14 @@ pub enum BenchmarkError {
         message: String,
     },
 }
+
+/// A benchmark failure inside a grid cell: a task experiment that does not load is the
+/// user's input (`interplay train`/`grid` exit 2); the rest happened while running.
+impl From<BenchmarkError> for interplay_experiment::run::RunnerError {
+    fn from(e: BenchmarkError) -> Self {
+        match e {
+            BenchmarkError::Experiment { source, .. } => Self::Experiment(source),
+            other => Self::other(other),
+        }
+    }
+}

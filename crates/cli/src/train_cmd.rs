@@ -3,9 +3,9 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
-use interplay_experiment::run::{OpenRun, RunDirError, RunnerError, clamp_threads, run_dir_for};
+use interplay_experiment::run::{OpenRun, RunnerError, clamp_threads, run_dir_for};
 use interplay_experiment::train::train_run;
-use interplay_experiment::{ExperimentError, GridOptions, LoadedExperiment, load_grid, run_grid};
+use interplay_experiment::{GridOptions, LoadedExperiment, load_grid, run_grid};
 
 use crate::Failure;
 use interplay_report::{ReportSpec, write_plots, write_report};
@@ -98,8 +98,7 @@ fn experiment_and_dir(
 /// A failed run, classified: its experiment or run directory being unusable is an input
 /// error; anything else happened while the run ran.
 fn runner_failure(error: RunnerError) -> Failure {
-    let input = error.downcast_ref::<ExperimentError>().is_some()
-        || error.downcast_ref::<RunDirError>().is_some();
+    let input = error.is_input();
     let error = anyhow::anyhow!("{error}");
     if input {
         Failure::input(error)

@@ -29,8 +29,67 @@ use serde_json::Value;
 use crate::LoadedExperiment;
 use crate::grid::{Cell, Grid};
 
-/// The error type runners return.
-pub type RunnerError = Box<dyn std::error::Error + Send + Sync>;
+/// Why a run (training, evaluation, a grid cell) failed. [`RunnerError::is_input`] tells a
+/// bad experiment or run directory (the user's to fix; `interplay train` exits 2) from a
+/// failure once the run has started (exit 1).
+#[derive(Debug, thiserror::Error)]
+pub enum RunnerError {
+    /// The experiment is not usable (a key, a file, a clip), with its file and line.
+    #[error(transparent)]
+    Experiment(#[from] crate::ExperimentError),
+    /// The run directory cannot be used (held by another writer, holds another run).
+    #[error(transparent)]
+    RunDir(#[from] RunDirError),
+    /// The learner failed (non-finite values, a checkpoint that does not load).
+    #[error(transparent)]
+    Learner(#[from] interplay_algos::error::AlgoError),
+    /// The env failed to build.
+    #[error(transparent)]
+    Env(#[from] interplay_envs::EnvsError),
+    /// The env failed to reset or step.
+    #[error(transparent)]
+    Step(#[from] interplay_core::env::EnvError),
+    /// A video frame or GIF could not be made.
+    #[error(transparent)]
+    Render(#[from] interplay_render::RenderError),
+    /// A file could not be written or read, or another failure described in words.
+    #[error("{0}")]
+    Failed(String),
+    /// An error of another crate's runner or learner.
+    #[error(transparent)]
+    Other(Box<dyn std::error::Error + Send + Sync>),
+}
+
+impl RunnerError {
+    /// Whether the user's input is at fault (the experiment or the run directory), not a
+    /// failure of the run itself.
+    pub fn is_input(&self) -> bool {
+        matches!(self, Self::Experiment(_) | Self::RunDir(_))
+    }
+
+    /// Wraps any other error.
+    pub fn other(e: impl std::error::Error + Send + Sync + 'static) -> Self {
+        Self::Other(Box::new(e))
+    }
+}
+
+impl From<String> for RunnerError {
+    fn from(message: String) -> Self {
+        Self::Failed(message)
+    }
+}
+
+impl From<&str> for RunnerError {
+    fn from(message: &str) -> Self {
+        Self::Failed(message.to_owned())
+    }
+}
+
+impl From<serde_json::Error> for RunnerError {
+    fn from(e: serde_json::Error) -> Self {
+        Self::Failed(format!("JSON: {e}"))
+    }
+}
 
 /// Runs one experiment into its run directory (training, evaluation, ...).
 pub trait Runner: Sync {

@@ -386,7 +386,8 @@ impl TrainRunner {
     ) -> Result<Value, RunnerError> {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads.max(1))
-            .build()?;
+            .build()
+            .map_err(RunnerError::other)?;
         let settings = TrainSettings {
             progress: false,
             resume,

@@ -89,7 +89,7 @@ impl Runner for Flaky {
         e: &LoadedExperiment,
         dir: &Path,
         threads: usize,
-    ) -> Result<Value, Box<dyn std::error::Error + Send + Sync>> {
+    ) -> Result<Value, interplay_experiment::run::RunnerError> {
         self.0.fetch_add(1, Ordering::SeqCst);
         assert!(dir.join("config.resolved.yaml").exists());
         let seed = e.experiment.run.seeds[0];
@@ -211,7 +211,7 @@ impl Runner for Recorder {
         _: &LoadedExperiment,
         _: &Path,
         _: usize,
-    ) -> Result<Value, Box<dyn std::error::Error + Send + Sync>> {
+    ) -> Result<Value, interplay_experiment::run::RunnerError> {
         self.0.lock().unwrap().push("run");
         Ok(json!({}))
     }
@@ -220,7 +220,7 @@ impl Runner for Recorder {
         _: &LoadedExperiment,
         _: &Path,
         _: usize,
-    ) -> Result<Value, Box<dyn std::error::Error + Send + Sync>> {
+    ) -> Result<Value, interplay_experiment::run::RunnerError> {
         self.0.lock().unwrap().push("resume");
         Ok(json!({}))
     }
