@@ -124,6 +124,19 @@ pub const TASKS: &[TaskInfo] = &[
         frozen_hash: "8ddfde99bbec7c9122c35d54f64b4e0bb44ce5eecc1d6804f0d08dabae2d09c7",
     },
     TaskInfo {
+        id: "Handshake-G1-v0",
+        summary: "handshakes and high fives on a Unitree G1 pair (10 train / 4 test clips)",
+        yaml: include_str!("../../../experiments/tasks/Handshake-G1-v0.yaml"),
+        test: TestSplit::Clips(&[
+            "handshake_05",
+            "handshake_06",
+            "high_five_05",
+            "high_five_06",
+        ]),
+        protocol: PROTOCOL,
+        frozen_hash: "fb887f2004eff8aa087f6e86f335996b5745df57b82ed40a233bcfadd40972b8",
+    },
+    TaskInfo {
         id: "InteractionTrack-H1-v1",
         summary: "all 8 categories on the main job's env (40 train / 16 test clips)",
         yaml: include_str!("../../../experiments/tasks/InteractionTrack-H1-v1.yaml"),
