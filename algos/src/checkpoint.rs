@@ -1,16 +1,21 @@
 //! Checkpoints in safetensors: everything needed to resume training bit-exactly.
 //!
-//! Tensors: the flat parameters of every net (`actor.{k}.params`, `actor.{k}.log_std`,
+//! Every learner, PPO included, writes one container, [`LearnerCheckpoint`]: named tensors
+//! (f32, plus f64 and u8 where a value must come back bit for bit), text metadata, and the
+//! reserved `format`, `learner`, `iteration` and `env_schedule` entries. Files are written to a
+//! temporary sibling and renamed (atomic); a `checksum` (FNV-1a 64 over every tensor and
+//! metadata entry) lets [`verify`] tell a corrupt or partial file from a good one, so
+//! [`latest_valid`] can fall back to the previous checkpoint after a crash.
+//!
+//! PPO's tensors: the flat parameters of every net (`actor.{k}.params`, `actor.{k}.log_std`,
 //! `critic.{k}.params`; per layer `W [out, in]` row-major then `b [out]`), Adam moments
 //! (`optim.m.<var>`, `optim.v.<var>`), normalizer statistics in f64 (`obs_norm.*`,
-//! `critic_norm.*`, `value_norm.*`) and the rollout's last observation (`last.*`). Metadata
-//! (strings): format, config JSON, counters, the learning rate and normalizer counts as exact
-//! f64 bit patterns, and the ChaCha8 generator state (seed, stream, word position).
-//! Files are written to a temporary sibling and renamed (atomic). The env's schedule state
-//! (curriculum scales, failure bins) rides along as exact f64 bit patterns (`env_schedule`),
-//! and a `checksum` (FNV-1a 64 over every tensor and metadata entry) lets [`verify`] tell a
-//! corrupt or partial file from a good one, so [`latest_valid`] can fall back to the previous
-//! checkpoint after a crash.
+//! `critic_norm.*`, `value_norm.*`) and the rollout's last observation (`last.*`). Its
+//! metadata: the config JSON, counters, the learning rate and normalizer counts as exact f64
+//! bit patterns, and the ChaCha8 generator state (seed, stream, word position). The env's
+//! schedule state (curriculum scales, failure bins) rides along as exact f64 bit patterns.
+//! PPO files written before the common container (format `interplay-ppo-v1`, the same tensors
+//! and metadata) still load.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -24,10 +29,9 @@ use safetensors::{Dtype, SafeTensors};
 
 use crate::config::PpoConfig;
 use crate::error::{AlgoError, Result};
-use crate::normalizer::RunningMeanStd;
 use crate::ppo::Ppo;
 
-/// Format tag stored under the `format` metadata key.
+/// The format tag of PPO checkpoints written before [`LEARNER_FORMAT`] (they still load).
 pub const FORMAT: &str = "interplay-ppo-v1";
 
 struct Entry {
@@ -57,23 +61,15 @@ fn f64_entry(name: impl Into<String>, v: &[f64]) -> Entry {
     }
 }
 
-fn norm_entries(
-    prefix: &str,
-    n: &RunningMeanStd,
-    out: &mut Vec<Entry>,
-    meta: &mut HashMap<String, String>,
-) {
-    out.push(f64_entry(format!("{prefix}.mean"), &n.mean));
-    out.push(f64_entry(format!("{prefix}.var"), &n.var));
-    meta.insert(format!("{prefix}.count"), n.count.to_bits().to_string());
-}
-
 fn io_err(path: &Path, source: std::io::Error) -> AlgoError {
     AlgoError::Io {
         path: path.to_owned(),
         source,
     }
 }
+
+/// The learner name PPO's checkpoints carry.
+pub const PPO: &str = "ppo";
 
 impl Ppo {
     /// Writes a checkpoint to `path` (atomically).
@@ -83,36 +79,41 @@ impl Ppo {
 
     /// Writes a checkpoint to `path` (atomically) with the env's schedule state.
     pub fn save_with_schedule(&self, path: &Path, env_schedule: &[f64]) -> Result<()> {
-        let mut entries = Vec::new();
-        let mut meta = HashMap::new();
+        let mut ck = LearnerCheckpoint {
+            learner: PPO.into(),
+            iteration: self.iteration,
+            env_schedule: env_schedule.to_vec(),
+            ..LearnerCheckpoint::default()
+        };
         let names = self.ac.var_names();
         for (i, (name, var)) in names.iter().zip(self.ac.vars()).enumerate() {
-            entries.push(f32_entry(
-                name.clone(),
-                &var.flatten_all()?.to_vec1::<f32>()?,
-            ));
-            entries.push(f32_entry(format!("optim.m.{name}"), &self.opt.m[i]));
-            entries.push(f32_entry(format!("optim.v.{name}"), &self.opt.v[i]));
+            let params = var.flatten_all()?.to_vec1::<f32>()?;
+            ck.tensors.insert(name.clone(), params);
+            ck.tensors
+                .insert(format!("optim.m.{name}"), self.opt.m[i].clone());
+            ck.tensors
+                .insert(format!("optim.v.{name}"), self.opt.v[i].clone());
         }
-        norm_entries("obs_norm", &self.obs_norm, &mut entries, &mut meta);
-        norm_entries("critic_norm", &self.critic_norm, &mut entries, &mut meta);
-        norm_entries(
-            "value_norm",
-            &self.value_norm.stats,
-            &mut entries,
-            &mut meta,
-        );
+        for (prefix, n) in [
+            ("obs_norm", &self.obs_norm),
+            ("critic_norm", &self.critic_norm),
+            ("value_norm", &self.value_norm.stats),
+        ] {
+            ck.f64_tensors
+                .insert(format!("{prefix}.mean"), n.mean.clone());
+            ck.f64_tensors
+                .insert(format!("{prefix}.var"), n.var.clone());
+            ck.meta
+                .insert(format!("{prefix}.count"), n.count.to_bits().to_string());
+        }
         if let Some(last) = &self.last {
-            entries.push(f32_entry("last.policy_obs", &last.policy_obs));
-            entries.push(f32_entry("last.critic_obs", &last.critic_obs));
-            entries.push(f32_entry("last.state", &last.state));
-            let active: Vec<u8> = last.active.iter().map(|a| u8::from(*a)).collect();
-            entries.push(Entry {
-                name: "last.active".into(),
-                dtype: Dtype::U8,
-                shape: vec![active.len()],
-                bytes: active,
-            });
+            ck.tensors
+                .insert("last.policy_obs".into(), last.policy_obs.clone());
+            ck.tensors
+                .insert("last.critic_obs".into(), last.critic_obs.clone());
+            ck.tensors.insert("last.state".into(), last.state.clone());
+            let active = last.active.iter().map(|a| u8::from(*a)).collect();
+            ck.u8_tensors.insert("last.active".into(), active);
         }
         let cfg = serde_json::to_string(&self.cfg).map_err(|e| AlgoError::Checkpoint {
             path: path.to_owned(),
@@ -125,20 +126,17 @@ impl Ppo {
             .map(|b| format!("{b:02x}"))
             .collect();
         for (k, v) in [
-            ("format", FORMAT.to_owned()),
             ("config", cfg),
-            ("iteration", self.iteration.to_string()),
             ("env_steps", self.env_steps.to_string()),
             ("adam_step", self.opt.step.to_string()),
             ("lr_bits", self.opt.lr.to_bits().to_string()),
             ("rng_seed", seed),
             ("rng_stream", self.rng.get_stream().to_string()),
             ("rng_word_pos", self.rng.get_word_pos().to_string()),
-            ("env_schedule", bits_text(env_schedule)),
         ] {
-            meta.insert(k.to_owned(), v);
+            ck.meta.insert(k.to_owned(), v);
         }
-        write_checkpoint(path, &entries, meta)
+        ck.save(path)
     }
 
     /// Loads a checkpoint written by [`Ppo::save`] for envs shaped like `spec`.
@@ -168,49 +166,84 @@ impl Ppo {
         device: &Device,
         rollout: bool,
     ) -> Result<(Self, Vec<f64>)> {
-        let bytes = std::fs::read(path).map_err(|e| io_err(path, e))?;
-        let ck = Reader::new(path, &bytes)?;
-        if ck.meta("format")? != FORMAT {
-            return Err(ck.err(format!("metadata `format` is not {FORMAT}")));
+        let ck = LearnerCheckpoint::load(path)?;
+        let err = |msg: String| AlgoError::Checkpoint {
+            path: path.to_owned(),
+            msg,
+        };
+        if ck.learner != PPO {
+            return Err(err(format!(
+                "written by learner `{}`, not {PPO}",
+                ck.learner
+            )));
         }
-        let cfg: PpoConfig = serde_json::from_str(ck.meta("config")?)
-            .map_err(|e| ck.err(format!("metadata `config`: {e}")))?;
+        let cfg: PpoConfig = serde_json::from_str(ck.meta_str(path, "config")?)
+            .map_err(|e| err(format!("metadata `config`: {e}")))?;
         let mut ppo = Ppo::new(cfg, spec, device)?;
         let names = ppo.ac.var_names();
         for (i, (name, var)) in names.iter().zip(ppo.ac.vars()).enumerate() {
-            let p = ck.f32(name, var.elem_count())?;
+            let n = var.elem_count();
+            let p = ck.tensor(path, name, n)?.to_vec();
             var.set(&Tensor::from_vec(p, var.shape(), device)?)?;
-            ppo.opt.m[i] = ck.f32(&format!("optim.m.{name}"), var.elem_count())?;
-            ppo.opt.v[i] = ck.f32(&format!("optim.v.{name}"), var.elem_count())?;
+            ppo.opt.m[i] = ck.tensor(path, &format!("optim.m.{name}"), n)?.to_vec();
+            ppo.opt.v[i] = ck.tensor(path, &format!("optim.v.{name}"), n)?.to_vec();
         }
-        ck.norm("obs_norm", &mut ppo.obs_norm)?;
-        ck.norm("critic_norm", &mut ppo.critic_norm)?;
-        ck.norm("value_norm", &mut ppo.value_norm.stats)?;
-        if rollout && ck.has("last.policy_obs") {
+        for (prefix, n) in [
+            ("obs_norm", &mut ppo.obs_norm),
+            ("critic_norm", &mut ppo.critic_norm),
+            ("value_norm", &mut ppo.value_norm.stats),
+        ] {
+            n.mean = ck
+                .f64_tensor(path, &format!("{prefix}.mean"), n.dim())?
+                .to_vec();
+            n.var = ck
+                .f64_tensor(path, &format!("{prefix}.var"), n.dim())?
+                .to_vec();
+            n.count = f64::from_bits(ck.meta_parse(path, &format!("{prefix}.count"))?);
+        }
+        if rollout && ck.tensors.contains_key("last.policy_obs") {
             let mut out = StepOutput::new(spec);
-            out.policy_obs = ck.f32("last.policy_obs", out.policy_obs.len())?;
-            out.critic_obs = ck.f32("last.critic_obs", out.critic_obs.len())?;
-            out.state = ck.f32("last.state", out.state.len())?;
+            out.policy_obs = ck
+                .tensor(path, "last.policy_obs", out.policy_obs.len())?
+                .to_vec();
+            out.critic_obs = ck
+                .tensor(path, "last.critic_obs", out.critic_obs.len())?
+                .to_vec();
+            out.state = ck.tensor(path, "last.state", out.state.len())?.to_vec();
             out.active = ck
-                .u8("last.active", out.active.len())?
+                .u8_tensor(path, "last.active", out.active.len())?
                 .iter()
                 .map(|v| *v != 0)
                 .collect();
             ppo.last = Some(out);
         }
-        ppo.iteration = ck.parse("iteration")?;
-        ppo.env_steps = ck.parse("env_steps")?;
-        ppo.opt.step = ck.parse("adam_step")?;
-        ppo.opt.lr = f64::from_bits(ck.parse("lr_bits")?);
-        ppo.rng = ck.rng()?;
-        let schedule = match ck.meta.get("env_schedule") {
-            Some(text) => {
-                parse_bits(text).ok_or_else(|| ck.err("metadata `env_schedule`".into()))?
-            }
-            None => Vec::new(),
-        };
-        Ok((ppo, schedule))
+        ppo.iteration = ck.iteration;
+        ppo.env_steps = ck.meta_parse(path, "env_steps")?;
+        ppo.opt.step = ck.meta_parse(path, "adam_step")?;
+        ppo.opt.lr = f64::from_bits(ck.meta_parse(path, "lr_bits")?);
+        ppo.rng = rng_of(&ck, path)?;
+        Ok((ppo, ck.env_schedule))
     }
+}
+
+/// The ChaCha8 generator PPO saved (seed, stream, word position).
+fn rng_of(ck: &LearnerCheckpoint, path: &Path) -> Result<ChaCha8Rng> {
+    let err = |msg: &str| AlgoError::Checkpoint {
+        path: path.to_owned(),
+        msg: msg.to_owned(),
+    };
+    let hex = ck.meta_str(path, "rng_seed")?;
+    let mut seed = [0u8; 32];
+    for (i, b) in seed.iter_mut().enumerate() {
+        let s = hex
+            .get(2 * i..2 * i + 2)
+            .ok_or_else(|| err("metadata `rng_seed` too short"))?;
+        *b = u8::from_str_radix(s, 16).map_err(|_| err("metadata `rng_seed` is not hex"))?;
+    }
+    let mut rng = ChaCha8Rng::from_seed(seed);
+    rng.set_stream(ck.meta_parse(path, "rng_stream")?);
+    rng.set_word_pos(ck.meta_parse(path, "rng_word_pos")?);
+    Ok(rng)
 }
 
 /// Checksums `entries` and `meta` and writes them as one safetensors file (atomically).
@@ -236,9 +269,10 @@ fn write_checkpoint(
 /// Format tag of [`LearnerCheckpoint`] files.
 pub const LEARNER_FORMAT: &str = "interplay-learner-v1";
 
-/// The checkpoint container of any other learner than PPO: named f32 tensors and string
-/// metadata, with the same atomic write, checksum, iteration and env-schedule fields as PPO's,
-/// so [`latest_valid`], resume and evaluation treat every learner's run directory alike.
+/// The checkpoint container of every learner (PPO's and any registered one): named tensors
+/// and string metadata, with an atomic write, a checksum, the iteration and the env's
+/// schedule state, so [`latest_valid`], resume and evaluation treat every learner's run
+/// directory alike.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct LearnerCheckpoint {
     /// The registered learner name that reads the file back.
@@ -251,6 +285,10 @@ pub struct LearnerCheckpoint {
     pub env_schedule: Vec<f64>,
     /// The learner's tensors, flat.
     pub tensors: std::collections::BTreeMap<String, Vec<f32>>,
+    /// Tensors kept in f64 (statistics that must come back bit for bit).
+    pub f64_tensors: std::collections::BTreeMap<String, Vec<f64>>,
+    /// Byte tensors (masks).
+    pub u8_tensors: std::collections::BTreeMap<String, Vec<u8>>,
     /// The learner's other state, as text (keys other than the reserved `format`, `learner`,
     /// `iteration`, `env_schedule`, `checksum`).
     pub meta: std::collections::BTreeMap<String, String>,
@@ -261,11 +299,22 @@ const RESERVED: [&str; 5] = ["format", "learner", "iteration", "env_schedule", "
 impl LearnerCheckpoint {
     /// Writes the checkpoint to `path` atomically.
     pub fn save(&self, path: &Path) -> Result<()> {
-        let entries: Vec<Entry> = self
+        let mut entries: Vec<Entry> = self
             .tensors
             .iter()
             .map(|(k, v)| f32_entry(k.clone(), v))
             .collect();
+        entries.extend(
+            self.f64_tensors
+                .iter()
+                .map(|(k, v)| f64_entry(k.clone(), v)),
+        );
+        entries.extend(self.u8_tensors.iter().map(|(k, v)| Entry {
+            name: k.clone(),
+            dtype: Dtype::U8,
+            shape: vec![v.len()],
+            bytes: v.clone(),
+        }));
         let mut meta: HashMap<String, String> = HashMap::new();
         for (k, v) in &self.meta {
             if RESERVED.contains(&k.as_str()) {
@@ -283,33 +332,53 @@ impl LearnerCheckpoint {
         write_checkpoint(path, &entries, meta)
     }
 
-    /// Reads a checkpoint written by [`LearnerCheckpoint::save`] (checksum verified).
+    /// Reads a checkpoint written by [`LearnerCheckpoint::save`] (checksum verified), or a
+    /// PPO file of the older `interplay-ppo-v1` format (learner `ppo`).
     pub fn load(path: &Path) -> Result<Self> {
         let bytes = std::fs::read(path).map_err(|e| io_err(path, e))?;
         let ck = Reader::new(path, &bytes)?;
-        if ck.meta("format")? != LEARNER_FORMAT {
-            return Err(ck.err(format!("metadata `format` is not {LEARNER_FORMAT}")));
-        }
-        let mut tensors = std::collections::BTreeMap::new();
+        let learner = match ck.meta("format")? {
+            LEARNER_FORMAT => ck.meta("learner")?.to_owned(),
+            FORMAT => PPO.to_owned(),
+            other => return Err(ck.err(format!("unknown checkpoint format `{other}`"))),
+        };
+        let mut out = Self {
+            learner,
+            iteration: ck.parse("iteration")?,
+            // PPO files from before the schedule was saved have none.
+            env_schedule: match ck.meta.get("env_schedule") {
+                Some(text) => {
+                    parse_bits(text).ok_or_else(|| ck.err("metadata `env_schedule`".into()))?
+                }
+                None => Vec::new(),
+            },
+            ..Self::default()
+        };
         for (name, view) in ck.st.tensors() {
             let n = view.shape().iter().product();
-            tensors.insert(name.clone(), ck.f32(&name, n)?);
+            match view.dtype() {
+                Dtype::F64 => drop(out.f64_tensors.insert(name.clone(), ck.f64(&name, n)?)),
+                Dtype::U8 => drop(out.u8_tensors.insert(name.clone(), ck.u8(&name, n)?)),
+                _ => drop(out.tensors.insert(name.clone(), ck.f32(&name, n)?)),
+            }
         }
-        let env_schedule = parse_bits(ck.meta("env_schedule")?)
-            .ok_or_else(|| ck.err("metadata `env_schedule`".into()))?;
-        let meta = ck
+        out.meta = ck
             .meta
             .iter()
             .filter(|(k, _)| !RESERVED.contains(&k.as_str()))
             .map(|(k, v)| (k.clone(), v.clone()))
             .collect();
-        Ok(Self {
-            learner: ck.meta("learner")?.to_owned(),
-            iteration: ck.parse("iteration")?,
-            env_schedule,
-            tensors,
-            meta,
-        })
+        Ok(out)
+    }
+
+    /// A metadata entry parsed as a number, or an error naming the file and key.
+    pub fn meta_parse<T: std::str::FromStr>(&self, path: &Path, key: &str) -> Result<T> {
+        self.meta_str(path, key)?
+            .parse()
+            .map_err(|_| AlgoError::Checkpoint {
+                path: path.to_owned(),
+                msg: format!("metadata `{key}` is not a number"),
+            })
     }
 
     /// A metadata entry, or an error naming the file and key.
@@ -325,16 +394,31 @@ impl LearnerCheckpoint {
 
     /// A tensor, or an error naming the file, the tensor and the expected length.
     pub fn tensor(&self, path: &Path, name: &str, len: usize) -> Result<&[f32]> {
-        match self.tensors.get(name) {
-            Some(t) if t.len() == len => Ok(t),
-            found => Err(AlgoError::Checkpoint {
-                path: path.to_owned(),
-                msg: format!(
-                    "tensor `{name}`: {}, expected [{len}]",
-                    found.map_or_else(|| "missing".to_owned(), |t| format!("[{}]", t.len()))
-                ),
-            }),
-        }
+        sized(self.tensors.get(name), path, name, len)
+    }
+
+    /// An f64 tensor, as [`LearnerCheckpoint::tensor`].
+    pub fn f64_tensor(&self, path: &Path, name: &str, len: usize) -> Result<&[f64]> {
+        sized(self.f64_tensors.get(name), path, name, len)
+    }
+
+    /// A byte tensor, as [`LearnerCheckpoint::tensor`].
+    pub fn u8_tensor(&self, path: &Path, name: &str, len: usize) -> Result<&[u8]> {
+        sized(self.u8_tensors.get(name), path, name, len)
+    }
+}
+
+/// `found` if it has `len` values, else an error naming the file, the tensor and the length.
+fn sized<'a, T>(found: Option<&'a Vec<T>>, path: &Path, name: &str, len: usize) -> Result<&'a [T]> {
+    match found {
+        Some(t) if t.len() == len => Ok(t),
+        found => Err(AlgoError::Checkpoint {
+            path: path.to_owned(),
+            msg: format!(
+                "tensor `{name}`: {}, expected [{len}]",
+                found.map_or_else(|| "missing".to_owned(), |t| format!("[{}]", t.len()))
+            ),
+        }),
     }
 }
 
@@ -343,7 +427,7 @@ pub fn learner_of(path: &Path) -> Result<String> {
     let bytes = std::fs::read(path).map_err(|e| io_err(path, e))?;
     let ck = Reader::new(path, &bytes)?;
     match ck.meta("format")? {
-        FORMAT => Ok("ppo".into()),
+        FORMAT => Ok(PPO.into()),
         LEARNER_FORMAT => Ok(ck.meta("learner")?.to_owned()),
         other => Err(ck.err(format!("unknown checkpoint format `{other}`"))),
     }
@@ -522,9 +606,6 @@ impl<'a> Reader<'a> {
             msg,
         }
     }
-    fn has(&self, name: &str) -> bool {
-        self.st.tensor(name).is_ok()
-    }
     fn meta(&self, key: &str) -> Result<&str> {
         self.meta
             .get(key)
@@ -565,26 +646,5 @@ impl<'a> Reader<'a> {
     }
     fn u8(&self, name: &str, len: usize) -> Result<Vec<u8>> {
         self.raw(name, Dtype::U8, len)
-    }
-    fn norm(&self, prefix: &str, n: &mut RunningMeanStd) -> Result<()> {
-        n.mean = self.f64(&format!("{prefix}.mean"), n.dim())?;
-        n.var = self.f64(&format!("{prefix}.var"), n.dim())?;
-        n.count = f64::from_bits(self.parse(&format!("{prefix}.count"))?);
-        Ok(())
-    }
-    fn rng(&self) -> Result<ChaCha8Rng> {
-        let hex = self.meta("rng_seed")?;
-        let mut seed = [0u8; 32];
-        for (i, b) in seed.iter_mut().enumerate() {
-            let s = hex
-                .get(2 * i..2 * i + 2)
-                .ok_or_else(|| self.err("metadata `rng_seed` too short".into()))?;
-            *b = u8::from_str_radix(s, 16)
-                .map_err(|_| self.err("metadata `rng_seed` is not hex".into()))?;
-        }
-        let mut rng = ChaCha8Rng::from_seed(seed);
-        rng.set_stream(self.parse("rng_stream")?);
-        rng.set_word_pos(self.parse("rng_word_pos")?);
-        Ok(rng)
     }
 }

@@ -312,6 +312,8 @@ fn a_learner_checkpoint_round_trips_and_shares_the_checks_of_ppo_files() {
         iteration: 7,
         env_schedule: vec![0.25, f64::NEG_INFINITY, 1e-300],
         tensors: [("best".to_owned(), vec![1.5, -2.0, 0.0])].into(),
+        f64_tensors: [("stats".to_owned(), vec![1e-300, -0.1])].into(),
+        u8_tensors: [("mask".to_owned(), vec![0, 1, 1])].into(),
         meta: [("sigma".to_owned(), "0.1".to_owned())].into(),
     };
     let ckpts = dir.path().join("checkpoints");
@@ -349,4 +351,40 @@ fn a_learner_checkpoint_round_trips_and_shares_the_checks_of_ppo_files() {
         "{:?}",
         rejected
     );
+}
+
+/// PPO files of the format before the common container (`interplay-ppo-v1`: the same tensors
+/// and metadata, no `learner` entry) still load, and resume the same as the new file.
+#[test]
+fn a_ppo_file_of_the_older_format_still_loads_and_resumes_the_same() {
+    use interplay_algos::checkpoint::{FORMAT, LearnerCheckpoint, learner_of};
+    use safetensors::SafeTensors;
+    let dir = tempfile::tempdir().expect("tmp");
+    let mut env = VecRendezvous::new(4);
+    let mut ppo = Ppo::new(config(true), env.spec(), &Device::Cpu).expect("ppo");
+    ppo.train_iteration(&mut env).expect("iter");
+    let new = dir.path().join("new.safetensors");
+    ppo.save(&new).expect("save");
+    assert_eq!(LearnerCheckpoint::load(&new).expect("container").learner, "ppo");
+
+    // The same file as the older writer made it: its format tag, no `learner` entry (and no
+    // checksum, which such a file loads without).
+    let bytes = std::fs::read(&new).expect("read");
+    let (_, header) = SafeTensors::read_metadata(&bytes).expect("header");
+    let mut meta = header.metadata().clone().expect("meta");
+    meta.insert("format".into(), FORMAT.into());
+    meta.remove("learner");
+    meta.remove("checksum");
+    let st = SafeTensors::deserialize(&bytes).expect("tensors");
+    let views: Vec<(String, safetensors::tensor::TensorView)> = st.tensors();
+    let old = dir.path().join("old.safetensors");
+    std::fs::write(&old, safetensors::serialize(views, Some(meta)).expect("ser")).expect("write");
+    assert_eq!(learner_of(&old).expect("learner"), "ppo");
+
+    let mut from_new = Ppo::load(&new, env.spec(), &Device::Cpu).expect("new loads");
+    let mut from_old = Ppo::load(&old, env.spec(), &Device::Cpu).expect("old loads");
+    let (mut env_a, mut env_b) = (VecRendezvous::new(4), VecRendezvous::new(4));
+    from_new.train_iteration(&mut env_a).expect("iter");
+    from_old.train_iteration(&mut env_b).expect("iter");
+    assert_eq!(params(&from_new), params(&from_old));
 }

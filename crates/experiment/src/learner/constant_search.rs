@@ -215,6 +215,7 @@ impl Algorithm for ConstantSearch {
             env_schedule: env_schedule.to_vec(),
             tensors: [("best".to_owned(), self.best.clone())].into(),
             meta: meta.into_iter().map(|(k, v)| (k.to_owned(), v)).collect(),
+            ..LearnerCheckpoint::default()
         }
         .save(path)
     }
