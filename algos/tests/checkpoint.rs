@@ -365,7 +365,10 @@ fn a_ppo_file_of_the_older_format_still_loads_and_resumes_the_same() {
     ppo.train_iteration(&mut env).expect("iter");
     let new = dir.path().join("new.safetensors");
     ppo.save(&new).expect("save");
-    assert_eq!(LearnerCheckpoint::load(&new).expect("container").learner, "ppo");
+    assert_eq!(
+        LearnerCheckpoint::load(&new).expect("container").learner,
+        "ppo"
+    );
 
     // The same file as the older writer made it: its format tag, no `learner` entry (and no
     // checksum, which such a file loads without).
@@ -378,7 +381,11 @@ fn a_ppo_file_of_the_older_format_still_loads_and_resumes_the_same() {
     let st = SafeTensors::deserialize(&bytes).expect("tensors");
     let views: Vec<(String, safetensors::tensor::TensorView)> = st.tensors();
     let old = dir.path().join("old.safetensors");
-    std::fs::write(&old, safetensors::serialize(views, Some(meta)).expect("ser")).expect("write");
+    std::fs::write(
+        &old,
+        safetensors::serialize(views, Some(meta)).expect("ser"),
+    )
+    .expect("write");
     assert_eq!(learner_of(&old).expect("learner"), "ppo");
 
     let mut from_new = Ppo::load(&new, env.spec(), &Device::Cpu).expect("new loads");

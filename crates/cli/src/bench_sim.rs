@@ -1,12 +1,12 @@
-//! `interplay bench sim`: physics throughput of the standard H1 scenes (one robot, two robots
-//! 1 m apart, two robots touching hands), single-threaded and on all threads with a batch of
+//! `interplay bench sim`: physics throughput of the standard H1 and G1 scenes (one robot, two
+//! robots 1 m apart, two robots touching hands), single-threaded and on all threads with a batch of
 //! scenes. Compare with MuJoCo via `benchmarks/mujoco_compare.py`.
 
 use anyhow::{Context, bail};
 use clap::Args;
 use interplay_sim::BackendKind;
 use interplay_sim::bench::{BenchOptions, format_table, run_bench};
-use interplay_sim::scenes::H1Scene;
+use interplay_sim::scenes::StandardScene;
 
 /// Options of `interplay bench sim`.
 #[derive(Debug, Clone, Args)]
@@ -20,7 +20,8 @@ pub struct BenchSimOpts {
     /// Threads for the batch (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
-    /// Only this scene: one_h1, two_h1_apart or two_h1_touch.
+    /// Only this scene: one_h1, two_h1_apart, two_h1_touch, one_g1, two_g1_apart or
+    /// two_g1_touch.
     #[arg(long)]
     pub scene: Option<String>,
     /// Only this backend: rapier or articulated (default: both, in the same run).
@@ -46,12 +47,13 @@ pub fn bench_sim(opts: &BenchSimOpts) -> anyhow::Result<String> {
         ..Default::default()
     };
     if let Some(name) = &opts.scene {
-        bench.scenes = H1Scene::ALL
+        bench.scenes = StandardScene::ALL
             .into_iter()
-            .filter(|s| s.name() == name)
+            .filter(|s| s.name() == *name)
             .collect();
         if bench.scenes.is_empty() {
-            bail!("unknown scene `{name}` (one_h1, two_h1_apart, two_h1_touch)");
+            let names: Vec<String> = StandardScene::ALL.iter().map(|s| s.name()).collect();
+            bail!("unknown scene `{name}` ({})", names.join(", "));
         }
     }
     bench.backends = backends_arg(opts.backend.as_deref())?;

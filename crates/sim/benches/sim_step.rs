@@ -6,7 +6,7 @@
 
 use interplay_sim::BackendKind;
 use interplay_sim::bench::{BenchOptions, format_table, run_bench};
-use interplay_sim::scenes::H1Scene;
+use interplay_sim::scenes::StandardScene;
 
 fn env<T: std::str::FromStr>(key: &str) -> Option<T> {
     std::env::var(key).ok().and_then(|v| v.parse().ok())
@@ -32,7 +32,7 @@ fn main() {
         opts.config.solver.contact_recycling = v;
     }
     if let Ok(name) = std::env::var("SIM_SCENE") {
-        opts.scenes = H1Scene::ALL
+        opts.scenes = StandardScene::ALL
             .into_iter()
             .filter(|s| s.name() == name)
             .collect();

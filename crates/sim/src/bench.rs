@@ -1,4 +1,4 @@
-//! Throughput benchmark of the standard H1 scenes (used by `interplay bench sim`, the crate's
+//! Throughput benchmark of the standard H1 and G1 scenes (used by `interplay bench sim`, the crate's
 //! bench target and `benchmarks/mujoco_compare.py`).
 //!
 //! Protocol (the same as the MuJoCo comparison): 1-s episodes (50 control steps of 4 physics
@@ -16,13 +16,13 @@ use crate::backend::Backend;
 use crate::config::{BackendKind, SimConfig};
 use crate::error::SimError;
 use crate::scene::Scene;
-use crate::scenes::{H1Scene, h1_scene};
+use crate::scenes::StandardScene;
 
 /// What to measure.
 #[derive(Clone, Debug)]
 pub struct BenchOptions {
     /// Scenes to run.
-    pub scenes: Vec<H1Scene>,
+    pub scenes: Vec<StandardScene>,
     /// Backends to time (each overrides `config.backend`).
     pub backends: Vec<BackendKind>,
     /// Minimum wall time per measurement (s).
@@ -40,7 +40,7 @@ pub struct BenchOptions {
 impl Default for BenchOptions {
     fn default() -> Self {
         BenchOptions {
-            scenes: H1Scene::ALL.to_vec(),
+            scenes: StandardScene::ALL.to_vec(),
             backends: vec![BackendKind::Rapier, BackendKind::Articulated],
             seconds: 2.0,
             min_episodes: 1,
@@ -151,12 +151,12 @@ pub fn run_bench(opts: &BenchOptions) -> Result<Vec<BenchResult>, SimError> {
 fn bench_one(
     opts: &BenchOptions,
     pool: &rayon::ThreadPool,
-    kind: H1Scene,
+    kind: StandardScene,
     config: SimConfig,
     decimation: f64,
 ) -> Result<Vec<BenchResult>, SimError> {
     let backend = backend_name(config.backend).to_string();
-    let spec = h1_scene(kind, config)?;
+    let spec = kind.spec(config)?;
     let mut scene = Scene::new(&spec)?;
     run_scene(&mut scene, 0.0, 1); // warm-up
     let cpu0 = thread_cpu_seconds();
@@ -166,7 +166,7 @@ fn bench_one(
         .map(|(b, a)| b - a)
         .filter(|c| *c > 0.0);
     let mut out = vec![BenchResult {
-        scene: kind.name().to_string(),
+        scene: kind.name(),
         backend: backend.clone(),
         threads: 1,
         scenes: 1,
@@ -191,7 +191,7 @@ fn bench_one(
     let secs = start.elapsed().as_secs_f64();
     let steps: usize = results.iter().map(|r| r.0).sum();
     out.push(BenchResult {
-        scene: kind.name().to_string(),
+        scene: kind.name(),
         backend,
         threads: pool.current_num_threads(),
         scenes: batch.len(),

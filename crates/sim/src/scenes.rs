@@ -1,13 +1,17 @@
-//! Standard H1 scenes used by tests, benchmarks and the MuJoCo comparison.
+//! Standard scenes used by tests, benchmarks and the MuJoCo comparison, for the built-in H1
+//! and G1:
 //!
-//! - one H1 standing;
-//! - two H1 facing each other 1 m apart (pelvis to pelvis);
-//! - two H1 0.75 m apart with arms raised forward (shoulder pitch −1.2, elbow 0.3) so that the
-//!   hands and forearms touch.
+//! - one robot standing;
+//! - two robots facing each other 1 m apart (pelvis to pelvis);
+//! - two robots close, arms raised forward (shoulder pitch −1.2, elbow 0.3) so that the hands
+//!   and forearms touch: 0.75 m apart for the H1 (the arms' collision shapes overlap by about
+//!   5 cm at the start), 0.82 m for the G1 (about 3 cm: its arms' shapes first touch at
+//!   0.85 m, and 0.80 m starts deeper than the simulators' 5 cm health limit).
 //!
-//! The stand pose is hip pitch −0.4, knee 0.8, ankle −0.4 (flat feet), the rest zero, with
-//! the embedded H1 config's gains (HOVER), armature and joint damping. Robot 1 is yawed by π to face robot 0. `benchmarks/mujoco_compare.py`
-//! builds the same three scenes in MuJoCo.
+//! The stand pose is hip pitch −0.4, knee 0.8, ankle (pitch) −0.4 (flat feet), the rest zero,
+//! with the robot config's gains, armature and joint damping (the H1's are HOVER's, the G1's
+//! BeyondMimic's). Robot 1 is yawed by π to face robot 0. `benchmarks/mujoco_compare.py`
+//! builds the same scenes in MuJoCo from the Menagerie models.
 
 use std::collections::BTreeMap;
 use std::sync::Arc;
@@ -21,28 +25,136 @@ use crate::config::SimConfig;
 use crate::error::SimError;
 use crate::spec::ArticulationSpec;
 
-/// The three benchmark scenes.
+/// The layouts of the standard scenes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum H1Scene {
-    /// A single H1.
+pub enum Layout {
+    /// A single robot.
     One,
-    /// Two H1 facing each other, 1 m apart.
+    /// Two robots facing each other, 1 m apart.
     TwoApart,
-    /// Two H1 0.75 m apart, arms raised forward so the hands touch.
+    /// Two robots close together, arms raised forward so the hands touch.
     TwoTouching,
 }
 
-impl H1Scene {
-    /// All scenes, in benchmark order.
-    pub const ALL: [H1Scene; 3] = [H1Scene::One, H1Scene::TwoApart, H1Scene::TwoTouching];
+impl Layout {
+    /// All layouts, in benchmark order.
+    pub const ALL: [Layout; 3] = [Layout::One, Layout::TwoApart, Layout::TwoTouching];
+}
 
-    /// Stable short name (`one_h1`, `two_h1_apart`, `two_h1_touch`).
+/// The robots of the standard scenes (built in).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SceneRobot {
+    /// Unitree H1, 19 DoF.
+    H1,
+    /// Unitree G1, 29 DoF.
+    G1,
+}
+
+impl SceneRobot {
+    /// The built-in robot's name (`h1`, `g1`).
     pub fn name(self) -> &'static str {
         match self {
-            H1Scene::One => "one_h1",
-            H1Scene::TwoApart => "two_h1_apart",
-            H1Scene::TwoTouching => "two_h1_touch",
+            SceneRobot::H1 => "h1",
+            SceneRobot::G1 => "g1",
         }
+    }
+
+    /// The built-in robot.
+    pub fn robot(self) -> Robot {
+        match self {
+            SceneRobot::H1 => Robot::h1(),
+            // The embedded files are checked by the robot crate's tests.
+            SceneRobot::G1 => Robot::builtin("g1").unwrap_or_else(|_| Robot::h1()),
+        }
+    }
+
+    /// Pelvis x of each robot when they touch (± this).
+    fn touching_x(self) -> f64 {
+        match self {
+            SceneRobot::H1 => 0.375,
+            SceneRobot::G1 => 0.41,
+        }
+    }
+}
+
+/// A standard scene: a robot in a layout.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct StandardScene {
+    /// The robot (both robots of a pair are the same).
+    pub robot: SceneRobot,
+    /// The layout.
+    pub layout: Layout,
+}
+
+impl StandardScene {
+    /// Every standard scene: the H1's three, then the G1's.
+    pub const ALL: [StandardScene; 6] = {
+        let r = [SceneRobot::H1, SceneRobot::G1];
+        let l = Layout::ALL;
+        [
+            StandardScene {
+                robot: r[0],
+                layout: l[0],
+            },
+            StandardScene {
+                robot: r[0],
+                layout: l[1],
+            },
+            StandardScene {
+                robot: r[0],
+                layout: l[2],
+            },
+            StandardScene {
+                robot: r[1],
+                layout: l[0],
+            },
+            StandardScene {
+                robot: r[1],
+                layout: l[1],
+            },
+            StandardScene {
+                robot: r[1],
+                layout: l[2],
+            },
+        ]
+    };
+
+    /// Stable short name: `one_h1`, `two_h1_apart`, `two_h1_touch`, `one_g1`, ...
+    pub fn name(self) -> String {
+        let r = self.robot.name();
+        match self.layout {
+            Layout::One => format!("one_{r}"),
+            Layout::TwoApart => format!("two_{r}_apart"),
+            Layout::TwoTouching => format!("two_{r}_touch"),
+        }
+    }
+
+    /// The scene's spec with the given settings.
+    pub fn spec(self, config: SimConfig) -> Result<SceneSpec, SimError> {
+        let robot = self.robot.robot();
+        let model = Arc::new(ArticulationSpec::from_robot(&robot)?);
+        let mut pose = stand_pose(&model);
+        if self.layout == Layout::TwoTouching {
+            for side in ["left", "right"] {
+                pose.insert(format!("{side}_shoulder_pitch_joint"), -1.2);
+                pose.insert(format!("{side}_elbow_joint"), 0.3);
+            }
+        }
+        let mut tables = ActuationTables::from_robot(&robot);
+        tables.default_pos = pose;
+        let act = Arc::new(Actuation::from_tables(&model, &tables)?);
+        let feet = robot.config.feet.clone();
+        let spawn = |x, yaw| spawn_standing_with(&model, &act, feet.clone(), x, yaw);
+        let pi = std::f64::consts::PI;
+        let robots = match self.layout {
+            Layout::One => vec![spawn(0.0, 0.0)],
+            Layout::TwoApart => vec![spawn(-0.5, 0.0), spawn(0.5, pi)],
+            Layout::TwoTouching => {
+                let x = self.robot.touching_x();
+                vec![spawn(-x, 0.0), spawn(x, pi)]
+            }
+        };
+        Ok(SceneSpec { config, robots })
     }
 }
 
@@ -70,15 +182,16 @@ pub const STIFF_ANKLE: (f64, f64, f64) = (1000.0, 20.0, 300.0);
 /// ankles, ≈ 220 at the knees), or it slowly folds: kp, kd.
 pub const STIFF_LEG: (f64, f64) = (1000.0, 20.0);
 
-/// The stand pose: hip pitch −0.4, knee 0.8, ankle −0.4, everything else 0.
-pub fn h1_stand_pose(model: &ArticulationSpec) -> BTreeMap<String, f64> {
+/// The stand pose: hip pitch −0.4, knee 0.8, ankle (the H1's ankle, the G1's ankle pitch)
+/// −0.4, everything else 0.
+pub fn stand_pose(model: &ArticulationSpec) -> BTreeMap<String, f64> {
     let mut pose = BTreeMap::new();
     for j in &model.joints {
         let v = if j.name.ends_with("hip_pitch_joint") {
             -0.4
         } else if j.name.ends_with("knee_joint") {
             0.8
-        } else if j.name.ends_with("ankle_joint") {
+        } else if j.name.ends_with("ankle_joint") || j.name.ends_with("ankle_pitch_joint") {
             -0.4
         } else {
             0.0
@@ -128,10 +241,22 @@ pub fn standing_height(model: &ArticulationSpec, q: &[f64], clearance: f64) -> f
     clearance - model.lowest_point(&poses)
 }
 
-/// A robot facing +x (yaw 0) or −x (yaw π) at `(x, 0)` standing on the ground in its default pose.
+/// An H1 facing +x (yaw 0) or −x (yaw π) at `(x, 0)` standing on the ground in its default
+/// pose.
 pub fn spawn_standing(
     model: &Arc<ArticulationSpec>,
     actuation: &Arc<Actuation>,
+    x: f64,
+    yaw: f64,
+) -> RobotSpawn {
+    spawn_standing_with(model, actuation, h1_feet(), x, yaw)
+}
+
+/// [`spawn_standing`] for a robot with these feet.
+pub fn spawn_standing_with(
+    model: &Arc<ArticulationSpec>,
+    actuation: &Arc<Actuation>,
+    feet: Vec<String>,
     x: f64,
     yaw: f64,
 ) -> RobotSpawn {
@@ -140,30 +265,14 @@ pub fn spawn_standing(
         Translation3::new(x, 0.0, z),
         UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw),
     );
-    RobotSpawn::at_default_pose(model.clone(), actuation.clone(), h1_feet(), pose)
+    RobotSpawn::at_default_pose(model.clone(), actuation.clone(), feet, pose)
 }
 
-/// The spec of a standard scene with the given settings.
-pub fn h1_scene(kind: H1Scene, config: SimConfig) -> Result<SceneSpec, SimError> {
-    let model = h1_model()?;
-    let mut pose = h1_stand_pose(&model);
-    if kind == H1Scene::TwoTouching {
-        for side in ["left", "right"] {
-            pose.insert(format!("{side}_shoulder_pitch_joint"), -1.2);
-            pose.insert(format!("{side}_elbow_joint"), 0.3);
-        }
+/// The spec of a standard H1 scene with the given settings.
+pub fn h1_scene(layout: Layout, config: SimConfig) -> Result<SceneSpec, SimError> {
+    StandardScene {
+        robot: SceneRobot::H1,
+        layout,
     }
-    let act = Arc::new(h1_actuation(&model, pose, false)?);
-    let robots = match kind {
-        H1Scene::One => vec![spawn_standing(&model, &act, 0.0, 0.0)],
-        H1Scene::TwoApart => vec![
-            spawn_standing(&model, &act, -0.5, 0.0),
-            spawn_standing(&model, &act, 0.5, std::f64::consts::PI),
-        ],
-        H1Scene::TwoTouching => vec![
-            spawn_standing(&model, &act, -0.375, 0.0),
-            spawn_standing(&model, &act, 0.375, std::f64::consts::PI),
-        ],
-    };
-    Ok(SceneSpec { config, robots })
+    .spec(config)
 }

@@ -2,7 +2,7 @@
 //! both backends.
 #![allow(clippy::unwrap_used)]
 
-use interplay_sim::scenes::{self, H1Scene};
+use interplay_sim::scenes::{self, Layout};
 use interplay_sim::state::push_bytes;
 use interplay_sim::*;
 use nalgebra::Vector3;
@@ -16,7 +16,7 @@ fn touching_on(backend: BackendKind) -> SceneSpec {
         backend,
         ..SimConfig::default()
     };
-    scenes::h1_scene(H1Scene::TwoTouching, config).unwrap()
+    scenes::h1_scene(Layout::TwoTouching, config).unwrap()
 }
 
 /// Every number a scene exposes after a step, as bytes.

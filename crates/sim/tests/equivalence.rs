@@ -5,7 +5,7 @@
 
 use std::sync::Arc;
 
-use interplay_sim::scenes::{self, H1Scene};
+use interplay_sim::scenes::{self, Layout};
 use interplay_sim::*;
 use nalgebra::{DMatrix, DVector, Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
@@ -15,7 +15,7 @@ use rand_chacha::ChaCha8Rng;
 const STATES: usize = 1000;
 
 fn h1_spec(fixed_base: bool, backend: BackendKind) -> SceneSpec {
-    let mut spec = scenes::h1_scene(H1Scene::One, SimConfig::default()).unwrap();
+    let mut spec = scenes::h1_scene(Layout::One, SimConfig::default()).unwrap();
     spec.config.backend = backend;
     spec.config.ground.enabled = false;
     spec.robots[0].fixed_base = fixed_base;
@@ -321,9 +321,9 @@ fn random_episodes(kind: BackendKind, stiff: bool, episodes: usize, steps: usize
         ..SimConfig::default()
     };
     let model = scenes::h1_model().unwrap();
-    let mut spec = scenes::h1_scene(H1Scene::TwoTouching, config).unwrap();
+    let mut spec = scenes::h1_scene(Layout::TwoTouching, config).unwrap();
     if stiff {
-        let mut pose = scenes::h1_stand_pose(&model);
+        let mut pose = scenes::stand_pose(&model);
         for side in ["left", "right"] {
             pose.insert(format!("{side}_shoulder_pitch_joint"), -1.2);
             pose.insert(format!("{side}_elbow_joint"), 0.3);

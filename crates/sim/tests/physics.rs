@@ -5,7 +5,7 @@
 use std::collections::BTreeMap;
 use std::sync::Arc;
 
-use interplay_sim::scenes::{self, H1Scene};
+use interplay_sim::scenes::{self, Layout};
 use interplay_sim::*;
 use nalgebra::{Isometry3, Matrix3, Vector3};
 
@@ -193,9 +193,9 @@ fn h1_stands_2s_and_feet_carry_its_weight() {
 
 #[test]
 fn pressing_hands_forces_are_equal_and_opposite_and_balanced_by_the_feet() {
-    let mut spec = scenes::h1_scene(H1Scene::TwoTouching, SimConfig::default()).unwrap();
+    let mut spec = scenes::h1_scene(Layout::TwoTouching, SimConfig::default()).unwrap();
     let model = spec.robots[0].model.clone();
-    let mut pose = scenes::h1_stand_pose(&model);
+    let mut pose = scenes::stand_pose(&model);
     pose.values_mut().for_each(|v| *v = 0.0);
     for side in ["left", "right"] {
         pose.insert(format!("{side}_shoulder_pitch_joint"), -1.2);
@@ -333,7 +333,7 @@ fn robots_pass_through_each_other_without_robot_collision() {
             robot_collision,
             ..SimConfig::default()
         };
-        let spec = scenes::h1_scene(H1Scene::TwoTouching, config).unwrap();
+        let spec = scenes::h1_scene(Layout::TwoTouching, config).unwrap();
         let mut scene = Scene::new(&spec).unwrap();
         (0..20).for_each(|_| scene.step().unwrap());
         let c = scene.contacts();
