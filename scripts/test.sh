@@ -20,6 +20,10 @@ while IFS= read -r -d '' f; do
   case "$f" in
     experiments/grids/*) ./target/debug/interplay grid "$f" --dry-run > /dev/null ;;
     experiments/tasks/*InterX*) ./target/debug/interplay config check "$f" --set "data.path=$datadir" ;;
+    # A layer is not an experiment on its own: check it as the presets use it, over base.yaml.
+    experiments/layers/*)
+      printf 'extends: [%s, %s]\nname: layer-check\n' "$PWD/experiments/base.yaml" "$PWD/$f" > "$datadir/layer.yaml"
+      ./target/debug/interplay config check "$datadir/layer.yaml" ;;
     *) ./target/debug/interplay config check "$f" ;;
   esac
 done < <(find experiments -name '*.yaml' -print0 | sort -z)
