@@ -71,6 +71,14 @@ const INTERACTION_TRACK_TEST: &[&str] = &[
     "pat_on_back_06",
 ];
 
+/// The test split of the Handshake tasks.
+const HANDSHAKE_TEST: &[&str] = &[
+    "handshake_05",
+    "handshake_06",
+    "high_five_05",
+    "high_five_06",
+];
+
 /// Every task. Test clips are variants 05 and 06 of each category; 00–04 train.
 pub const TASKS: &[TaskInfo] = &[
     TaskInfo {
@@ -93,12 +101,7 @@ pub const TASKS: &[TaskInfo] = &[
         id: "Handshake-H1-v0",
         summary: "hand-to-hand contact: handshakes and high fives (10 train / 4 test clips)",
         yaml: include_str!("../../../experiments/tasks/Handshake-H1-v0.yaml"),
-        test: TestSplit::Clips(&[
-            "handshake_05",
-            "handshake_06",
-            "high_five_05",
-            "high_five_06",
-        ]),
+        test: TestSplit::Clips(HANDSHAKE_TEST),
         protocol: PROTOCOL,
         frozen_hash: "e3b00fe3b9580415164873652ff57ee7dc9e1f6642cad892ecceb0c348a62610",
     },
@@ -114,12 +117,7 @@ pub const TASKS: &[TaskInfo] = &[
         id: "Handshake-H1-v1",
         summary: "handshakes and high fives on the main job's env (10 train / 4 test clips)",
         yaml: include_str!("../../../experiments/tasks/Handshake-H1-v1.yaml"),
-        test: TestSplit::Clips(&[
-            "handshake_05",
-            "handshake_06",
-            "high_five_05",
-            "high_five_06",
-        ]),
+        test: TestSplit::Clips(HANDSHAKE_TEST),
         protocol: PROTOCOL,
         frozen_hash: "8ddfde99bbec7c9122c35d54f64b4e0bb44ce5eecc1d6804f0d08dabae2d09c7",
     },
@@ -127,12 +125,7 @@ pub const TASKS: &[TaskInfo] = &[
         id: "Handshake-G1-v0",
         summary: "handshakes and high fives on a Unitree G1 pair (10 train / 4 test clips)",
         yaml: include_str!("../../../experiments/tasks/Handshake-G1-v0.yaml"),
-        test: TestSplit::Clips(&[
-            "handshake_05",
-            "handshake_06",
-            "high_five_05",
-            "high_five_06",
-        ]),
+        test: TestSplit::Clips(HANDSHAKE_TEST),
         protocol: PROTOCOL,
         frozen_hash: "fb887f2004eff8aa087f6e86f335996b5745df57b82ed40a233bcfadd40972b8",
     },
