@@ -429,7 +429,9 @@ pub struct Bars {
     pub series: Vec<(String, Vec<Bar>)>,
 }
 
-/// A grouped bar chart of `bars` with y from 0 to at least `y_max`.
+/// A grouped bar chart of `bars`; `y_max` is the bound of the values (a success rate's 1):
+/// interval whiskers are clipped to it, since a Student-t interval over a few seeds can reach
+/// past what the value can be, and the axis leaves room above it for the legend.
 pub fn bar_chart(
     title: &str,
     ylabel: &str,
@@ -438,12 +440,8 @@ pub fn bar_chart(
     size: (usize, usize),
 ) -> Canvas {
     let mut c = Canvas::new(size.0, size.1);
-    let top = bars
-        .series
-        .iter()
-        .flat_map(|(_, v)| v.iter().flatten())
-        .map(|(m, ci)| m + ci.unwrap_or(0.0))
-        .fold(y_max, f64::max);
+    // Headroom above the bound for the legend.
+    let top = 1.2 * y_max;
     let n = bars.groups.len().max(1) as f64;
     // No x ticks: the groups are named under their bars.
     let axes = frame(&mut c, title, "", ylabel, (0.0, n), (0.0, top), false);
@@ -472,8 +470,8 @@ pub fn bar_chart(
             );
             if let Some(ci) = ci {
                 let xm = x0 + bw / 2.0;
-                let (_, lo) = axes.px(0.0, m - ci);
-                let (_, hi) = axes.px(0.0, m + ci);
+                let (_, lo) = axes.px(0.0, (m - ci).max(0.0));
+                let (_, hi) = axes.px(0.0, (m + ci).min(y_max));
                 c.line((xm, lo), (xm, hi), BLACK, 1);
                 c.line((xm - 3.0, hi), (xm + 3.0, hi), BLACK, 1);
                 c.line((xm - 3.0, lo), (xm + 3.0, lo), BLACK, 1);
