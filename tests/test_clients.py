@@ -304,6 +304,23 @@ def test_grids_by_name_from_a_temporary_directory(tmp_path):
         interplay.resolve_grid("no_such_grid")
 
 
+def test_a_bundled_grid_that_names_its_own_output_folder_writes_under_the_user_runs(tmp_path):
+    # table1-small sets run.output_dir=runs/reproduction-small (relative to a checkout's root):
+    # outside a checkout that folder is taken inside interplay.data_dir(), not the working
+    # directory.
+    code = (
+        "import interplay, json;"
+        "from interplay import _paths;"
+        "_paths._checkout_roots = lambda: iter(());"
+        "print(json.dumps(interplay.grid_cells('table1-small')['cells']))"
+    )
+    cells = _run_outside(tmp_path, code)
+    want = f"run.output_dir={json.dumps(str(tmp_path / 'data' / 'runs' / 'reproduction-small'))}"
+    for cell in cells:
+        dirs = [o for o in cell["overrides"] if o.startswith("run.output_dir=")]
+        assert dirs[-1] == want, dirs
+
+
 # ---------------------------------------------------------------- TensorBoard
 
 

@@ -129,18 +129,43 @@ pub fn evaluate_run(
 
 /// Loads a grid file (`overrides`: keys of the grid file) and puts `cell_overrides` before
 /// every cell's own overrides (so the grid's `set`, its axes and the seed still win): the
-/// user locations of a bundled grid's runs.
+/// user locations of a bundled grid's runs. A relative `run.output_dir` that the grid itself
+/// sets (the small-scale table grids' `runs/reproduction-small`, relative to a checkout's
+/// root) is taken relative to the user data folder, the parent of the user location's
+/// `runs`, instead of the working directory.
 fn load_grid_with(
     path: &Path,
     overrides: &[String],
     cell_overrides: &[String],
 ) -> PyResult<interplay_experiment::Grid> {
     let mut grid = load_grid(path, overrides).map_err(errors::config)?;
+    let user_root = cell_overrides
+        .iter()
+        .filter_map(|o| output_dir_of(o))
+        .next_back()
+        .map(|runs| runs.parent().map_or(runs.clone(), Path::to_path_buf));
     for cell in &mut grid.cells {
         let own = std::mem::take(&mut cell.overrides);
+        let own = own
+            .into_iter()
+            .map(|o| match (&user_root, output_dir_of(&o)) {
+                (Some(root), Some(dir)) if dir.is_relative() => {
+                    let joined = root.join(dir).display().to_string();
+                    format!("run.output_dir={}", Value::String(joined))
+                }
+                _ => o,
+            });
         cell.overrides = cell_overrides.iter().cloned().chain(own).collect();
     }
     Ok(grid)
+}
+
+/// The folder a `run.output_dir=...` override sets, if it is one.
+fn output_dir_of(text: &str) -> Option<PathBuf> {
+    let o = interplay_core::config::Override::parse(text).ok()?;
+    (o.path == "run.output_dir")
+        .then(|| o.value.as_str().map(PathBuf::from))
+        .flatten()
 }
 
 /// Runs a grid file on local workers (the Rust scheduler: resume, failure isolation);
