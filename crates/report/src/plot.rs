@@ -602,15 +602,37 @@ mod tests {
             series: vec![("x".into(), vec![Some((0.5, None))])],
         };
         let c = bar_chart("S", "success", &bars, 1.0, (300, 260));
-        // y ticks 0..1 step 0.2 over rect top 34, bottom 214: 0.5 → y = 214 − 0.5·180 = 124.
+        // The axis runs to 1.2 (room for the legend), ticked 0..1.5 step 0.5, over rect top
+        // 34, bottom 214: 0.5 → y = 214 − 0.5/1.5·180 = 154.
         let axes = Axes {
             rect: (70.0, 280.0, 34.0, 214.0),
             x: (0.0, 1.0),
-            y: (0.0, 1.0),
+            y: (0.0, 1.5),
         };
         let (x, y) = axes.px(0.5, 0.5);
         assert_eq!(c.get(x as i64, y as i64 + 2), Some(COLORS[0]));
         assert_eq!(c.get(x as i64, y as i64 - 2), Some(WHITE));
+    }
+
+    #[test]
+    fn interval_whiskers_stop_at_the_bound() {
+        // 0.5 ± 0.9: the whisker runs from 0 to 1.0, not to 1.4.
+        let bars = Bars {
+            groups: vec!["hug".into()],
+            series: vec![("x".into(), vec![Some((0.5, Some(0.9)))])],
+        };
+        let c = bar_chart("S", "success", &bars, 1.0, (300, 260));
+        let axes = Axes {
+            rect: (70.0, 280.0, 34.0, 214.0),
+            x: (0.0, 1.0),
+            y: (0.0, 1.5),
+        };
+        let at = |v: f64| {
+            let (x, y) = axes.px(0.5, v);
+            c.get(x.round() as i64, y.round() as i64)
+        };
+        assert_eq!(at(0.8), Some(BLACK), "the whisker above the bar");
+        assert_eq!(at(1.25), Some(WHITE), "nothing past the bound");
     }
 
     #[test]
