@@ -60,12 +60,8 @@ impl SceneRobot {
     }
 
     /// The built-in robot.
-    pub fn robot(self) -> Robot {
-        match self {
-            SceneRobot::H1 => Robot::h1(),
-            // The embedded files are checked by the robot crate's tests.
-            SceneRobot::G1 => Robot::builtin("g1").unwrap_or_else(|_| Robot::h1()),
-        }
+    pub fn robot(self) -> Result<Robot, SimError> {
+        Robot::builtin(self.name()).map_err(|e| SimError::param("scene.robot", e.to_string()))
     }
 
     /// Pelvis x of each robot when they touch (± this).
@@ -131,7 +127,7 @@ impl StandardScene {
 
     /// The scene's spec with the given settings.
     pub fn spec(self, config: SimConfig) -> Result<SceneSpec, SimError> {
-        let robot = self.robot.robot();
+        let robot = self.robot.robot()?;
         let model = Arc::new(ArticulationSpec::from_robot(&robot)?);
         let mut pose = stand_pose(&model);
         if self.layout == Layout::TwoTouching {
