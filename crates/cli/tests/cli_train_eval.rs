@@ -288,3 +288,26 @@ fn report_writes_tables_and_png_plots_from_a_grid_folder() {
     assert_eq!(code, 2, "{stderr}");
     assert!(stderr.contains("run `interplay grid"), "{stderr}");
 }
+
+#[test]
+fn a_finished_run_continued_to_more_iterations_equals_the_longer_run_bit_for_bit() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let more = ["--set", "run.iterations=4"];
+    let straight = run_tiny(&dir.path().join("a"), &more);
+    // Finished at 2 iterations (final evaluation and all), then continued to 4.
+    let run = run_tiny(&dir.path().join("b"), &[]);
+    run_tiny(&dir.path().join("b"), &[&more[..], &["--resume"]].concat());
+    assert_eq!(iterations(&run), vec![1, 2, 3, 4]);
+    assert_eq!(
+        params(&straight, "iter_000004.safetensors"),
+        params(&run, "iter_000004.safetensors"),
+        "the continued run differs from the one trained to 4 iterations at once"
+    );
+    // Fewer iterations than the run has are not a continuation.
+    let args = tiny(&dir.path().join("b"), &["--set", "run.iterations=3", "--resume"]);
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let (code, _, stderr) = interplay(&args);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("run.iterations: `4` -> `3`"), "{stderr}");
+    assert_eq!(iterations(&run), vec![1, 2, 3, 4], "the run is untouched");
+}

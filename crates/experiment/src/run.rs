@@ -203,8 +203,10 @@ pub fn run_dir_for(
 }
 
 /// Keys a resume may change without `--force`: they do not change what the run computed so
-/// far (more iterations continue the same run; thread counts do not change the numbers).
-pub const RESUME_FREE_KEYS: [&str; 2] = ["run.iterations", "run.threads"];
+/// far (more iterations continue the same run; thread counts do not change the numbers; a run
+/// copied or moved under another output directory continues there). `run.iterations` may
+/// only rise: a run cannot be continued to fewer iterations than it has.
+pub const RESUME_FREE_KEYS: [&str; 3] = ["run.iterations", "run.threads", "run.output_dir"];
 
 /// How [`open_run`] treats a directory that already holds a run.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -316,13 +318,14 @@ pub fn open_run(
         }
         (Some(_), false) => clear_run_dir(dir)?,
         (Some(old), true) if *old != new_hash => {
-            let keys = changed_keys(dir, experiment);
-            if !(only_resume_free(&keys) || how.force) {
+            let change = config_change(dir, experiment);
+            if !(change.resume_free || how.force) {
                 return Err(RunDirError::Changed {
                     dir: dir.to_owned(),
-                    keys: keys.join(", "),
+                    keys: change.keys.join(", "),
                 });
             }
+            let keys = change.keys;
             // Both configs stay: the one the run started with under its hash.
             let from = dir.join("config.resolved.yaml");
             let to = dir.join(format!("config.{}.yaml", &old[..old.len().min(12)]));
@@ -362,28 +365,43 @@ fn clear_run_dir(dir: &Path) -> Result<(), RunDirError> {
     Ok(())
 }
 
-/// Whether every changed key (as [`changed_keys`] writes them) is one of [`RESUME_FREE_KEYS`].
-fn only_resume_free(keys: &[String]) -> bool {
-    keys.iter().all(|k| {
-        RESUME_FREE_KEYS
-            .iter()
-            .any(|f| k.strip_prefix(f).is_some_and(|rest| rest.starts_with(':')))
-    })
+/// How a run's stored config differs from the one it would continue with.
+struct ConfigChange {
+    /// `key: old -> new` for every changed key (`config` when the stored one cannot be read).
+    keys: Vec<String>,
+    /// Every change is in [`RESUME_FREE_KEYS`], and `run.iterations` did not go down.
+    resume_free: bool,
 }
 
-/// The dotted keys whose values differ between the run's stored config and `experiment`'s
-/// (`config` when the stored one cannot be read).
-fn changed_keys(dir: &Path, experiment: &LoadedExperiment) -> Vec<String> {
+fn config_change(dir: &Path, experiment: &LoadedExperiment) -> ConfigChange {
     let stored = interplay_core::config::Config::load(dir.join("config.resolved.yaml"));
     let Ok(stored) = stored else {
-        return vec!["config".into()];
+        return ConfigChange {
+            keys: vec!["config".into()],
+            resume_free: false,
+        };
     };
     let mut keys = Vec::new();
     diff_keys("", stored.value(), experiment.config.value(), &mut keys);
     if keys.is_empty() {
         keys.push("config".into());
     }
-    keys
+    let only_free = keys.iter().all(|k| {
+        RESUME_FREE_KEYS
+            .iter()
+            .any(|f| k.strip_prefix(f).is_some_and(|rest| rest.starts_with(':')))
+    });
+    // A config without the key trains the schema's default number of iterations.
+    let iterations = |v: &Value| {
+        v.pointer("/run/iterations")
+            .and_then(Value::as_u64)
+            .unwrap_or(crate::schema::RunSection::default().iterations)
+    };
+    let lowered = iterations(experiment.config.value()) < iterations(stored.value());
+    ConfigChange {
+        resume_free: only_free && !lowered,
+        keys,
+    }
 }
 
 fn diff_keys(prefix: &str, a: &Value, b: &Value, out: &mut Vec<String>) {
@@ -539,10 +557,9 @@ fn run_cell(
     }
     // Killed (still `running`) or failed with this very config, or any run whose config
     // differs only in `RESUME_FREE_KEYS` (the grid's `run.iterations` raised, say):
-    // continue from its newest checkpoint, as `interplay train --resume` would.
-    let resume = previous.is_some_and(|s| {
-        s.config_hash == hash || only_resume_free(&changed_keys(&dir, &experiment))
-    });
+    // continue from its newest checkpoint, as `interplay train --resume` would. Any other
+    // change is refused by `open_run`, with the keys that changed.
+    let resume = previous.is_some();
     let status = |state, seconds| RunStatus {
         config_hash: hash.clone(),
         seconds,

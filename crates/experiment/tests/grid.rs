@@ -148,7 +148,7 @@ fn failures_stay_in_their_cell_and_completed_cells_are_skipped_on_resume() {
             .detail
             .as_str()
             .unwrap()
-            .contains("holds a run already"),
+            .contains("config changed since the run started (description:"),
         "{:?}",
         third[0]
     );
@@ -307,5 +307,51 @@ fn raising_a_grids_iterations_continues_its_cells() {
     )
     .unwrap();
     assert_eq!(run_grid(&other, &r, &options)[0].status, "failed");
+    // Fewer iterations than the run has are no continuation: refused, the run kept.
+    let fewer = load_grid(&g, &["set=[\"run.iterations=15\"]".into()]).unwrap();
+    let refused = run_grid(&fewer, &r, &options);
+    assert_eq!(refused[0].status, "failed");
+    assert!(
+        refused[0].detail.to_string().contains("run.iterations: `20` -> `15`"),
+        "{}",
+        refused[0].detail
+    );
+    assert!(std::fs::read_to_string(&cell_config).unwrap().contains("iterations: 20"));
     assert_eq!(*r.0.lock().unwrap(), vec!["run", "resume"]);
+}
+
+#[test]
+fn a_run_copied_under_another_output_dir_continues_there_with_more_iterations() {
+    let dir = tempfile::tempdir().unwrap();
+    write(
+        dir.path(),
+        "a.yaml",
+        "name: a\nrun:\n  output_dir: small\n  iterations: 10\n",
+    );
+    let g = write(dir.path(), "g.yaml", "name: g\nexperiments: [a.yaml]\n");
+    let options = GridOptions {
+        workers: 1,
+        threads: 1,
+        force: false,
+    };
+    let r = Recorder::default();
+    run_grid(&load_grid(&g, &[]).unwrap(), &r, &options);
+    // A larger scale in its own directory, seeded with a copy of the small run.
+    let (from, to) = (dir.path().join("small/a"), dir.path().join("large/a"));
+    std::fs::create_dir_all(to.join("seed0")).unwrap();
+    for entry in std::fs::read_dir(from.join("seed0")).unwrap() {
+        let entry = entry.unwrap();
+        std::fs::copy(entry.path(), to.join("seed0").join(entry.file_name())).unwrap();
+    }
+    // (A path given as an override is relative to the working directory: give it whole.)
+    let large = [format!(
+        "set=[\"run.output_dir={}\", \"run.iterations=30\"]",
+        dir.path().join("large").display()
+    )];
+    let outcome = run_grid(&load_grid(&g, &large).unwrap(), &r, &options);
+    assert_eq!(outcome[0].status, "completed", "{:?}", outcome[0].detail);
+    assert_eq!(*r.0.lock().unwrap(), vec!["run", "resume"]);
+    // The small run itself is untouched.
+    let small = std::fs::read_to_string(from.join("seed0/config.resolved.yaml")).unwrap();
+    assert!(small.contains("iterations: 10"), "{small}");
 }

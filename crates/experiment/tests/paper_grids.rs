@@ -152,3 +152,50 @@ fn table1_small_runs_to_a_report_with_held_out_columns() {
         "{table:?}"
     );
 }
+
+/// table1-medium.yaml is table1-small.yaml trained longer: its cells differ from the small
+/// ones only in keys a resume may change, so a small run copied under the medium output
+/// directory continues there (docs/reproduction.md).
+#[test]
+fn the_medium_table1_grid_differs_from_the_small_one_only_in_resume_free_keys() {
+    let small = load_grid(&grid_file("table1-small"), &[]).unwrap();
+    let medium = load_grid(&grid_file("table1-medium"), &[]).unwrap();
+    assert_eq!(small.cells.len(), medium.cells.len());
+    for (s, m) in small.cells.iter().zip(&medium.cells) {
+        assert_eq!(s.id, m.id);
+        let (s, m) = (small.load_cell(s).unwrap(), medium.load_cell(m).unwrap());
+        let mut changed = Vec::new();
+        diff("", s.config.value(), m.config.value(), &mut changed);
+        assert_eq!(changed, vec!["run.iterations", "run.output_dir"]);
+        assert!(
+            changed
+                .iter()
+                .all(|k| interplay_experiment::run::RESUME_FREE_KEYS.contains(&k.as_str()))
+        );
+        assert_eq!(
+            (s.experiment.run.iterations, m.experiment.run.iterations),
+            (400, 1000)
+        );
+    }
+}
+
+fn diff(prefix: &str, a: &serde_json::Value, b: &serde_json::Value, out: &mut Vec<String>) {
+    match (a, b) {
+        (serde_json::Value::Object(x), serde_json::Value::Object(y)) => {
+            let mut keys: Vec<&String> = x.keys().chain(y.keys()).collect();
+            keys.sort();
+            keys.dedup();
+            let null = serde_json::Value::Null;
+            for k in keys {
+                let path = if prefix.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{prefix}.{k}")
+                };
+                diff(&path, x.get(k).unwrap_or(&null), y.get(k).unwrap_or(&null), out);
+            }
+        }
+        _ if a != b => out.push(prefix.to_owned()),
+        _ => {}
+    }
+}
