@@ -304,7 +304,10 @@ fn a_finished_run_continued_to_more_iterations_equals_the_longer_run_bit_for_bit
         "the continued run differs from the one trained to 4 iterations at once"
     );
     // Fewer iterations than the run has are not a continuation.
-    let args = tiny(&dir.path().join("b"), &["--set", "run.iterations=3", "--resume"]);
+    let args = tiny(
+        &dir.path().join("b"),
+        &["--set", "run.iterations=3", "--resume"],
+    );
     let args: Vec<&str> = args.iter().map(String::as_str).collect();
     let (code, _, stderr) = interplay(&args);
     assert_eq!(code, 2, "{stderr}");

@@ -312,11 +312,18 @@ fn raising_a_grids_iterations_continues_its_cells() {
     let refused = run_grid(&fewer, &r, &options);
     assert_eq!(refused[0].status, "failed");
     assert!(
-        refused[0].detail.to_string().contains("run.iterations: `20` -> `15`"),
+        refused[0]
+            .detail
+            .to_string()
+            .contains("run.iterations: `20` -> `15`"),
         "{}",
         refused[0].detail
     );
-    assert!(std::fs::read_to_string(&cell_config).unwrap().contains("iterations: 20"));
+    assert!(
+        std::fs::read_to_string(&cell_config)
+            .unwrap()
+            .contains("iterations: 20")
+    );
     assert_eq!(*r.0.lock().unwrap(), vec!["run", "resume"]);
 }
 

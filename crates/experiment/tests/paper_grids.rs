@@ -192,7 +192,12 @@ fn diff(prefix: &str, a: &serde_json::Value, b: &serde_json::Value, out: &mut Ve
                 } else {
                     format!("{prefix}.{k}")
                 };
-                diff(&path, x.get(k).unwrap_or(&null), y.get(k).unwrap_or(&null), out);
+                diff(
+                    &path,
+                    x.get(k).unwrap_or(&null),
+                    y.get(k).unwrap_or(&null),
+                    out,
+                );
             }
         }
         _ if a != b => out.push(prefix.to_owned()),
