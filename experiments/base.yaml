@@ -189,7 +189,7 @@ env:
     state: null
     # The Python envs clip every observation array to ±clip and report it as their Box
     # bounds (default 100, legged_gym's clip_observations; the native learner clips its
-    # normalized observations at algo.obs_clip instead):
+    # normalized observations at learner.ppo.obs_clip instead):
     # clip: 100.0
   # Reward terms by instance name: {fn, weight, group?, params...}; null removes a term,
   # weight 0 disables it. This map REPLACES the built-in table once a file sets it, so
@@ -289,46 +289,46 @@ env:
       max_angular_speed: 200.0    # rad/s
       max_penetration: 0.05       # m
 
-# Which registered learner trains (`interplay learners` lists them): ppo (settings under
-# algo:), constant_search (an example baseline), or one a program registered
-# (docs/benchmark.md). Other learners read their settings from a section named after them,
-# e.g. `constant_search: {sigma: 0.1, steps: 100}`; only the selected one's is used.
+# Which registered learner trains (`interplay learners` lists them): ppo, constant_search
+# (an example baseline), or one a program registered (docs/benchmark.md). Each learner reads
+# its settings from the section named after it (`learner.ppo`, `learner.constant_search:
+# {sigma: 0.1, steps: 100}`); only the selected one's is used. Earlier versions had PPO's
+# section at the top level as `algo:`, which still loads (with a warning) and hashes the same.
 learner:
   name: ppo
-
-# PPO / MAPPO (interplay-algos; rsl_rl defaults).
-algo:
-  n_steps: 24                     # rollout steps per env per iteration
-  n_epochs: 5                     # epochs over the rollout
-  n_minibatches: 4                # mini-batches per epoch
-  gamma: 0.99                     # discount
-  gae_lambda: 0.95                # GAE λ
-  clip_coef: 0.2                  # PPO ratio clip (also the value clip)
-  clip_value_loss: true
-  value_coef: 1.0                 # value-loss coefficient (loss = ½ MSE)
-  entropy_coef: 0.01
-  max_grad_norm: 1.0
-  learning_rate: 0.001            # initial learning rate (one Adam)
-  lr_schedule: adaptive           # fixed | linear | adaptive (rsl_rl's KL rule)
-  desired_kl: 0.01                # target KL of `adaptive`
-  anneal_iterations: 1500         # iterations of `linear`
-  adam_eps: 1.0e-8
-  normalize_advantages: true
-  value_normalization: true       # regress normalized returns (MAPPO ValueNorm)
-  obs_normalization: true         # running mean/std of policy and critic inputs
-  obs_clip: 10.0                  # clip of normalized observations
-  seed: 0                         # replaced by the run's seed
-  network:
-    actor_hidden: [512, 256, 128]
-    critic_hidden: [512, 256, 128]
-    activation: elu
-    init_std: 1.0                 # initial action standard deviation
-    hidden_gain: 1.4142135        # orthogonal-init gain of hidden layers (√2)
-    actor_out_gain: 0.01
-    critic_out_gain: 1.0
-    share_parameters: true        # one actor and critic for both agents
-    agent_id: false               # append the one-hot agent id to the actor input
-    critic_input: local           # local (shared PPO) | centralized (MAPPO global state)
+  # PPO / MAPPO (interplay-algos; rsl_rl defaults).
+  ppo:
+    n_steps: 24                   # rollout steps per env per iteration
+    n_epochs: 5                   # epochs over the rollout
+    n_minibatches: 4              # mini-batches per epoch
+    gamma: 0.99                   # discount
+    gae_lambda: 0.95              # GAE λ
+    clip_coef: 0.2                # PPO ratio clip (also the value clip)
+    clip_value_loss: true
+    value_coef: 1.0               # value-loss coefficient (loss = ½ MSE)
+    entropy_coef: 0.01
+    max_grad_norm: 1.0
+    learning_rate: 0.001          # initial learning rate (one Adam)
+    lr_schedule: adaptive         # fixed | linear | adaptive (rsl_rl's KL rule)
+    desired_kl: 0.01              # target KL of `adaptive`
+    anneal_iterations: 1500       # iterations of `linear`
+    adam_eps: 1.0e-8
+    normalize_advantages: true
+    value_normalization: true     # regress normalized returns (MAPPO ValueNorm)
+    obs_normalization: true       # running mean/std of policy and critic inputs
+    obs_clip: 10.0                # clip of normalized observations
+    seed: 0                       # replaced by the run's seed
+    network:
+      actor_hidden: [512, 256, 128]
+      critic_hidden: [512, 256, 128]
+      activation: elu
+      init_std: 1.0               # initial action standard deviation
+      hidden_gain: 1.4142135      # orthogonal-init gain of hidden layers (√2)
+      actor_out_gain: 0.01
+      critic_out_gain: 1.0
+      share_parameters: true      # one actor and critic for both agents
+      agent_id: false             # append the one-hot agent id to the actor input
+      critic_input: local         # local (shared PPO) | centralized (MAPPO global state)
 
 run:
   # One run per seed.
@@ -337,7 +337,7 @@ run:
   output_dir: ../runs
   # Worker threads for one run; 0 uses every core (more than the cores are clamped to them).
   threads: 0
-  # Training iterations (each collects algo.n_steps steps in every env, then updates).
+  # Training iterations (each collects learner.ppo.n_steps steps in every env, then updates).
   iterations: 100
   # Parallel scenes: 1..16384, and at least 1 MiB each must fit the available memory.
   n_envs: 8

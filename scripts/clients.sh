@@ -88,7 +88,7 @@ for c in $clients; do
       run tensorboard "$py" - <<'EOF'
 import interplay, tempfile
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
-out = interplay.train("scripted", ["run.iterations=2", "run.n_envs=2", "algo.n_steps=16", "run.eval_episodes=1",
+out = interplay.train("scripted", ["run.iterations=2", "run.n_envs=2", "learner.ppo.n_steps=16", "run.eval_episodes=1",
                                    f"run.output_dir={tempfile.mkdtemp()}"], run_id="tb")
 acc = EventAccumulator(str(out["run_dir"]))
 acc.Reload()

@@ -1,7 +1,7 @@
 //! Typed PPO / MAPPO configuration (serde; unknown keys are errors).
 //!
 //! Defaults follow rsl_rl's PPO (`marl_anchors.md` §3) unless noted; the experiment crate embeds
-//! [`PpoConfig`] under `algo:` in its YAML.
+//! [`PpoConfig`] under `learner.ppo` in its YAML.
 
 use serde::{Deserialize, Serialize};
 

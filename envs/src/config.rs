@@ -58,7 +58,7 @@ pub struct ObservationsConfig {
     pub state: Option<Vec<ObsTermSpec>>,
     /// The Python envs (`interplay.VecEnv`, PettingZoo, TorchRL) clip every observation array
     /// to `±clip` and report it as their Box bounds; default [`DEFAULT_OBS_CLIP`]. The native
-    /// learner does not read it (it clips normalized observations at `algo.obs_clip`). Not
+    /// learner does not read it (it clips normalized observations at `learner.ppo.obs_clip`). Not
     /// serialized at its default, so frozen task hashes do not move.
     #[serde(skip_serializing_if = "is_default_obs_clip")]
     pub clip: f64,

@@ -19,7 +19,7 @@ experiments:
   - ../tasks/Dance-H1-v0.yaml
 seeds: [0, 1, 2]
 axes:
-  algo.network.critic_input: [local, centralized]
+  learner.ppo.network.critic_input: [local, centralized]
 set:
   - run.iterations=500
   - run.n_envs=16

@@ -6,7 +6,7 @@ experiments:
   - ../presets/harmanoid.yaml
 seeds: [0, 1, 2]
 axes:
-  algo.network.critic_input: [local, centralized]
+  learner.ppo.network.critic_input: [local, centralized]
 report:
   title: "Critic: local vs centralized"
   columns:

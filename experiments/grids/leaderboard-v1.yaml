@@ -17,13 +17,13 @@ experiments:
   - ../tasks/Hug-H1-v1.yaml
 seeds: [0, 1, 2]
 axes:
-  algo.network.critic_input: [local, centralized]
+  learner.ppo.network.critic_input: [local, centralized]
 set:
   # The main job's recipe (experiments/quickstart.yaml; docs/training.md).
-  - algo.learning_rate=1.0e-4
-  - algo.lr_schedule=fixed
-  - algo.entropy_coef=0.0
-  - algo.network.init_std=0.3
+  - learner.ppo.learning_rate=1.0e-4
+  - learner.ppo.lr_schedule=fixed
+  - learner.ppo.entropy_coef=0.0
+  - learner.ppo.network.init_std=0.3
   - run.n_envs=64
   # 1000 × 64 × 24 = 1.54 M env steps (about 40 min on one quiet core). A pilot of cell 1 at
   # 750 iterations already went through all 8 test episodes (docs/training.md); a grid run

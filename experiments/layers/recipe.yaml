@@ -32,13 +32,14 @@ env:
   terminations:
     # A lean of about 40° from the reference ends the episode (base.yaml's 0.8 allows ~80°).
     anchor_orientation: 0.25
-algo:
-  # Measured on the scripted pair; experiments/scripted.yaml explains each one.
-  learning_rate: 1.0e-4
-  lr_schedule: fixed
-  entropy_coef: 0.0
-  network:
-    init_std: 0.3
+learner:
+  ppo:
+    # Measured on the scripted pair; experiments/scripted.yaml explains each one.
+    learning_rate: 1.0e-4
+    lr_schedule: fixed
+    entropy_coef: 0.0
+    network:
+      init_std: 0.3
 run:
   # 64 envs × 24 steps: the articulated backend affords twice the old batch in the budget.
   n_envs: 64

@@ -20,7 +20,7 @@ DEFAULT_ACTION_CLIP = 10.0
 #: to ``[-100, 100]`` (legged_gym's
 #: ``clip_observations``). Raw terms stay far inside it in normal motion (joint velocities in
 #: rad/s, contact forces in units of 100 N); it bounds the Box and guards against a diverging
-#: scene. The native learner's own clip of *normalized* observations is ``algo.obs_clip``.
+#: scene. The native learner's own clip of *normalized* observations is ``learner.ppo.obs_clip``.
 DEFAULT_OBS_CLIP = 100.0
 
 _OBS_KEYS = ("policy_obs", "critic_obs", "state", "final_policy_obs", "final_critic_obs", "final_state")

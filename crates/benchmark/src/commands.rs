@@ -307,11 +307,13 @@ fn civil_date(days: u64) -> String {
 /// (centralized critic), with `-separate-actors` when the actor is not shared.
 fn ppo_method(run_dir: &Path) -> Result<String> {
     let path = run_dir.join("config.resolved.yaml");
-    let config = interplay_core::config::Config::load(&path).map_err(|e| BenchmarkError::File {
-        path: path.clone(),
-        message: e.to_string(),
+    let config = interplay_experiment::load_config(&path, &[] as &[&str]).map_err(|e| {
+        BenchmarkError::File {
+            path: path.clone(),
+            message: e.to_string(),
+        }
     })?;
-    let network = config.value().pointer("/algo/network");
+    let network = config.value().pointer("/learner/ppo/network");
     let field = |k: &str| network.and_then(|n| n.get(k)).cloned();
     let critic = field("critic_input").and_then(|v| v.as_str().map(str::to_owned));
     let shared = field("share_parameters")

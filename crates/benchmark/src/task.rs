@@ -203,8 +203,8 @@ impl TaskInfo {
             task: self.id.to_owned(),
             source,
         };
-        let mut config =
-            Config::from_yaml_str(self.yaml, self.file()).map_err(|e| exp_err(e.into()))?;
+        let mut config = interplay_experiment::config_from_str(self.yaml, self.file())
+            .map_err(|e| exp_err(e.into()))?;
         for text in overrides {
             config.apply(&Override::parse(text).map_err(|e| exp_err(e.into()))?);
         }

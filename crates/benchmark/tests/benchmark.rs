@@ -167,7 +167,10 @@ fn overrides_that_change_the_task_change_its_hash() {
     let info = task("Hug-H1-v0").expect("registered");
     let base = info.load(&[]).expect("loads").definition_hash();
     let training_only = info
-        .load(&["run.iterations=7".into(), "algo.learning_rate=0.01".into()])
+        .load(&[
+            "run.iterations=7".into(),
+            "learner.ppo.learning_rate=0.01".into(),
+        ])
         .expect("loads")
         .definition_hash();
     assert_eq!(
@@ -309,9 +312,9 @@ fn a_grid_cell_of_a_task_trains_then_runs_the_protocol() {
             "run.n_envs=1".into(),
             "run.eval_episodes=1".into(),
             "run.eval_video=false".into(),
-            "algo.n_steps=8".into(),
-            "algo.n_minibatches=1".into(),
-            "algo.n_epochs=1".into(),
+            "learner.ppo.n_steps=8".into(),
+            "learner.ppo.n_minibatches=1".into(),
+            "learner.ppo.n_epochs=1".into(),
         ])
         .expect("loads");
     let dir = tempfile::tempdir().expect("tmp");
@@ -376,10 +379,10 @@ fn a_grid_of_task_runs_becomes_ippo_and_mappo_leaderboard_rows() {
     std::fs::write(
         &grid_file,
         format!(
-            "name: tiny\nexperiments: [{}]\nseeds: [0, 1]\naxes:\n  algo.network.critic_input: [local, centralized]\n\
+            "name: tiny\nexperiments: [{}]\nseeds: [0, 1]\naxes:\n  learner.ppo.network.critic_input: [local, centralized]\n\
              set: [data.source=scripted, env.episode_s=0.3, run.iterations=1, run.n_envs=1, \
-             run.eval_episodes=1, run.eval_video=false, algo.n_steps=8, algo.n_minibatches=1, \
-             algo.n_epochs=1, run.output_dir={}]\n",
+             run.eval_episodes=1, run.eval_video=false, learner.ppo.n_steps=8, learner.ppo.n_minibatches=1, \
+             learner.ppo.n_epochs=1, run.output_dir={}]\n",
             task_file.display(),
             out.display()
         ),
@@ -497,9 +500,9 @@ fn a_policy_that_reads_fewer_terms_is_evaluated_on_the_tasks_observations() {
         "run.n_envs=1",
         "run.eval_episodes=1",
         "run.eval_video=false",
-        "algo.n_steps=8",
-        "algo.n_minibatches=1",
-        "algo.n_epochs=1",
+        "learner.ppo.n_steps=8",
+        "learner.ppo.n_minibatches=1",
+        "learner.ppo.n_epochs=1",
     ];
     let with = |extra: &[&str]| -> Vec<String> {
         tiny.iter().chain(extra).map(|s| (*s).to_owned()).collect()

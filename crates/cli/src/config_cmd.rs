@@ -2,11 +2,10 @@
 
 use std::path::Path;
 
-use interplay_core::config::Config;
-
 /// The resolved config as YAML (or JSON) with a header naming its source and hash.
 pub fn show(file: &Path, overrides: &[String], json: bool) -> anyhow::Result<String> {
-    let config = Config::load_with_overrides(file, overrides)?;
+    // Old names of moved sections print at their new places (an experiment or a grid).
+    let config = interplay_experiment::load_config(file, overrides)?;
     let body = if json {
         format!("{}\n", serde_json::to_string_pretty(config.value())?)
     } else {

@@ -221,7 +221,7 @@ enum ConfigCommand {
 struct ConfigArgs {
     /// The experiment YAML file.
     file: PathBuf,
-    /// Override a key: `--set algo.lr=3e-4` (value parsed as YAML; `null` deletes).
+    /// Override a key: `--set learner.ppo.learning_rate=3e-4` (value parsed as YAML; `null` deletes).
     #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
     set: Vec<String>,
     /// Print JSON instead of YAML (`show` only).

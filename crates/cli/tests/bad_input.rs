@@ -50,8 +50,12 @@ fn a_zero_width_network_is_an_error_not_a_panic() {
     let exp = scripted();
     for cmd in ["train", "config check"] {
         let mut args: Vec<&str> = cmd.split(' ').collect();
-        args.extend([exp.as_str(), "--set", "algo.network.actor_hidden=[0]"]);
-        assert_input_error(&args, &["algo.network.actor_hidden", "1..="]);
+        args.extend([
+            exp.as_str(),
+            "--set",
+            "learner.ppo.network.actor_hidden=[0]",
+        ]);
+        assert_input_error(&args, &["learner.ppo.network.actor_hidden", "1..="]);
     }
 }
 
@@ -252,10 +256,14 @@ fn config_check_rejects_what_train_rejects_at_the_line_that_set_it() {
     let cases = [
         ("run:\n  n_envs: 0\n", "run.n_envs", ":3:"),
         ("env:\n  episode_s: 0\n", "env.episode_s", ":3:"),
-        ("algo:\n  learning_rate: -1\n", "algo.learning_rate", ":3:"),
+        (
+            "algo:\n  learning_rate: -1\n",
+            "learner.ppo.learning_rate",
+            ":3:",
+        ),
         (
             "algo:\n  network:\n    critic_hidden: [0]\n",
-            "algo.network.critic_hidden",
+            "learner.ppo.network.critic_hidden",
             ":4:",
         ),
         (
@@ -430,8 +438,8 @@ fn tiny_train(out: &Path, extra: &[&str]) -> (i32, String, String) {
         "run.threads=100000".into(),
         "run.eval_episodes=1".into(),
         "run.eval_video=false".into(),
-        "algo.n_steps=4".into(),
-        "algo.n_minibatches=1".into(),
+        "learner.ppo.n_steps=4".into(),
+        "learner.ppo.n_minibatches=1".into(),
         "env.episode_s=0.2".into(),
     ];
     let a = scripted_train_args(&sets, extra);
@@ -445,7 +453,7 @@ fn a_run_that_fails_once_started_exits_1_and_says_why() {
     // the first update's loss non-finite, and the run stops there.
     let dir = tempfile::tempdir().expect("tmp");
     let out = dir.path().join("runs");
-    let (code, stdout, stderr) = tiny_train(&out, &["--set", "algo.learning_rate=1.0e30"]);
+    let (code, stdout, stderr) = tiny_train(&out, &["--set", "learner.ppo.learning_rate=1.0e30"]);
     assert_eq!(code, 1, "{stdout}\n{stderr}");
     assert!(stderr.contains("non-finite"), "{stderr}");
     let status = std::fs::read_to_string(out.join("scripted/seed0/status.json")).expect("status");
@@ -454,7 +462,7 @@ fn a_run_that_fails_once_started_exits_1_and_says_why() {
         "the run directory records the failure: {status}"
     );
     // The same command again meets a run directory that holds a run: an input error.
-    let (code, _, stderr) = tiny_train(&out, &["--set", "algo.learning_rate=1.0e30"]);
+    let (code, _, stderr) = tiny_train(&out, &["--set", "learner.ppo.learning_rate=1.0e30"]);
     assert_eq!(code, 2, "{stderr}");
     assert!(stderr.contains("--resume"), "{stderr}");
 }
@@ -471,7 +479,7 @@ fn runs_are_never_overwritten_or_shared() {
     let metrics = std::fs::read_to_string(run.join("metrics.jsonl")).expect("metrics");
 
     // Again with other values: refused, naming the ways out; nothing changed.
-    let (code, _, stderr) = tiny_train(&out, &["--set", "algo.gamma=0.5"]);
+    let (code, _, stderr) = tiny_train(&out, &["--set", "learner.ppo.gamma=0.5"]);
     assert_eq!(code, 2, "{stderr}");
     for w in [
         "holds a run already (completed)",
@@ -494,10 +502,13 @@ fn runs_are_never_overwritten_or_shared() {
     );
 
     // Resume with a changed network: refused unless forced, then both configs are kept.
-    let changed = ["--resume", "--set", "algo.network.actor_hidden=[8]"];
+    let changed = ["--resume", "--set", "learner.ppo.network.actor_hidden=[8]"];
     let (code, _, stderr) = tiny_train(&out, &changed);
     assert_eq!(code, 2, "{stderr}");
-    assert!(stderr.contains("algo.network.actor_hidden"), "{stderr}");
+    assert!(
+        stderr.contains("learner.ppo.network.actor_hidden"),
+        "{stderr}"
+    );
     assert!(stderr.contains("--force"), "{stderr}");
     // More iterations are no change of what was computed: allowed.
     let (code, _, stderr) = tiny_train(&out, &["--resume", "--set", "run.iterations=2"]);
@@ -541,7 +552,7 @@ fn runs_are_never_overwritten_or_shared() {
     drop(lock);
 
     // --force replaces the run: the old checkpoints and metrics are gone first.
-    let (code, _, stderr) = tiny_train(&out, &["--force", "--set", "algo.gamma=0.5"]);
+    let (code, _, stderr) = tiny_train(&out, &["--force", "--set", "learner.ppo.gamma=0.5"]);
     assert_eq!(code, 0, "{stderr}");
     let rows = std::fs::read_to_string(run.join("metrics.jsonl")).expect("metrics");
     assert_eq!(rows.lines().count(), 1, "{rows}");

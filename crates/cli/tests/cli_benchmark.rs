@@ -55,9 +55,9 @@ fn a_trained_task_run_is_evaluated_by_the_protocol_and_added_to_a_leaderboard() 
         "run.n_envs=2".to_owned(),
         "run.eval_episodes=1".to_owned(),
         "run.eval_video=false".to_owned(),
-        "algo.n_steps=8".to_owned(),
-        "algo.n_minibatches=1".to_owned(),
-        "algo.n_epochs=1".to_owned(),
+        "learner.ppo.n_steps=8".to_owned(),
+        "learner.ppo.n_minibatches=1".to_owned(),
+        "learner.ppo.n_epochs=1".to_owned(),
         format!("run.output_dir={}", out_dir.display()),
     ];
     for s in &tiny {

@@ -163,7 +163,7 @@ fn grid_dry_run_lists_cells() {
         dir.path(),
         "g.yaml",
         &format!(
-            "name: g\nexperiments: [{}]\nseeds: [0, 1]\naxes:\n  algo.n_epochs: [1, 2]\n",
+            "name: g\nexperiments: [{}]\nseeds: [0, 1]\naxes:\n  learner.ppo.n_epochs: [1, 2]\n",
             base.display()
         ),
     );

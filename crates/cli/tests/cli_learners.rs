@@ -134,7 +134,7 @@ fn bad_learner_keys_are_input_errors_naming_the_key() {
             "learner.constant_serch={steps: 3}",
             "no such learner section",
         ),
-        ("learner.ppo={steps: 3}", "algo:"),
+        ("learner.ppo={steps: 3}", "unknown field `steps`"),
     ] {
         let (code, _, stderr) = interplay(&["config", "check", &qs, "--set", set]);
         assert_eq!(code, 2, "{set}: {stderr}");
@@ -158,7 +158,7 @@ fn a_grid_axis_compares_ppo_with_the_example_learner() {
         &grid,
         format!(
             "name: g\nexperiments: [{}]\nseeds: [0]\naxes:\n  learner.name: [ppo, constant_search]\n\
-             set:\n    - \"algo.n_steps=4\"\n    - \"learner.constant_search={{steps: 4}}\"\n{}\n",
+             set:\n    - \"learner.ppo.n_steps=4\"\n    - \"learner.constant_search={{steps: 4}}\"\n{}\n",
             scripted(),
             set.join("\n")
         ),

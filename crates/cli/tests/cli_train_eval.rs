@@ -22,8 +22,8 @@ fn tiny(out: &Path, extra: &[&str]) -> Vec<String> {
         "run.checkpoint_every=1".into(),
         "run.eval_every=1".into(),
         "run.eval_episodes=1".into(),
-        "algo.n_steps=4".into(),
-        "algo.n_minibatches=1".into(),
+        "learner.ppo.n_steps=4".into(),
+        "learner.ppo.n_minibatches=1".into(),
         "env.episode_s=0.2".into(),
     ];
     scripted_train_args(&sets, extra)

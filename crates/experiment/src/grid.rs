@@ -6,7 +6,7 @@
 //! experiments: [../ablations/vanilla.yaml, ../presets/harmanoid.yaml]  # relative to this file
 //! seeds: [0, 1, 2]             # empty or absent: each experiment's own run.seeds
 //! axes:                        # optional sweep axes, dotted key → values (a product)
-//!   algo.critic: [local, centralized]
+//!   learner.ppo.network.critic_input: [local, centralized]
 //! set: ["run.threads=1"]       # overrides applied to every cell
 //! ```
 
@@ -78,7 +78,7 @@ pub fn load_grid(path: &Path, overrides: &[String]) -> Result<Grid, ExperimentEr
     let mut cells = Vec::new();
     for (i, rel) in spec.experiments.iter().enumerate() {
         let experiment = dir.join(rel);
-        let base = Config::load_with_overrides(&experiment, &spec.set)?;
+        let base = crate::load_config(&experiment, &spec.set)?;
         let name = experiment_name(&base, &experiment);
         let seeds = if spec.seeds.is_empty() {
             base.deserialize::<crate::Experiment>()
@@ -178,7 +178,7 @@ fn experiment_name(config: &Config, path: &Path) -> String {
     }
 }
 
-/// The last segment of a dotted key (`algo.critic` → `critic`), for readable run ids.
+/// The last segment of a dotted key (`learner.ppo.network.critic_input` → `critic_input`), for readable run ids.
 fn short_key(key: &str) -> &str {
     key.rsplit('.').next().unwrap_or(key)
 }

@@ -6,7 +6,7 @@
 //!
 //! Sections: `name`, `description`, `robot`, `data` and `retarget` (where the reference
 //! motions come from; [`data`] loads and retargets them, with a cache), `env`, `learner`
-//! (which registered [`learner`] trains), `algo` (PPO's settings), `run`.
+//! (which registered [`learner`] trains, and its settings: `learner.ppo` for PPO), `run`.
 //!
 //! [`grid`] expands grid files (experiments × axes × seeds) into cells; [`run`]
 //! prepares run directories and runs cells on local workers, each failure kept to
@@ -28,7 +28,7 @@ pub use schema::{
 
 use std::path::{Path, PathBuf};
 
-use interplay_core::config::{Config, ConfigError, Origin};
+use interplay_core::config::{Config, ConfigError, MovedKey, Origin};
 use interplay_robot::Robot;
 
 /// Why an experiment file is not usable.
@@ -97,9 +97,28 @@ impl Resolved {
     }
 }
 
+/// Sections of the experiment schema that moved. Files and overrides may still use the old
+/// names in this release (each use is a warning); hashes are taken at the old places, so no
+/// run's or task's hash moved with them.
+pub const MOVED_KEYS: &[MovedKey] = &[MovedKey {
+    old: "algo",
+    new: "learner.ppo",
+}];
+
+/// Reads an experiment file with its `extends:` chain and `--set` overrides, untyped (old
+/// names of [`MOVED_KEYS`] read at their new places).
+pub fn load_config(path: &Path, overrides: &[impl AsRef<str>]) -> Result<Config, ConfigError> {
+    Config::load_with_moved_keys(path, overrides, MOVED_KEYS)
+}
+
+/// [`load_config`] for a text without `extends:` (an embedded experiment).
+pub fn config_from_str(text: &str, name: impl Into<PathBuf>) -> Result<Config, ConfigError> {
+    Config::from_yaml_str_with_moved_keys(text, name, MOVED_KEYS)
+}
+
 /// Loads, types and validates an experiment file with `--set` overrides.
 pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedExperiment, ExperimentError> {
-    from_config(Config::load_with_overrides(path, overrides)?)
+    from_config(load_config(path, overrides)?)
 }
 
 /// Types and validates an already layered config (e.g. an embedded benchmark task).
@@ -108,6 +127,17 @@ pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedExperiment, Exper
 /// (`env.bodies.*`) become the robot config's `body_sets`, so everything downstream (the env,
 /// a task's hashed definition) sees the sets in use.
 pub fn from_config(config: Config) -> Result<LoadedExperiment, ExperimentError> {
+    for used in config.old_names() {
+        let at = used.origin.as_ref().map_or_else(
+            || config.source().display().to_string(),
+            ToString::to_string,
+        );
+        tracing::warn!(
+            "{at}: `{}` is now `{}`; the old name still loads in this release",
+            used.moved.old,
+            used.moved.new
+        );
+    }
     let experiment: Experiment = config.deserialize()?;
     let resolved = Resolved::of(&config, &experiment)?;
     let mut loaded = LoadedExperiment {
@@ -140,12 +170,16 @@ impl LoadedExperiment {
             .env
             .validate()
             .map_err(|e| self.env_error(e))?;
-        self.experiment.algo.validate().map_err(|e| match e {
-            interplay_algos::error::AlgoError::Config { key, msg } => {
-                self.invalid(&format!("algo.{key}"), msg)
-            }
-            other => self.invalid("algo", other.to_string()),
-        })?;
+        self.experiment
+            .learner
+            .ppo
+            .validate()
+            .map_err(|e| match e {
+                interplay_algos::error::AlgoError::Config { key, msg } => {
+                    self.invalid(&format!("learner.ppo.{key}"), msg)
+                }
+                other => self.invalid("learner.ppo", other.to_string()),
+            })?;
         let section = &self.experiment.learner;
         learner::learner_kind(&section.name).map_err(|e| self.invalid("learner.name", e))?;
         // Every settings section belongs to a registered learner and passes its check, so a

@@ -374,7 +374,7 @@ struct ConfigChange {
 }
 
 fn config_change(dir: &Path, experiment: &LoadedExperiment) -> ConfigChange {
-    let stored = interplay_core::config::Config::load(dir.join("config.resolved.yaml"));
+    let stored = crate::load_config(&dir.join("config.resolved.yaml"), &[] as &[&str]);
     let Ok(stored) = stored else {
         return ConfigChange {
             keys: vec!["config".into()],

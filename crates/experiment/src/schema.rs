@@ -28,12 +28,9 @@ pub struct Experiment {
     /// The multi-agent env: task, clips, observations, rewards, curriculum, terminations, sim.
     #[serde(default)]
     pub env: interplay_envs::EnvConfig,
-    /// Which registered learner trains (see [`crate::learner`]).
+    /// Which registered learner trains (see [`crate::learner`]), and the learners' settings.
     #[serde(default)]
     pub learner: LearnerSection,
-    /// PPO / MAPPO settings (the `ppo` learner's).
-    #[serde(default)]
-    pub algo: interplay_algos::config::PpoConfig,
     /// Seeds, output directory, threads.
     #[serde(default)]
     pub run: RunSection,
@@ -47,7 +44,12 @@ pub struct LearnerSection {
     /// A registered learner (`ppo`, `constant_search`, or one a program registered). Default `ppo`.
     #[serde(default = "default_learner")]
     pub name: String,
-    /// Settings of learners by name (`ppo` reads `algo:` instead and has none).
+    /// PPO / MAPPO settings (`learner.ppo`; earlier versions had them at the top level as
+    /// `algo:`, which still loads, with a warning: [`crate::MOVED_KEYS`]). Typed, so that an
+    /// unknown or mistyped key is an error at its own line.
+    #[serde(default)]
+    pub ppo: interplay_algos::config::PpoConfig,
+    /// Settings of the other learners by name.
     #[serde(flatten)]
     pub settings: serde_json::Map<String, serde_json::Value>,
 }
@@ -56,14 +58,19 @@ impl Default for LearnerSection {
     fn default() -> Self {
         Self {
             name: default_learner(),
+            ppo: interplay_algos::config::PpoConfig::default(),
             settings: serde_json::Map::new(),
         }
     }
 }
 
 impl LearnerSection {
-    /// The selected learner's settings (an empty map when it has no section).
+    /// The selected learner's settings (an empty map when it has no section; PPO's typed ones
+    /// as JSON).
     pub fn params(&self) -> serde_json::Value {
+        if self.name == "ppo" {
+            return serde_json::to_value(&self.ppo).unwrap_or_default();
+        }
         self.settings
             .get(&self.name)
             .cloned()
@@ -122,7 +129,7 @@ pub struct RunSection {
     /// Worker threads for a run; 0 uses every core.
     #[serde(default)]
     pub threads: usize,
-    /// Training iterations (each collects `algo.n_steps` steps in every env, then updates).
+    /// Training iterations (each collects `learner.ppo.n_steps` steps in every env, then updates).
     #[serde(default = "default_iterations")]
     pub iterations: u64,
     /// Parallel scenes.

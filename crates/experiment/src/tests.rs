@@ -103,3 +103,39 @@ fn the_learner_section_names_a_registered_learner_with_the_line_of_the_key() {
     let exp = crate::load(&file, &[]).expect("loads").experiment;
     assert_eq!(exp.learner.params(), serde_json::json!({"steps": 5}));
 }
+
+#[test]
+fn ppo_settings_load_from_learner_ppo_and_from_their_old_name_with_one_hash() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let new = dir.path().join("new.yaml");
+    let old = dir.path().join("old.yaml");
+    std::fs::write(
+        &new,
+        "name: e\nlearner:\n  ppo:\n    learning_rate: 3.0e-4\n    network: {actor_hidden: [32]}\n",
+    )
+    .expect("write");
+    std::fs::write(
+        &old,
+        "name: e\nalgo:\n  learning_rate: 3.0e-4\n  network: {actor_hidden: [32]}\n",
+    )
+    .expect("write");
+    let (a, b) = (
+        crate::load(&new, &[]).expect("new"),
+        crate::load(&old, &[]).expect("old"),
+    );
+    assert_eq!(a.experiment, b.experiment);
+    assert_eq!(a.experiment.learner.ppo.learning_rate, 3.0e-4);
+    assert_eq!(a.experiment.learner.ppo.network.actor_hidden, vec![32]);
+    assert_eq!(a.experiment.learner.params()["learning_rate"], 3.0e-4);
+    assert!(a.config.old_names().is_empty());
+    assert_eq!(b.config.old_names().len(), 1);
+    // One config, one hash: the one the old layout always had.
+    let published = Config::load(&old).expect("plain").hash();
+    assert_eq!(
+        (a.config.hash(), b.config.hash()),
+        (published.clone(), published)
+    );
+    // An old-name override over a new-name file wins, as any later layer does.
+    let c = crate::load(&new, &["algo.learning_rate=1.0e-3".into()]).expect("override");
+    assert_eq!(c.experiment.learner.ppo.learning_rate, 1.0e-3);
+}

@@ -222,7 +222,7 @@ fn the_final_policy_is_also_evaluated_on_the_held_out_clips() {
     use interplay_experiment::train::{build_env, evaluate, train_experiment};
     let dir = tempfile::tempdir().unwrap();
     let sets = "run:\n  iterations: 1\n  n_envs: 1\n  threads: 1\n  eval_episodes: 2\n  eval_video: false\n\
-                algo:\n  n_steps: 4\n  n_minibatches: 1\nenv:\n  episode_s: 0.2\n";
+                learner:\n  ppo:\n    n_steps: 4\n    n_minibatches: 1\nenv:\n  episode_s: 0.2\n";
     let f = quick(
         dir.path(),
         &format!("data:\n  clips: [push_00]\n  test_clips: [hug_05, push_05]\n{sets}"),

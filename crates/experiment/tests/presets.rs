@@ -26,7 +26,10 @@ fn base_yaml_is_exactly_the_rust_defaults() {
     env.bodies = env.bodies.filled_from(&loaded.resolved.robot).unwrap();
     assert!(env.bodies.tracked.as_ref().is_some_and(|t| t.len() == 23));
     assert_eq!(exp.env, env);
-    assert_eq!(exp.algo, interplay_algos::config::PpoConfig::default());
+    assert_eq!(
+        exp.learner.ppo,
+        interplay_algos::config::PpoConfig::default()
+    );
     // Paths are anchored to the repository's runs/ folder; everything else is the default.
     let expected = RetargetSection {
         cache_dir: Some("../runs/retarget-cache".into()),

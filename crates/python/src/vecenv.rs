@@ -145,7 +145,7 @@ impl VecEnv {
         eval: bool,
         name: String,
     ) -> PyResult<Self> {
-        let config = Config::from_yaml_str(text, name).map_err(errors::config)?;
+        let config = interplay_experiment::config_from_str(text, name).map_err(errors::config)?;
         let exp = interplay_experiment::from_config(config).map_err(errors::config)?;
         Self::build(py, exp, n_envs, eval)
     }

@@ -64,6 +64,16 @@ pub enum ConfigError {
         /// What is wrong with it.
         reason: String,
     },
+    /// One layer gives a moved section under both its old and its new name.
+    #[error("{origin}: `{old}` is the old name of `{new}`: give the section once, as `{new}`")]
+    MovedTwice {
+        /// The old dotted key path.
+        old: String,
+        /// The new dotted key path.
+        new: String,
+        /// Where the old name was written.
+        origin: String,
+    },
     /// The layered value does not fit the typed schema (unknown key, wrong type, missing key).
     #[error("{origin}: {key_path}: {message}")]
     Schema {

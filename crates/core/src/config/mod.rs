@@ -22,6 +22,7 @@
 
 mod error;
 mod merge;
+mod moved;
 mod node;
 mod overrides;
 
@@ -34,6 +35,7 @@ use serde_json::Value;
 use sha2::{Digest, Sha256};
 
 pub use error::{ConfigError, SchemaOrigin};
+pub use moved::{MovedKey, OldNameUse};
 pub use overrides::Override;
 
 use merge::{Provenance, merge_patch};
@@ -74,19 +76,16 @@ pub struct Config {
     value: Value,
     provenance: Provenance,
     source: PathBuf,
+    /// Sections of the schema that moved (see [`MovedKey`]).
+    moved: &'static [MovedKey],
+    /// Where an old name of a moved section was used.
+    old_names: Vec<OldNameUse>,
 }
 
 impl Config {
     /// Loads a YAML file and everything it `extends`.
     pub fn load(path: impl AsRef<Path>) -> Result<Self, ConfigError> {
-        let path = path.as_ref();
-        let mut stack = Vec::new();
-        let (value, provenance) = load_layered(path, &mut stack)?;
-        Ok(Self {
-            value,
-            provenance,
-            source: path.to_owned(),
-        })
+        Self::load_with_moved_keys(path, &[] as &[&str], &[])
     }
 
     /// Loads a file, then applies `--set` overrides given as `KEY.PATH=VALUE` texts.
@@ -94,7 +93,27 @@ impl Config {
         path: impl AsRef<Path>,
         overrides: &[impl AsRef<str>],
     ) -> Result<Self, ConfigError> {
-        let mut cfg = Self::load(path)?;
+        Self::load_with_moved_keys(path, overrides, &[])
+    }
+
+    /// [`Config::load_with_overrides`] for a schema whose `moved` sections may still be
+    /// written under their old names, in any layer or override.
+    pub fn load_with_moved_keys(
+        path: impl AsRef<Path>,
+        overrides: &[impl AsRef<str>],
+        moved: &'static [MovedKey],
+    ) -> Result<Self, ConfigError> {
+        let path = path.as_ref();
+        let mut stack = Vec::new();
+        let mut old_names = Vec::new();
+        let (value, provenance) = load_layered(path, &mut stack, moved, &mut old_names)?;
+        let mut cfg = Self {
+            value,
+            provenance,
+            source: path.to_owned(),
+            moved,
+            old_names,
+        };
         for text in overrides {
             cfg.try_apply(&Override::parse(text.as_ref())?)?;
         }
@@ -103,17 +122,35 @@ impl Config {
 
     /// Parses a YAML text that has no `extends:` (relative paths need a file).
     pub fn from_yaml_str(text: &str, name: impl Into<PathBuf>) -> Result<Self, ConfigError> {
+        Self::from_yaml_str_with_moved_keys(text, name, &[])
+    }
+
+    /// [`Config::from_yaml_str`] for a schema with `moved` sections.
+    pub fn from_yaml_str_with_moved_keys(
+        text: &str,
+        name: impl Into<PathBuf>,
+        moved: &'static [MovedKey],
+    ) -> Result<Self, ConfigError> {
         let name = name.into();
-        let (value, provenance) = parse_layer(text, &name)?;
+        let (mut value, mut provenance) = parse_layer(text, &name)?;
         if value.get(EXTENDS).is_some() {
             let line = line_of(&provenance, EXTENDS);
             return Err(ConfigError::ExtendsType { path: name, line });
         }
+        let mut old_names = Vec::new();
+        moved::move_layer(&mut value, &mut provenance, moved, &mut old_names)?;
         Ok(Self {
             value,
             provenance,
             source: name,
+            moved,
+            old_names,
         })
+    }
+
+    /// Where a file or an override used the old name of a moved section (callers warn).
+    pub fn old_names(&self) -> &[OldNameUse] {
+        &self.old_names
     }
 
     /// [`Config::apply`] for overrides a user typed: one that would replace a section with a
@@ -121,6 +158,8 @@ impl Config {
     /// rather than a silent change of the config's shape. `null` may replace or be replaced
     /// by anything.
     pub fn try_apply(&mut self, o: &Override) -> Result<(), ConfigError> {
+        let moved = self.moved_override(o);
+        let o = moved.as_ref().unwrap_or(o);
         let mut node = &self.value;
         let mut prefix = String::new();
         for key in o.path.split('.') {
@@ -158,6 +197,8 @@ impl Config {
 
     /// Applies one `--set` override (merge-patch semantics: `null` deletes).
     pub fn apply(&mut self, o: &Override) {
+        let moved = self.moved_override(o);
+        let o = moved.as_ref().unwrap_or(o);
         let patch = o.as_patch();
         let mut patch_prov = Provenance::new();
         let mut prefix = String::new();
@@ -176,6 +217,19 @@ impl Config {
             patch,
             &patch_prov,
         );
+    }
+
+    /// The override at the new name of a moved section, if it used an old one (noted).
+    fn moved_override(&mut self, o: &Override) -> Option<Override> {
+        let (path, m) = moved::moved_path(&o.path, self.moved)?;
+        let use_ = OldNameUse {
+            moved: m,
+            origin: Some(Origin::Override(o.text.clone())),
+        };
+        if !self.old_names.contains(&use_) {
+            self.old_names.push(use_);
+        }
+        Some(Override { path, ..o.clone() })
     }
 
     /// The merged value.
@@ -228,9 +282,14 @@ impl Config {
         serde_saphyr::to_string(&self.value).unwrap_or_else(|e| format!("# cannot print: {e}\n"))
     }
 
-    /// Stable content hash: SHA-256 (hex) of the key-sorted, compact JSON.
+    /// Stable content hash: SHA-256 (hex) of the key-sorted, compact JSON, taken with every
+    /// moved section at its old place (so a config hashes the same before and after a move).
     pub fn hash(&self) -> String {
-        content_hash(&self.value)
+        if self.moved.is_empty() {
+            content_hash(&self.value)
+        } else {
+            content_hash(&moved::with_old_layout(&self.value, self.moved))
+        }
     }
 
     fn schema_error(&self, e: serde_path_to_error::Error<serde_json::Error>) -> ConfigError {
@@ -374,14 +433,20 @@ fn parse_layer(text: &str, path: &Path) -> Result<(Value, Provenance), ConfigErr
 }
 
 /// Loads `path`, resolving its `extends:` chain; `stack` holds the files being loaded.
-fn load_layered(path: &Path, stack: &mut Vec<PathBuf>) -> Result<(Value, Provenance), ConfigError> {
+fn load_layered(
+    path: &Path,
+    stack: &mut Vec<PathBuf>,
+    moved: &[MovedKey],
+    old_names: &mut Vec<OldNameUse>,
+) -> Result<(Value, Provenance), ConfigError> {
     let text =
         read_to_string_limited(path, MAX_CONFIG_BYTES).map_err(|source| ConfigError::Io {
             path: path.to_owned(),
             source,
         })?;
-    let (mut own, own_prov) = parse_layer(&text, path)?;
+    let (mut own, mut own_prov) = parse_layer(&text, path)?;
     let parents = extends_targets(&mut own, &own_prov, path)?;
+    moved::move_layer(&mut own, &mut own_prov, moved, old_names)?;
     let canonical = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_owned());
     stack.push(canonical);
     let mut value = Value::Object(Default::default());
@@ -405,7 +470,7 @@ fn load_layered(path: &Path, stack: &mut Vec<PathBuf>) -> Result<(Value, Provena
                 chain,
             });
         }
-        let (parent, parent_prov) = load_layered(&resolved, stack)?;
+        let (parent, parent_prov) = load_layered(&resolved, stack, moved, old_names)?;
         merge_patch(&mut value, &mut prov, "", parent, &parent_prov);
     }
     stack.pop();

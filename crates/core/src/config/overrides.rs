@@ -8,7 +8,7 @@ use super::node::parse_yaml;
 /// One parsed `--set` override.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Override {
-    /// Dotted key path, e.g. `algo.learning_rate`.
+    /// Dotted key path, e.g. `learner.ppo.learning_rate`.
     pub path: String,
     /// The value; `null` deletes the key, as in the merge rules.
     pub value: Value,
@@ -29,7 +29,7 @@ impl Override {
         let path = path.trim();
         if path.is_empty() || path.split('.').any(str::is_empty) {
             return Err(bad(
-                "the key path must be dot-separated names, e.g. algo.lr",
+                "the key path must be dot-separated names, e.g. learner.ppo.learning_rate",
             ));
         }
         // `key=` would parse as null and silently delete the key.

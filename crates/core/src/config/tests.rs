@@ -296,3 +296,99 @@ fn locate_finds_a_named_value_under_the_nearest_key() {
     assert_eq!(nearest("joints.knee.kd"), 9);
     assert!(cfg.nearest_origin("nothing.here").is_none());
 }
+
+const MOVED: &[MovedKey] = &[MovedKey {
+    old: "algo",
+    new: "learner.ppo",
+}];
+
+#[test]
+fn an_old_name_is_read_at_the_new_place_with_its_layers_precedence_and_line() {
+    let dir = tempfile::tempdir().expect("tmp");
+    // The base uses the new name; the file on top still uses the old one.
+    write(
+        dir.path(),
+        "base.yaml",
+        "learner:\n  name: ppo\n  ppo:\n    lr: 1.0\n    epochs: 5\n",
+    );
+    let top = write(
+        dir.path(),
+        "top.yaml",
+        "extends: base.yaml\nname: x\nalgo:\n  lr: 2.0\n",
+    );
+    let cfg = Config::load_with_moved_keys(&top, &["algo.epochs=7"], MOVED).expect("load");
+    assert_eq!(
+        cfg.value()["learner"],
+        json!({"name": "ppo", "ppo": {"lr": 2.0, "epochs": 7}})
+    );
+    assert!(cfg.value().get("algo").is_none());
+    let origin = cfg.origin("learner.ppo.lr").expect("origin").to_string();
+    assert!(origin.ends_with("top.yaml:4"), "{origin}");
+    let uses: Vec<String> = cfg
+        .old_names()
+        .iter()
+        .map(|u| u.origin.as_ref().expect("origin").to_string())
+        .collect();
+    assert_eq!(uses.len(), 2, "{uses:?}");
+    assert!(uses[0].ends_with("top.yaml:3"), "{uses:?}");
+    assert_eq!(uses[1], "--set algo.epochs=7");
+    // An override under the new name wins over a layer under the old one.
+    let cfg = Config::load_with_moved_keys(&top, &["learner.ppo.lr=3.0"], MOVED).expect("load");
+    assert_eq!(cfg.value()["learner"]["ppo"]["lr"], 3.0);
+}
+
+#[test]
+fn a_moved_section_hashes_as_it_did_at_its_old_place() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let old = write(
+        dir.path(),
+        "old.yaml",
+        "name: x\nlearner:\n  name: ppo\nalgo:\n  lr: 2.0\n",
+    );
+    let new = write(
+        dir.path(),
+        "new.yaml",
+        "name: x\nlearner:\n  name: ppo\n  ppo:\n    lr: 2.0\n",
+    );
+    // The hash of the old file read without any move is the published one.
+    let published = Config::load(&old).expect("old").hash();
+    let from_new = Config::load_with_moved_keys(&new, &[] as &[&str], MOVED).expect("new");
+    let from_old = Config::load_with_moved_keys(&old, &[] as &[&str], MOVED).expect("old");
+    assert_eq!(from_new.hash(), published);
+    assert_eq!(from_old.hash(), published);
+    assert_eq!(from_new.value(), from_old.value());
+    // A parent left empty by the move back is not part of the hash either.
+    let only_old = write(dir.path(), "a.yaml", "algo:\n  lr: 2.0\n");
+    let only_new = write(dir.path(), "b.yaml", "learner:\n  ppo:\n    lr: 2.0\n");
+    assert_eq!(
+        Config::load_with_moved_keys(&only_new, &[] as &[&str], MOVED)
+            .expect("b")
+            .hash(),
+        Config::load(&only_old).expect("a").hash()
+    );
+    // Without moves, the two layouts are different configs.
+    assert_ne!(Config::load(&new).expect("new").hash(), published);
+}
+
+#[test]
+fn both_names_in_one_layer_are_an_error_naming_the_line() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let f = write(
+        dir.path(),
+        "both.yaml",
+        "learner:\n  ppo:\n    lr: 1.0\nalgo:\n  lr: 2.0\n",
+    );
+    let err = Config::load_with_moved_keys(&f, &[] as &[&str], MOVED)
+        .expect_err("both")
+        .to_string();
+    assert!(err.contains("both.yaml:4"), "{err}");
+    assert!(
+        err.contains("`algo` is the old name of `learner.ppo`"),
+        "{err}"
+    );
+    let text = "algo:\n  lr: 1.0\nlearner: ppo\n";
+    let err = Config::from_yaml_str_with_moved_keys(text, "inline.yaml", MOVED)
+        .expect_err("learner is not a map")
+        .to_string();
+    assert!(err.contains("inline.yaml:1"), "{err}");
+}

@@ -22,7 +22,7 @@ pub trait Learner: Algorithm + Send {
 
 /// What a learner is created from.
 pub struct LearnerInit<'a> {
-    /// The whole typed experiment (`algo:`, `env:` ... for learners that want them).
+    /// The whole typed experiment (`env:`, `learner.ppo` ... for learners that want them).
     pub experiment: &'a Experiment,
     /// The learner's settings section `learner.<name>` (an empty map when not set).
     pub params: &'a Value,

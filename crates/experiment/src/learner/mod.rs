@@ -2,7 +2,7 @@
 //! so any registered learner trains on any experiment or benchmark task through the same
 //! `interplay train`, `interplay grid`, evaluation and resume.
 //!
-//! Built in: `ppo` (PPO / MAPPO, configured by the `algo:` section) and `constant_search`
+//! Built in: `ppo` (PPO / MAPPO, configured by `learner.ppo`) and `constant_search`
 //! ([`ConstantSearch`], a minimal example). A new Rust learner implements [`Learner`]
 //! (training: [`Algorithm`](interplay_algos::trainer::Algorithm); acting: [`Learner::act_deterministic`]), saves itself as a
 //! [`LearnerCheckpoint`] (so checkpoint lookup, resume and evaluation find and verify it), and

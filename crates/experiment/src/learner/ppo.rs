@@ -3,7 +3,6 @@
 use candle_core::Device;
 use interplay_algos::error::AlgoError;
 use interplay_algos::ppo::Ppo;
-use serde_json::Value;
 
 use super::contract::{Learner, LearnerKind, LoadedLearner};
 
@@ -16,18 +15,15 @@ impl Learner for Ppo {
     }
 }
 
-/// The registry entry of `ppo` (settings under `algo:`).
+/// The registry entry of `ppo` (settings under `learner.ppo`, typed in the schema and checked
+/// with the rest of the experiment, so the entry has nothing left to check).
 pub(super) fn kind() -> LearnerKind {
     LearnerKind {
         name: "ppo",
-        about: "PPO / MAPPO (IPPO with a local critic, MAPPO with a centralized one); settings under `algo:`",
-        check: |params| match params {
-            Value::Null => Ok(()),
-            Value::Object(m) if m.is_empty() => Ok(()),
-            _ => Err("ppo takes its settings from `algo:`, not from `learner.ppo`".into()),
-        },
+        about: "PPO / MAPPO (IPPO with a local critic, MAPPO with a centralized one); settings under `learner.ppo`",
+        check: |_| Ok(()),
         create: |init| {
-            let mut cfg = init.experiment.algo.clone();
+            let mut cfg = init.experiment.learner.ppo.clone();
             cfg.seed = init.seed;
             Ok(Box::new(Ppo::new(cfg, init.spec, &Device::Cpu)?))
         },
