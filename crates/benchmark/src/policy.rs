@@ -140,14 +140,13 @@ fn load_checkpoint(path: &Path, spec: &EnvSpec) -> Result<Box<dyn Learner>> {
 /// The observation layout of the run a checkpoint belongs to (`<run>/checkpoints/<file>`,
 /// read from `<run>/config.resolved.yaml`); `None` for a checkpoint outside a run directory.
 fn own_layout(path: &Path) -> Option<ObsLayout> {
-    let config = path
+    let run = path
         .parent()
         .and_then(Path::parent)
-        .map(|run| run.join("config.resolved.yaml"))
-        .filter(|c| c.is_file())?;
+        .filter(|run| run.join("config.resolved.yaml").is_file())?;
     // A run whose config no longer loads here (its data folder moved, say) is loaded as a
     // bare checkpoint: that works whenever its observations are the task's.
-    let layout = interplay_experiment::load(&config, &[])
+    let layout = interplay_experiment::load_run(run, &[])
         .map_err(|e| e.to_string())
         .and_then(|exp| {
             observation_layout_of(&exp.experiment.env, &exp.resolved.robot)
@@ -158,7 +157,7 @@ fn own_layout(path: &Path) -> Option<ObsLayout> {
         Err(e) => {
             tracing::warn!(
                 "{}: cannot read its run's observations: {e}",
-                config.display()
+                run.join("config.resolved.yaml").display()
             );
             None
         }

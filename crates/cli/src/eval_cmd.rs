@@ -64,8 +64,7 @@ pub fn load_run(run_dir: &Path, clips: Option<&str>, set: &[String]) -> Result<L
         overrides.push("env.clips=null".into());
         overrides.push(format!("env.clips={{names: [{}]}}", names.join(", ")));
     }
-    let file = run_dir.join("config.resolved.yaml");
-    Ok(interplay_experiment::load(&file, &overrides)?)
+    Ok(interplay_experiment::load_run(run_dir, &overrides)?)
 }
 
 /// Evaluates a run's policy on its (or the chosen) clips; writes `eval.json` and one GIF per

@@ -82,7 +82,7 @@ fn experiment_and_dir(
             }
             let exp = match file {
                 Some(f) => interplay_experiment::load(f, overrides)?,
-                None => interplay_experiment::load(&cfg, overrides)?,
+                None => interplay_experiment::load_run(d, overrides)?,
             };
             Ok((exp, d.to_owned()))
         }

@@ -80,10 +80,10 @@ pub struct Resolved {
 }
 
 impl Resolved {
-    fn of(config: &Config, e: &Experiment) -> Result<Self, ExperimentError> {
-        let path = |key: &str, p: &Path| resolve_path(config, key, p);
+    fn of(config: &Config, e: &Experiment, anchors: &PathAnchors) -> Result<Self, ExperimentError> {
+        let path = |key: &str, p: &Path| resolve_path(config, key, p, anchors);
         Ok(Self {
-            robot: load_robot(config, &e.robot)?,
+            robot: load_robot(config, &e.robot, anchors)?,
             data_path: e.data.path.as_deref().map(|p| path("data.path", p)),
             body_file: (e.data.body != schema::BUILTIN_BODY)
                 .then(|| path("data.body", Path::new(&e.data.body))),
@@ -121,12 +121,56 @@ pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedExperiment, Exper
     from_config(load_config(path, overrides)?)
 }
 
+/// The keys whose values are paths, each relative to the file that set it.
+const PATH_KEYS: [&str; 6] = [
+    "robot.urdf",
+    "robot.config",
+    "data.path",
+    "data.body",
+    "retarget.cache_dir",
+    "run.output_dir",
+];
+
+/// Written beside a run's `config.resolved.yaml`: where each path of the config pointed when
+/// the run started. The stored config keeps the paths as the files wrote them, relative to
+/// those files, so read from the run directory they would point somewhere else.
+pub const RUN_PATHS_FILE: &str = "config.paths.json";
+
+/// Path key → the absolute path it resolved to when the run started.
+type PathAnchors = std::collections::BTreeMap<String, PathBuf>;
+
+/// Loads a run directory's experiment (`<run>/config.resolved.yaml`, with `--set` overrides)
+/// with its paths pointing where they did when the run started ([`RUN_PATHS_FILE`]); a path
+/// an override sets is the override's. For `eval`, `train --resume <run>` and the benchmark.
+pub fn load_run(run_dir: &Path, overrides: &[String]) -> Result<LoadedExperiment, ExperimentError> {
+    let file = run_dir.join("config.resolved.yaml");
+    let config = load_config(&file, overrides)?;
+    let anchors_file = run_dir.join(RUN_PATHS_FILE);
+    // Runs written before the file existed: their paths resolve against the run directory.
+    let anchors = match std::fs::read_to_string(&anchors_file) {
+        Ok(text) => serde_json::from_str(&text).map_err(|e| ExperimentError::Invalid {
+            origin: anchors_file.display().to_string(),
+            key_path: ".".into(),
+            message: format!("not a map of paths: {e}"),
+        })?,
+        Err(_) => PathAnchors::new(),
+    };
+    from_config_anchored(config, &anchors)
+}
+
 /// Types and validates an already layered config (e.g. an embedded benchmark task).
 ///
 /// What the robot decides is filled in here, once: the env's keypoint sets left out
 /// (`env.bodies.*`) become the robot config's `body_sets`, so everything downstream (the env,
 /// a task's hashed definition) sees the sets in use.
 pub fn from_config(config: Config) -> Result<LoadedExperiment, ExperimentError> {
+    from_config_anchored(config, &PathAnchors::new())
+}
+
+fn from_config_anchored(
+    config: Config,
+    anchors: &PathAnchors,
+) -> Result<LoadedExperiment, ExperimentError> {
     for used in config.old_names() {
         let at = used.origin.as_ref().map_or_else(
             || config.source().display().to_string(),
@@ -139,7 +183,7 @@ pub fn from_config(config: Config) -> Result<LoadedExperiment, ExperimentError> 
         );
     }
     let experiment: Experiment = config.deserialize()?;
-    let resolved = Resolved::of(&config, &experiment)?;
+    let resolved = Resolved::of(&config, &experiment, anchors)?;
     let mut loaded = LoadedExperiment {
         config,
         experiment,
@@ -263,9 +307,20 @@ impl LoadedExperiment {
         }
     }
 
-    /// A relative path resolved against the directory of the file that set the key.
-    pub fn resolve(&self, key_path: &str, path: &Path) -> PathBuf {
-        resolve_path(&self.config, key_path, path)
+    /// Every path of the config as it resolves now, made absolute ([`RUN_PATHS_FILE`]).
+    pub fn path_anchors(&self) -> PathAnchors {
+        PATH_KEYS
+            .iter()
+            .filter_map(|&key| {
+                let pointer = format!("/{}", key.replace('.', "/"));
+                let value = self.config.value().pointer(&pointer)?.as_str()?;
+                if key == "data.body" && value == schema::BUILTIN_BODY {
+                    return None;
+                }
+                let path = resolve_path(&self.config, key, Path::new(value), &PathAnchors::new());
+                Some((key.to_owned(), std::path::absolute(&path).unwrap_or(path)))
+            })
+            .collect()
     }
 
     pub(crate) fn invalid(&self, key_path: &str, message: String) -> ExperimentError {
@@ -292,11 +347,14 @@ fn available_memory_bytes() -> Option<u64> {
 /// its nearest ancestor that a file or `--set` set (or the file).
 /// A relative path resolved against the directory of the file that set `key_path` (as given
 /// when a command-line override or no file set it).
-fn resolve_path(config: &Config, key_path: &str, path: &Path) -> PathBuf {
+/// An anchored key (a run directory's config, see [`load_run`]) set by that file resolves to its
+/// anchor instead.
+fn resolve_path(config: &Config, key_path: &str, path: &Path, anchors: &PathAnchors) -> PathBuf {
     if path.is_absolute() {
         return path.to_owned();
     }
     match config.origin(key_path) {
+        Some(Origin::File { .. }) if anchors.contains_key(key_path) => anchors[key_path].clone(),
         Some(Origin::File { file, .. }) => file.parent().unwrap_or(Path::new(".")).join(path),
         _ => path.to_owned(),
     }
@@ -304,15 +362,19 @@ fn resolve_path(config: &Config, key_path: &str, path: &Path) -> PathBuf {
 
 /// The robot a `robot` section names (built-in, or URDF + robot config files), with
 /// `robot.joints`' changes applied.
-fn load_robot(config: &Config, section: &RobotSection) -> Result<Robot, ExperimentError> {
+fn load_robot(
+    config: &Config,
+    section: &RobotSection,
+    anchors: &PathAnchors,
+) -> Result<Robot, ExperimentError> {
     let invalid = |key: &str, message: String| invalid_at(config, key, message);
     let mut robot = match (&section.urdf, &section.config) {
         (None, None) => {
             Robot::builtin(&section.name).map_err(|e| invalid("robot.name", e.to_string()))?
         }
         (Some(urdf), Some(cfg)) => {
-            let urdf = resolve_path(config, "robot.urdf", urdf);
-            let cfg = resolve_path(config, "robot.config", cfg);
+            let urdf = resolve_path(config, "robot.urdf", urdf, anchors);
+            let cfg = resolve_path(config, "robot.config", cfg, anchors);
             Robot::load(&urdf, &cfg).map_err(|e| invalid("robot.urdf", e.to_string()))?
         }
         (Some(_), None) => {

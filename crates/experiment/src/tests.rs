@@ -52,7 +52,12 @@ fn urdf_paths_resolve_relative_to_the_file_that_set_them() {
     let text = err.to_string();
     assert!(text.contains("robot.urdf"), "{text}");
     let config = Config::load(&f).expect("config");
-    let resolved = crate::resolve_path(&config, "robot.urdf", Path::new("model/r.urdf"));
+    let resolved = crate::resolve_path(
+        &config,
+        "robot.urdf",
+        Path::new("model/r.urdf"),
+        &Default::default(),
+    );
     assert_eq!(resolved, dir.path().join("sub/model/r.urdf"));
 }
 
@@ -138,4 +143,38 @@ fn ppo_settings_load_from_learner_ppo_and_from_their_old_name_with_one_hash() {
     // An old-name override over a new-name file wins, as any later layer does.
     let c = crate::load(&new, &["algo.learning_rate=1.0e-3".into()]).expect("override");
     assert_eq!(c.experiment.learner.ppo.learning_rate, 1.0e-3);
+}
+
+#[test]
+fn a_run_directorys_config_keeps_its_relative_paths_pointing_where_they_did() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let exp_dir = dir.path().join("experiments");
+    std::fs::create_dir_all(&exp_dir).expect("mkdir");
+    let file = exp_dir.join("e.yaml");
+    std::fs::write(
+        &file,
+        "name: e\nretarget:\n  cache_dir: ../cache\nrun:\n  output_dir: ../runs\n",
+    )
+    .expect("write");
+    let exp = crate::load(&file, &[]).expect("load");
+    let cache = std::path::absolute(exp_dir.join("../cache")).expect("abs");
+    assert_eq!(exp.resolved.cache_dir.as_deref(), Some(cache.as_path()));
+    let run = crate::run::run_dir(&exp, "seed0");
+    let _lock = crate::run::open_run(&exp, &run, Default::default()).expect("open");
+    // Read back from the run directory, `../cache` would be beside the run's folder.
+    let plain = crate::load(&run.join("config.resolved.yaml"), &[]).expect("plain");
+    assert_eq!(plain.resolved.cache_dir, Some(run.join("../cache")));
+    let from_run = crate::load_run(&run, &[]).expect("run");
+    assert_eq!(
+        from_run.resolved.cache_dir.as_deref(),
+        Some(cache.as_path())
+    );
+    assert_eq!(from_run.config.hash(), exp.config.hash());
+    // A path an override gives is the override's.
+    let moved = crate::load_run(&run, &["retarget.cache_dir=/elsewhere".into()]).expect("set");
+    assert_eq!(moved.resolved.cache_dir, Some(PathBuf::from("/elsewhere")));
+    // A run written before the anchors existed still loads (paths against the run folder).
+    std::fs::remove_file(run.join(crate::RUN_PATHS_FILE)).expect("rm");
+    let old = crate::load_run(&run, &[]).expect("old run");
+    assert_eq!(old.resolved.cache_dir, Some(run.join("../cache")));
 }

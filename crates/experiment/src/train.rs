@@ -1,7 +1,8 @@
 //! `interplay train`: references → env → the selected learner (PPO/MAPPO by default) →
 //! evaluation, into a run directory.
 //!
-//! Run directory contents: `config.resolved.yaml`, `config.hash`, `metrics.jsonl`,
+//! Run directory contents: `config.resolved.yaml`, `config.hash`, `config.paths.json`
+//! ([`crate::RUN_PATHS_FILE`]), `metrics.jsonl`,
 //! `metrics.csv`, `checkpoints/*.safetensors`, `eval_initial.json`, `eval.json`,
 //! `report.md` + `curves.png` (before/after table, per category, learning curve),
 //! `videos/<clip>.gif` (final evaluation) and `videos/iter_NNNNNN/` (periodic ones),

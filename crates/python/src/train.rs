@@ -98,8 +98,7 @@ pub fn evaluate_run(
     checkpoint: Option<PathBuf>,
     overrides: Vec<String>,
 ) -> PyResult<String> {
-    let config = run.join("config.resolved.yaml");
-    let exp = load_experiment(&config, &overrides)?;
+    let exp = interplay_experiment::load_run(&run, &overrides).map_err(errors::config)?;
     let ckpt = match checkpoint {
         Some(c) => c,
         None => latest_checkpoint(&run)?,
