@@ -77,11 +77,26 @@ pub struct Resolved {
     pub cache_dir: Option<PathBuf>,
     /// `run.output_dir`.
     pub output_dir: PathBuf,
+    /// Every path key the config sets ([`PATH_KEYS`]) → where it points, made absolute (what
+    /// a run directory records in [`RUN_PATHS_FILE`]).
+    pub paths: PathAnchors,
 }
 
 impl Resolved {
     fn of(config: &Config, e: &Experiment, anchors: &PathAnchors) -> Result<Self, ExperimentError> {
         let path = |key: &str, p: &Path| resolve_path(config, key, p, anchors);
+        let paths = PATH_KEYS
+            .iter()
+            .filter_map(|&key| {
+                let pointer = format!("/{}", key.replace('.', "/"));
+                let value = config.value().pointer(&pointer)?.as_str()?;
+                if key == "data.body" && value == schema::BUILTIN_BODY {
+                    return None;
+                }
+                let p = path(key, Path::new(value));
+                Some((key.to_owned(), std::path::absolute(&p).unwrap_or(p)))
+            })
+            .collect();
         Ok(Self {
             robot: load_robot(config, &e.robot, anchors)?,
             data_path: e.data.path.as_deref().map(|p| path("data.path", p)),
@@ -93,6 +108,7 @@ impl Resolved {
                 .as_deref()
                 .map(|p| path("retarget.cache_dir", p)),
             output_dir: path("run.output_dir", &e.run.output_dir),
+            paths,
         })
     }
 }
@@ -122,7 +138,7 @@ pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedExperiment, Exper
 }
 
 /// The keys whose values are paths, each relative to the file that set it.
-const PATH_KEYS: [&str; 6] = [
+pub const PATH_KEYS: [&str; 6] = [
     "robot.urdf",
     "robot.config",
     "data.path",
@@ -136,8 +152,8 @@ const PATH_KEYS: [&str; 6] = [
 /// those files, so read from the run directory they would point somewhere else.
 pub const RUN_PATHS_FILE: &str = "config.paths.json";
 
-/// Path key → the absolute path it resolved to when the run started.
-type PathAnchors = std::collections::BTreeMap<String, PathBuf>;
+/// Path key → the absolute path it resolves to.
+pub type PathAnchors = std::collections::BTreeMap<String, PathBuf>;
 
 /// Loads a run directory's experiment (`<run>/config.resolved.yaml`, with `--set` overrides)
 /// with its paths pointing where they did when the run started ([`RUN_PATHS_FILE`]); a path
@@ -305,22 +321,6 @@ impl LoadedExperiment {
             }) => self.invalid(&format!("env.{key}"), message),
             other => self.invalid("env", other.to_string()),
         }
-    }
-
-    /// Every path of the config as it resolves now, made absolute ([`RUN_PATHS_FILE`]).
-    pub fn path_anchors(&self) -> PathAnchors {
-        PATH_KEYS
-            .iter()
-            .filter_map(|&key| {
-                let pointer = format!("/{}", key.replace('.', "/"));
-                let value = self.config.value().pointer(&pointer)?.as_str()?;
-                if key == "data.body" && value == schema::BUILTIN_BODY {
-                    return None;
-                }
-                let path = resolve_path(&self.config, key, Path::new(value), &PathAnchors::new());
-                Some((key.to_owned(), std::path::absolute(&path).unwrap_or(path)))
-            })
-            .collect()
     }
 
     pub(crate) fn invalid(&self, key_path: &str, message: String) -> ExperimentError {

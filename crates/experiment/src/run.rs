@@ -450,7 +450,7 @@ fn prepare_run_dir(experiment: &LoadedExperiment, dir: &Path) -> std::io::Result
     let hash = experiment.config.hash();
     let yaml = format!("# config hash: {hash}\n{}", experiment.config.to_yaml());
     write_atomic(dir.join("config.resolved.yaml"), yaml)?;
-    let anchors = serde_json::to_string_pretty(&experiment.path_anchors())?;
+    let anchors = serde_json::to_string_pretty(&experiment.resolved.paths)?;
     write_atomic(dir.join(crate::RUN_PATHS_FILE), format!("{anchors}\n"))?;
     write_atomic(dir.join("config.hash"), format!("{hash}\n"))
 }

@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
-use interplay_core::config::{Config, Override};
+use interplay_core::config::Override;
 use interplay_core::env::{StepOutput, VecMultiAgentEnv};
 use interplay_core::spaces::BoxSpace;
 use interplay_envs::InteractionEnv;
@@ -100,16 +100,6 @@ impl VecEnv {
     }
 }
 
-/// The config keys that hold paths (resolved against the file that set them).
-const PATH_KEYS: [&str; 6] = [
-    "robot.urdf",
-    "robot.config",
-    "data.path",
-    "data.body",
-    "retarget.cache_dir",
-    "run.output_dir",
-];
-
 /// Loads an experiment file with `--set` overrides, mapping errors to `ConfigError`.
 pub fn load_experiment(path: &Path, overrides: &[String]) -> PyResult<LoadedExperiment> {
     interplay_experiment::load(path, overrides).map_err(errors::config)
@@ -155,16 +145,7 @@ impl VecEnv {
     /// rebuilds the same env anywhere on this machine ([`VecEnv::from_config_yaml`]).
     fn portable_config(&self) -> PyResult<String> {
         let mut config = self.exp.config.clone();
-        for key in PATH_KEYS {
-            let pointer = format!("/{}", key.replace('.', "/"));
-            let Some(text) = config.value().pointer(&pointer).and_then(|v| v.as_str()) else {
-                continue;
-            };
-            if (key == "data.body" && text == "builtin") || Path::new(text).is_absolute() {
-                continue;
-            }
-            let resolved = self.exp.resolve(key, Path::new(text));
-            let resolved = std::path::absolute(&resolved).unwrap_or(resolved);
+        for (key, resolved) in &self.exp.resolved.paths {
             let quoted =
                 serde_json::to_string(&resolved.to_string_lossy()).map_err(errors::config)?;
             let o = Override::parse(&format!("{key}={quoted}")).map_err(errors::config)?;
