@@ -14,11 +14,11 @@ TINY_TRAIN = [
     "run.eval_episodes=1",
     "run.threads=1",
     "env.episode_s=0.3",
-    "algo.n_steps=8",
-    "algo.n_epochs=1",
-    "algo.n_minibatches=1",
-    "algo.network.actor_hidden=[16]",
-    "algo.network.critic_hidden=[16]",
+    "learner.ppo.n_steps=8",
+    "learner.ppo.n_epochs=1",
+    "learner.ppo.n_minibatches=1",
+    "learner.ppo.network.actor_hidden=[16]",
+    "learner.ppo.network.critic_hidden=[16]",
 ]
 
 

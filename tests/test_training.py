@@ -54,8 +54,9 @@ def test_train_follows_the_run_directory_rules(tmp_path):
     assert more["summary"]["iterations"] == 2
     assert len((run / "metrics.jsonl").read_text().splitlines()) == 2
     assert len(list(run.glob("config.*.yaml"))) == 2
-    # A changed network does not resume unless forced; force replaces the run.
-    with pytest.raises(interplay.TrainError, match="algo.network.actor_hidden"):
+    # A changed network does not resume unless forced; force replaces the run. (The override
+    # uses the section's old name, `algo`, which still loads and is reported at its new place.)
+    with pytest.raises(interplay.TrainError, match="learner.ppo.network.actor_hidden"):
         interplay.train("scripted", sets + ["algo.network.actor_hidden=[8]"], run_id="r", resume=True)
     interplay.train("scripted", sets, run_id="r", force=True)
     assert len((run / "metrics.jsonl").read_text().splitlines()) == 1

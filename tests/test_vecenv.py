@@ -97,8 +97,8 @@ def test_config_errors_name_key_and_preset():
 
 
 def test_override_strings():
-    sets = interplay.override_strings({"env.episode_s": 2.0, "run.seeds": [1, 2]}, algo__gamma=0.9, x__y=True)
-    assert sets == ["env.episode_s=2.0", "run.seeds=[1, 2]", "algo.gamma=0.9", "x.y=true"]
+    sets = interplay.override_strings({"env.episode_s": 2.0, "run.seeds": [1, 2]}, learner__ppo__gamma=0.9, x__y=True)
+    assert sets == ["env.episode_s=2.0", "run.seeds=[1, 2]", "learner.ppo.gamma=0.9", "x.y=true"]
 
 
 def test_render_frame(vec):
