@@ -343,11 +343,8 @@ fn available_memory_bytes() -> Option<u64> {
     kib.checked_mul(1024)
 }
 
-/// An [`ExperimentError::Invalid`] pointing at where `key_path` was set: the key itself, or
-/// its nearest ancestor that a file or `--set` set (or the file).
 /// A relative path resolved against the directory of the file that set `key_path` (as given
-/// when a command-line override or no file set it).
-/// An anchored key (a run directory's config, see [`load_run`]) set by that file resolves to its
+/// when a command-line override or no file set it). An anchored key (a run directory's config, see [`load_run`]) set by that file resolves to its
 /// anchor instead.
 fn resolve_path(config: &Config, key_path: &str, path: &Path, anchors: &PathAnchors) -> PathBuf {
     if path.is_absolute() {
@@ -402,6 +399,8 @@ fn load_robot(
     Ok(robot)
 }
 
+/// An [`ExperimentError::Invalid`] pointing at where `key_path` was set: the key itself, or
+/// its nearest ancestor that a file or `--set` set (or the file).
 pub(crate) fn invalid_at(config: &Config, key_path: &str, message: String) -> ExperimentError {
     let found = config.nearest_origin(key_path);
     let origin = found.map_or_else(
