@@ -265,20 +265,30 @@ fn a_killed_or_failed_cell_of_the_same_config_resumes_unless_forced() {
     );
 }
 
-#[test]
-fn raising_a_grids_iterations_continues_its_cells() {
-    let dir = tempfile::tempdir().unwrap();
+/// A grid of one experiment `a` (10 iterations, runs under `output_dir`), seed 0.
+fn ten_iteration_grid(dir: &Path, output_dir: &str) -> PathBuf {
     write(
-        dir.path(),
+        dir,
         "a.yaml",
-        "name: a\nrun:\n  output_dir: runs\n  iterations: 10\n",
+        &format!("name: a\nrun:\n  output_dir: {output_dir}\n  iterations: 10\n"),
     );
-    let g = write(dir.path(), "g.yaml", "name: g\nexperiments: [a.yaml]\n");
-    let options = GridOptions {
+    write(dir, "g.yaml", "name: g\nexperiments: [a.yaml]\n")
+}
+
+/// One cell at a time on one thread, not forced.
+fn serial() -> GridOptions {
+    GridOptions {
         workers: 1,
         threads: 1,
         force: false,
-    };
+    }
+}
+
+#[test]
+fn raising_a_grids_iterations_continues_its_cells() {
+    let dir = tempfile::tempdir().unwrap();
+    let g = ten_iteration_grid(dir.path(), "runs");
+    let options = serial();
     let cell_config = dir.path().join("runs/a/seed0/config.resolved.yaml");
     let r = Recorder::default();
     let first = run_grid(&load_grid(&g, &[]).unwrap(), &r, &options);
@@ -330,17 +340,8 @@ fn raising_a_grids_iterations_continues_its_cells() {
 #[test]
 fn a_run_copied_under_another_output_dir_continues_there_with_more_iterations() {
     let dir = tempfile::tempdir().unwrap();
-    write(
-        dir.path(),
-        "a.yaml",
-        "name: a\nrun:\n  output_dir: small\n  iterations: 10\n",
-    );
-    let g = write(dir.path(), "g.yaml", "name: g\nexperiments: [a.yaml]\n");
-    let options = GridOptions {
-        workers: 1,
-        threads: 1,
-        force: false,
-    };
+    let g = ten_iteration_grid(dir.path(), "small");
+    let options = serial();
     let r = Recorder::default();
     run_grid(&load_grid(&g, &[]).unwrap(), &r, &options);
     // A larger scale in its own directory, seeded with a copy of the small run.
