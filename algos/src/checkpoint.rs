@@ -129,7 +129,7 @@ impl Ppo {
             ("config", cfg),
             ("env_steps", self.env_steps.to_string()),
             ("adam_step", self.opt.step.to_string()),
-            ("lr_bits", self.opt.lr.to_bits().to_string()),
+            ("lr_bits", self.opt.settings.lr.to_bits().to_string()),
             ("rng_seed", seed),
             ("rng_stream", self.rng.get_stream().to_string()),
             ("rng_word_pos", self.rng.get_word_pos().to_string()),
@@ -220,7 +220,7 @@ impl Ppo {
         ppo.iteration = ck.iteration;
         ppo.env_steps = ck.meta_parse(path, "env_steps")?;
         ppo.opt.step = ck.meta_parse(path, "adam_step")?;
-        ppo.opt.lr = f64::from_bits(ck.meta_parse(path, "lr_bits")?);
+        ppo.opt.settings.lr = f64::from_bits(ck.meta_parse(path, "lr_bits")?);
         ppo.rng = rng_of(&ck, path)?;
         Ok((ppo, ck.env_schedule))
     }

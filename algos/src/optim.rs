@@ -1,8 +1,9 @@
-//! Adam (PyTorch semantics, no weight decay) with inspectable, saveable state, and global
-//! gradient-norm clipping (candle-nn has none).
+//! PPO's optimiser: core's Adam (PyTorch semantics, no weight decay) over candle variables
+//! with inspectable, saveable state, and global gradient-norm clipping (candle-nn has none).
 
 use candle_core::backprop::GradStore;
 use candle_core::{Tensor, Var};
+use interplay_core::optim::AdamSettings;
 use rayon::prelude::*;
 
 use crate::error::Result;
@@ -38,18 +39,14 @@ pub fn clip_grad_norm(grads: &mut [Vec<f32>], max_norm: f64) -> f64 {
     norm
 }
 
-/// Adam: `m ← β₁m + (1−β₁)g`, `v ← β₂v + (1−β₂)g²`, `p ← p − lr·m̂/(√v̂ + ε)` with bias correction.
+/// Adam over candle variables: one moment vector per var, updated with core's
+/// [`interplay_core::optim`] step in parallel chunks. The moments are public so checkpoints
+/// can save and restore them for an exact resume.
 #[derive(Debug)]
 pub struct Adam {
     vars: Vec<Var>,
-    /// Learning rate.
-    pub lr: f64,
-    /// β₁.
-    pub beta1: f64,
-    /// β₂.
-    pub beta2: f64,
-    /// ε.
-    pub eps: f64,
+    /// Learning rate, β₁, β₂ and ε (the learning-rate schedules change `settings.lr`).
+    pub settings: AdamSettings,
     /// Steps taken.
     pub step: u64,
     /// First moments, one per var.
@@ -65,10 +62,10 @@ impl Adam {
         let v = m.clone();
         Self {
             vars,
-            lr,
-            beta1: 0.9,
-            beta2: 0.999,
-            eps,
+            settings: AdamSettings {
+                eps,
+                ..AdamSettings::with_lr(lr)
+            },
             step: 0,
             m,
             v,
@@ -83,25 +80,16 @@ impl Adam {
     /// One update with `grads` (one vector per var, in order).
     pub fn apply(&mut self, grads: &[Vec<f32>]) -> Result<()> {
         self.step += 1;
-        let t = self.step as i32;
-        let (b1, b2) = (self.beta1 as f32, self.beta2 as f32);
-        let c1 = (1.0 - self.beta1.powi(t)) as f32;
-        let c2 = (1.0 - self.beta2.powi(t)).sqrt() as f32;
-        let (lr, eps) = (self.lr as f32, self.eps as f32);
+        let step = self.settings.step::<f32>(self.step);
         for (i, var) in self.vars.iter().enumerate() {
             let mut p = var.flatten_all()?.to_vec1::<f32>()?;
             let (m, v, g) = (&mut self.m[i], &mut self.v[i], &grads[i]);
+            // Elementwise, so chunks can run in parallel with the same result.
             p.par_chunks_mut(4096)
                 .zip(m.par_chunks_mut(4096))
                 .zip(v.par_chunks_mut(4096))
                 .zip(g.par_chunks(4096))
-                .for_each(|(((p, m), v), g)| {
-                    for j in 0..p.len() {
-                        m[j] = b1 * m[j] + (1.0 - b1) * g[j];
-                        v[j] = b2 * v[j] + (1.0 - b2) * g[j] * g[j];
-                        p[j] -= lr * (m[j] / c1) / (v[j].sqrt() / c2 + eps);
-                    }
-                });
+                .for_each(|(((p, m), v), g)| step.apply(p, m, v, g));
             var.set(&Tensor::from_vec(p, var.shape(), var.device())?)?;
         }
         Ok(())

@@ -107,7 +107,7 @@ impl Ppo {
     pub fn train_iteration(&mut self, env: &mut dyn VecMultiAgentEnv) -> Result<Metrics> {
         if self.cfg.lr_schedule == LrSchedule::Linear {
             let frac = 1.0 - self.iteration as f64 / self.cfg.anneal_iterations.max(1) as f64;
-            self.opt.lr = self.cfg.learning_rate * frac.max(0.0);
+            self.opt.settings.lr = self.cfg.learning_rate * frac.max(0.0);
         }
         let start = std::time::Instant::now();
         let mut metrics = self.collect(env)?;
@@ -115,7 +115,7 @@ impl Ppo {
             (self.cfg.n_steps * self.spec.n_envs) as f64 / start.elapsed().as_secs_f64().max(1e-9);
         metrics.extend(self.update()?);
         metrics.insert("charts/SPS".into(), sps);
-        metrics.insert("charts/learning_rate".into(), self.opt.lr);
+        metrics.insert("charts/learning_rate".into(), self.opt.settings.lr);
         metrics.insert("charts/global_step".into(), self.env_steps as f64);
         self.iteration += 1;
         Ok(metrics)
@@ -377,7 +377,7 @@ impl Ppo {
         // rsl_rl's adaptive schedule reads the KL of the policy before this step.
         let kl = self.mean_kl(b, &means, &mask_values)?;
         if self.cfg.lr_schedule == LrSchedule::Adaptive {
-            adapt_lr(&mut self.opt.lr, kl, self.cfg.desired_kl);
+            adapt_lr(&mut self.opt.settings.lr, kl, self.cfg.desired_kl);
         }
         let values = self.ac.forward_values(&critic_in, b.m)?;
         let (old_log_probs, advantages) = (
@@ -579,7 +579,7 @@ impl Ppo {
     }
     /// Current learning rate.
     pub fn learning_rate(&self) -> f64 {
-        self.opt.lr
+        self.opt.settings.lr
     }
     /// Policy-observation normalizer statistics.
     pub fn obs_normalizer(&self) -> &RunningMeanStd {

@@ -1,5 +1,7 @@
-//! Hashes this crate's sources into `RETARGET_SOURCE_HASH`, so the reference cache (keyed by
-//! every input of a retargeting) is invalidated by any code change, not only by a version bump.
+//! Hashes this crate's sources, and those of the workspace crates its results depend on (core's
+//! Adam, the human body model, the robot's kinematics), into `RETARGET_SOURCE_HASH`, so the
+//! reference cache (keyed by every input of a retargeting) is invalidated by any code change,
+//! not only by a version bump.
 
 use std::path::Path;
 
@@ -7,7 +9,9 @@ use sha2::{Digest, Sha256};
 
 fn main() {
     let mut files = Vec::new();
-    collect(Path::new("src"), &mut files);
+    for dir in ["src", "../core/src", "../human/src", "../robot/src"] {
+        collect(Path::new(dir), &mut files);
+    }
     files.sort();
     let mut h = Sha256::new();
     for f in &files {

@@ -47,6 +47,46 @@ fn four_config_mistakes_give_four_distinct_errors() {
 }
 
 #[test]
+fn a_plugin_parameter_error_names_the_parameter_and_its_line() {
+    // Reward-term builders and learner checks report the key within their section; the
+    // error is placed at that key's own line, not at the section's.
+    let dir = tempfile::tempdir().expect("tmp");
+    let d = dir.path();
+    let base = common::scripted();
+    write(
+        d,
+        "reward.yaml",
+        &format!(
+            "extends: {base}\nname: a\nenv:\n  rewards:\n    contact:\n      f_min: 20.0\n      f_max: 5.0\n"
+        ),
+    );
+    write(
+        d,
+        "learner.yaml",
+        &format!(
+            "extends: {base}\nname: a\nlearner:\n  constant_search:\n    steps: 3\n    sigma: -1.0\n"
+        ),
+    );
+    for (file, expected) in [
+        (
+            "reward.yaml",
+            "reward.yaml:7: env.rewards.contact.f_max: must be finite and >= f_min (20)",
+        ),
+        (
+            "learner.yaml",
+            "learner.yaml:6: learner.constant_search.sigma: must be > 0, got -1",
+        ),
+    ] {
+        let (code, _, stderr) = interplay(&["config", "check", file], d);
+        assert_eq!(code, 2, "{file}: {stderr}");
+        assert!(
+            stderr.contains(expected),
+            "{file}: expected `{expected}` in:\n{stderr}"
+        );
+    }
+}
+
+#[test]
 fn show_applies_overrides_and_check_accepts_the_base_file() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let (code, stdout, stderr) = interplay(

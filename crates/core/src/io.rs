@@ -5,7 +5,6 @@
 use std::fs::File;
 use std::io::{BufWriter, Read, Write};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Writes `bytes` to `path` atomically: a temporary file in the same directory is
 /// written, flushed to disk and renamed over `path`. A crash leaves either the old
@@ -27,35 +26,37 @@ pub fn write_atomic_with(
     file.commit()
 }
 
-/// A file being written atomically: everything goes to a hidden temporary sibling, and
-/// [`AtomicFile::commit`] syncs it and renames it over the target. Dropped without a commit
-/// (an error, a panic), the temporary file is removed and the target is untouched.
+/// A file being written atomically: everything goes to a hidden temporary sibling
+/// (`tempfile`, created exclusively, so two writers never share one), and
+/// [`AtomicFile::commit`] syncs it, renames it over the target and syncs the folder. Dropped
+/// without a commit (an error, a panic), the temporary file is removed and the target is
+/// untouched.
 #[derive(Debug)]
 pub struct AtomicFile {
     path: PathBuf,
-    tmp: PathBuf,
-    file: Option<File>,
+    tmp: tempfile::NamedTempFile,
 }
 
 impl AtomicFile {
     /// Starts writing `path` (its directory must exist).
     pub fn create(path: impl AsRef<Path>) -> std::io::Result<Self> {
         let path = path.as_ref().to_path_buf();
-        let tmp = temp_sibling(&path);
-        let file = File::create(&tmp)?;
-        Ok(Self {
-            path,
-            tmp,
-            file: Some(file),
-        })
+        let name = path
+            .file_name()
+            .map_or_else(|| "file".into(), |n| n.to_string_lossy().into_owned());
+        let prefix = format!(".{name}.");
+        let mut builder = tempfile::Builder::new();
+        builder.prefix(&prefix).suffix(".tmp");
+        // tempfile creates 0600 files; ask for what `File::create` gives (0666 less the umask).
+        #[cfg(unix)]
+        builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
+        let tmp = builder.tempfile_in(parent_dir(&path))?;
+        Ok(Self { path, tmp })
     }
 
     /// A handle to the temporary file, for writers that must own theirs (encoders).
     pub fn writer(&self) -> std::io::Result<File> {
-        match &self.file {
-            Some(f) => f.try_clone(),
-            None => Err(std::io::Error::other("file already committed")),
-        }
+        self.tmp.as_file().try_clone()
     }
 
     /// The file this will become.
@@ -65,35 +66,22 @@ impl AtomicFile {
 
     /// Flushes the data to disk and renames the temporary file over the target. Writers
     /// handed out by [`AtomicFile::writer`] must be flushed first.
-    pub fn commit(mut self) -> std::io::Result<()> {
-        let file = self
-            .file
-            .take()
-            .ok_or_else(|| std::io::Error::other("file already committed"))?;
-        file.sync_all()?;
-        drop(file);
-        std::fs::rename(&self.tmp, &self.path)
+    pub fn commit(self) -> std::io::Result<()> {
+        self.tmp.as_file().sync_all()?;
+        self.tmp.persist(&self.path).map_err(|e| e.error)?;
+        // The rename is durable only once the folder's entry is on disk too.
+        #[cfg(unix)]
+        File::open(parent_dir(&self.path))?.sync_all()?;
+        Ok(())
     }
 }
 
-impl Drop for AtomicFile {
-    fn drop(&mut self) {
-        if self.file.take().is_some() {
-            let _ = std::fs::remove_file(&self.tmp);
-        }
+/// The folder `path` is in (`.` for a bare file name).
+fn parent_dir(path: &Path) -> &Path {
+    match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
     }
-}
-
-/// `dir/.name.tmp-<pid>-<n>`: hidden, in the same directory so the rename stays on one
-/// filesystem, and unique per process and call so two threads never share one.
-fn temp_sibling(path: &Path) -> PathBuf {
-    static NEXT: AtomicU64 = AtomicU64::new(0);
-    let name = path
-        .file_name()
-        .map_or_else(|| "file".into(), |n| n.to_string_lossy().into_owned());
-    let n = NEXT.fetch_add(1, Ordering::Relaxed);
-    let tmp = format!(".{name}.tmp-{}-{n}", std::process::id());
-    path.with_file_name(tmp)
 }
 
 /// The longest name [`check_name`] accepts.
@@ -102,7 +90,7 @@ pub const MAX_NAME_LEN: usize = 128;
 /// Checks that `name` (a run id, a file stem given by a user) is one plain path component:
 /// not empty, not `.` or `..`, no path separator, no NUL or control characters, at most
 /// [`MAX_NAME_LEN`] bytes. Joined to a folder it therefore stays inside that folder.
-pub fn check_name(name: &str) -> Result<(), String> {
+pub fn check_name(name: &str) -> Result<(), BadName> {
     let reason = if name.is_empty() {
         "must not be empty"
     } else if name == "." || name == ".." {
@@ -116,8 +104,28 @@ pub fn check_name(name: &str) -> Result<(), String> {
     } else {
         return Ok(());
     };
-    Err(format!("`{}` {reason}", name.escape_debug()))
+    Err(BadName {
+        name: name.to_owned(),
+        reason,
+    })
 }
+
+/// Why [`check_name`] refused a name.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct BadName {
+    /// The name as given.
+    pub name: String,
+    /// What is wrong with it.
+    pub reason: &'static str,
+}
+
+impl std::fmt::Display for BadName {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "`{}` {}", self.name.escape_debug(), self.reason)
+    }
+}
+
+impl std::error::Error for BadName {}
 
 /// `name` made into one safe file name, for names that come from data files (clip names):
 /// every character other than ASCII letters, digits, `-`, `_` and `.` becomes `_`, leading
@@ -217,6 +225,25 @@ mod tests {
         // An uncommitted AtomicFile is removed on drop.
         drop(AtomicFile::create(dir.path().join("b.bin")).unwrap());
         assert_eq!(names(dir.path()).len(), 1);
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn written_files_get_the_permissions_of_a_plain_create() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = tempfile::tempdir().unwrap();
+        let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
+        let plain = dir.path().join("plain");
+        File::create(&plain).unwrap();
+        let atomic = dir.path().join("atomic");
+        write_atomic(&atomic, b"x").unwrap();
+        assert_eq!(mode(&atomic), mode(&plain));
+    }
+
+    #[test]
+    fn a_bare_file_name_is_written_in_the_working_directory_folder() {
+        assert_eq!(parent_dir(Path::new("a.json")), Path::new("."));
+        assert_eq!(parent_dir(Path::new("runs/a.json")), Path::new("runs"));
     }
 
     #[test]

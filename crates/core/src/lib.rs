@@ -6,6 +6,7 @@
 //! - [`env`]: the vectorized multi-agent env trait learners train against.
 //! - [`spaces`]: Box observation/action spaces.
 //! - [`smpl`]: SMPL joint names shared by the human side and robot configs.
+//! - [`optim`]: Adam, shared by the retargeting fits and PPO.
 //!
 //! Conventions used across the workspace: world frame z-up, x forward, SI units;
 //! quaternions are stored `w, x, y, z` in every file.
@@ -13,5 +14,6 @@
 pub mod config;
 pub mod env;
 pub mod io;
+pub mod optim;
 pub mod smpl;
 pub mod spaces;

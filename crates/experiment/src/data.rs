@@ -238,6 +238,33 @@ fn body_model(exp: &LoadedExperiment) -> Result<Arc<dyn BodyModel + Send + Sync>
     Ok(Arc::new(model))
 }
 
+/// Why a reference pair could not be made or read.
+#[derive(Debug, thiserror::Error)]
+pub enum ReferenceError {
+    /// Retargeting the clip failed.
+    #[error(transparent)]
+    Retarget(#[from] interplay_retarget::RetargetError),
+    /// The reference file could not be read (the message names it).
+    #[error(transparent)]
+    Read(#[from] interplay_human::HumanError),
+    /// The file's joint names are not the robot's.
+    #[error("{}: joint_names {message}", path.display())]
+    JointNames {
+        /// The reference file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+    /// The retarget cache could not be written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file or folder.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+}
+
 /// Retargets one clip (or reads it from the cache) and converts it into a reference pair.
 pub fn retarget_clip(
     ctx: &RetargetContext,
@@ -245,7 +272,7 @@ pub fn retarget_clip(
     method: Method,
     params: &RetargetParams,
     cache: Option<&Path>,
-) -> Result<ReferencePair, String> {
+) -> Result<ReferencePair, ReferenceError> {
     let hash = input_hash(ctx, method, params, &clip);
     let (name, category) = (clip.name.clone(), clip.category.clone());
     let key = format!("{}-{}", method.name(), &hash[..16]);
@@ -276,9 +303,9 @@ fn compute(
     params: &RetargetParams,
     hash: &str,
     scratch: &Path,
-) -> Result<PathBuf, String> {
-    let prepared = PreparedClip::new(ctx, clip, params.contact_eps).map_err(|e| e.to_string())?;
-    let out = run_one(ctx, &prepared, method, params, scratch, hash).map_err(|e| e.to_string())?;
+) -> Result<PathBuf, ReferenceError> {
+    let prepared = PreparedClip::new(ctx, clip, params.contact_eps)?;
+    let out = run_one(ctx, &prepared, method, params, scratch, hash)?;
     Ok(out.npz)
 }
 
@@ -295,8 +322,11 @@ fn scratch_dir(cache: Option<&Path>) -> PathBuf {
 }
 
 /// Moves the report, then the npz (whose presence marks a complete entry), into the cache.
-fn publish(scratch: &Path, method: Method, dir: &Path, key: &str) -> Result<(), String> {
-    let io = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
+fn publish(scratch: &Path, method: Method, dir: &Path, key: &str) -> Result<(), ReferenceError> {
+    let io = |p: &Path, source: std::io::Error| ReferenceError::Io {
+        path: p.to_owned(),
+        source,
+    };
     std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
     for ext in ["report.json", "npz"] {
         let from = scratch.join(format!("{}.{ext}", method.name()));
@@ -312,33 +342,27 @@ pub fn read_reference(
     name: &str,
     category: &str,
     robot: &Robot,
-) -> Result<ReferencePair, String> {
-    let err = |e: interplay_human::HumanError| e.to_string();
-    let mut z = NpzIn::open(path).map_err(err)?;
+) -> Result<ReferencePair, ReferenceError> {
+    let mut z = NpzIn::open(path)?;
     let names: Vec<String> =
-        serde_json::from_str(&z.utf8("joint_names").map_err(err)?).map_err(|e| e.to_string())?;
+        serde_json::from_str(&z.utf8("joint_names")?).map_err(|e| ReferenceError::JointNames {
+            path: path.to_owned(),
+            message: e.to_string(),
+        })?;
     let expected = robot.model.dof_names();
     if names != expected {
-        return Err(format!(
-            "{}: joint_names {names:?} differ from the robot's {expected:?}",
-            path.display()
-        ));
+        return Err(ReferenceError::JointNames {
+            path: path.to_owned(),
+            message: format!("{names:?} differ from the robot's {expected:?}"),
+        });
     }
     let (dof, links) = (expected.len(), robot.model.links.len());
-    let fps = z.f64_shaped("fps", &[Some(1)]).map_err(err)?;
-    let q = z
-        .f64_shaped("joint_pos", &[Some(2), None, Some(dof)])
-        .map_err(err)?;
+    let fps = z.f64_shaped("fps", &[Some(1)])?;
+    let q = z.f64_shaped("joint_pos", &[Some(2), None, Some(dof)])?;
     let t = q.shape()[1];
-    let pos = z
-        .f64_shaped("root_pos_w", &[Some(2), Some(t), Some(3)])
-        .map_err(err)?;
-    let rot = z
-        .f64_shaped("root_quat_w", &[Some(2), Some(t), Some(4)])
-        .map_err(err)?;
-    let mask = z
-        .f64_shaped("contact_mask", &[Some(2), Some(t), Some(links)])
-        .map_err(err)?;
+    let pos = z.f64_shaped("root_pos_w", &[Some(2), Some(t), Some(3)])?;
+    let rot = z.f64_shaped("root_quat_w", &[Some(2), Some(t), Some(4)])?;
+    let mask = z.f64_shaped("contact_mask", &[Some(2), Some(t), Some(links)])?;
     let q: Vec<f64> = q.iter().copied().collect();
     let pos: Vec<f64> = pos.iter().copied().collect();
     let rot: Vec<f64> = rot.iter().copied().collect();

@@ -241,14 +241,15 @@ impl LoadedExperiment {
                 other => self.invalid("learner.ppo", other.to_string()),
             })?;
         let section = &self.experiment.learner;
-        learner::learner_kind(&section.name).map_err(|e| self.invalid("learner.name", e))?;
+        learner::learner_kind(&section.name)
+            .map_err(|e| self.invalid("learner.name", e.to_string()))?;
         // Every settings section belongs to a registered learner and passes its check, so a
         // typo in the name of a learner a grid axis selects later is caught now.
         for (name, params) in &section.settings {
             let key = format!("learner.{name}");
             let kind = learner::learner_kind(name)
                 .map_err(|e| self.invalid(&key, format!("no such learner section: {e}")))?;
-            (kind.check)(params).map_err(|e| self.invalid(&key, e))?;
+            (kind.check)(params).map_err(|e| self.invalid(&e.key_path(&key), e.message))?;
         }
         Ok(())
     }

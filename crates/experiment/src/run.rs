@@ -43,6 +43,9 @@ pub enum RunnerError {
     /// The learner failed (non-finite values, a checkpoint that does not load).
     #[error(transparent)]
     Learner(#[from] interplay_algos::error::AlgoError),
+    /// No registered learner has the name a config or checkpoint gives.
+    #[error(transparent)]
+    UnknownLearner(#[from] crate::learner::UnknownLearner),
     /// The env failed to build.
     #[error(transparent)]
     Env(#[from] interplay_envs::EnvsError),
@@ -64,7 +67,10 @@ impl RunnerError {
     /// Whether the user's input is at fault (the experiment or the run directory), not a
     /// failure of the run itself.
     pub fn is_input(&self) -> bool {
-        matches!(self, Self::Experiment(_) | Self::RunDir(_))
+        matches!(
+            self,
+            Self::Experiment(_) | Self::RunDir(_) | Self::UnknownLearner(_)
+        )
     }
 
     /// Wraps any other error.
@@ -185,7 +191,9 @@ pub fn run_dir_for(
 ) -> Result<PathBuf, RunDirError> {
     let id = match run_id {
         Some(id) => {
-            interplay_core::io::check_name(id).map_err(|message| RunDirError::BadId { message })?;
+            interplay_core::io::check_name(id).map_err(|e| RunDirError::BadId {
+                message: e.to_string(),
+            })?;
             id.to_owned()
         }
         None => format!(

@@ -76,15 +76,32 @@ fn constant_search_settings_default_and_reject_bad_values() {
     assert_eq!((d.sigma, d.steps), (0.1, 100));
     let p = ConstantSearchParams::from_value(&serde_json::json!({"steps": 7})).expect("steps");
     assert_eq!((p.sigma, p.steps), (0.1, 7));
-    for (bad, says) in [
-        (serde_json::json!({"sigma": 0.0}), "sigma: must be > 0"),
-        (serde_json::json!({"steps": 0}), "steps: must be at least 1"),
-        (serde_json::json!({"step": 3}), "unknown field `step`"),
-        (serde_json::json!([1]), "expected a map of settings"),
-        (serde_json::json!({"steps": "many"}), "invalid type"),
+    for (bad, key, says) in [
+        (
+            serde_json::json!({"sigma": 0.0}),
+            Some("sigma"),
+            "must be > 0",
+        ),
+        (
+            serde_json::json!({"steps": 0}),
+            Some("steps"),
+            "must be at least 1",
+        ),
+        (
+            serde_json::json!({"step": 3}),
+            Some("step"),
+            "unknown field `step`",
+        ),
+        (serde_json::json!([1]), None, "expected a map of settings"),
+        (
+            serde_json::json!({"steps": "many"}),
+            Some("steps"),
+            "invalid type",
+        ),
     ] {
         let e = ConstantSearchParams::from_value(&bad).expect_err("bad");
-        assert!(e.contains(says), "{bad}: {e}");
+        assert_eq!(e.key.as_deref(), key, "{bad}: {e}");
+        assert!(e.message.contains(says), "{bad}: {e}");
     }
 }
 

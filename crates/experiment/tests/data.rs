@@ -47,9 +47,7 @@ fn library_clips_retarget_into_reference_pairs_and_the_cache_is_reused() {
     );
     let exp = load(&f, &[]).unwrap();
     let robot = &exp.resolved.robot;
-    let t0 = std::time::Instant::now();
     let pairs = references(&exp).unwrap();
-    let first = t0.elapsed();
     assert_eq!(pairs.len(), 2);
     assert_eq!(pairs[0].name, "handshake_00");
     assert_eq!(pairs[1].category, "hug");
@@ -68,10 +66,19 @@ fn library_clips_retarget_into_reference_pairs_and_the_cache_is_reused() {
             .iter()
             .any(|f| f.to_string_lossy().contains("handshake_00/phc-"))
     );
-    let t1 = std::time::Instant::now();
+    // A cache hit reads the entries and writes nothing (a recomputation would publish new
+    // files over them).
+    let stamp = |files: &[std::path::PathBuf]| -> Vec<_> {
+        files
+            .iter()
+            .map(|f| std::fs::metadata(f).unwrap().modified().unwrap())
+            .collect()
+    };
+    let before = stamp(&files);
     let again = references(&exp).unwrap();
     assert_eq!(again, pairs, "the cached pairs are the computed ones");
-    assert!(t1.elapsed() < first, "cache hit is faster");
+    assert_eq!(cache_files(&dir.path().join("cache")), files);
+    assert_eq!(stamp(&files), before, "a cache hit rewrites nothing");
     // Another method is another cache entry.
     let other = load(&f, &["retarget.method=direct_copy".into()]).unwrap();
     let copied = references(&other).unwrap();

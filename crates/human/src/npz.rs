@@ -214,7 +214,7 @@ fn check_headers(path: &Path) -> Result<()> {
             .take(MAX_NPY_HEADER as u64 + 12)
             .read_to_end(&mut head)
             .map_err(|e| bad(e.to_string()))?;
-        let (header_len, need) = npy_data_bytes(&head).map_err(bad)?;
+        let (header_len, need) = npy_data_bytes(&head).map_err(|e| bad(e.to_string()))?;
         let have = size.saturating_sub(header_len);
         if need > have {
             return Err(bad(format!(
@@ -225,19 +225,50 @@ fn check_headers(path: &Path) -> Result<()> {
     Ok(())
 }
 
+/// Why an `.npy` header was refused ([`npy_data_bytes`]).
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum NpyHeaderError {
+    /// The file does not start with `\x93NUMPY`.
+    #[error("not an .npy array (no \\x93NUMPY magic)")]
+    NoMagic,
+    /// The header ends before its declared length.
+    #[error("truncated header")]
+    Truncated,
+    /// A format version other than 1, 2 or 3.
+    #[error("unknown .npy version {0}")]
+    UnknownVersion(u8),
+    /// A declared header length above the limit.
+    #[error("header of {0} bytes is too long")]
+    TooLong(usize),
+    /// The header is not UTF-8.
+    #[error("header is not text")]
+    NotText,
+    /// The header dict has no `shape`.
+    #[error("header has no shape")]
+    NoShape,
+    /// `shape` is not a tuple literal.
+    #[error("header's shape is not a tuple")]
+    ShapeNotTuple,
+    /// A dimension that is not a non-negative integer.
+    #[error("header's shape has a bad dimension `{0}`")]
+    BadDimension(String),
+    /// The element or byte count overflows 64 bits.
+    #[error("header's shape overflows")]
+    ShapeOverflows,
+}
+
 /// From the start of an `.npy` file: the header's total length and the bytes of data its
 /// shape and dtype need (a lower bound for dtypes without a size suffix).
-pub fn npy_data_bytes(head: &[u8]) -> std::result::Result<(u64, u64), String> {
-    let rest = head
-        .strip_prefix(b"\x93NUMPY")
-        .ok_or("not an .npy array (no \\x93NUMPY magic)")?;
-    let (&major, rest) = rest.split_first().ok_or("truncated header")?;
-    let rest = rest.get(1..).ok_or("truncated header")?;
+pub fn npy_data_bytes(head: &[u8]) -> std::result::Result<(u64, u64), NpyHeaderError> {
+    use NpyHeaderError as E;
+    let rest = head.strip_prefix(b"\x93NUMPY").ok_or(E::NoMagic)?;
+    let (&major, rest) = rest.split_first().ok_or(E::Truncated)?;
+    let rest = rest.get(1..).ok_or(E::Truncated)?;
     let (len, start) = match major {
         1 => (
             usize::from(u16::from_le_bytes([
-                *rest.first().ok_or("truncated header")?,
-                *rest.get(1).ok_or("truncated header")?,
+                *rest.first().ok_or(E::Truncated)?,
+                *rest.get(1).ok_or(E::Truncated)?,
             ])),
             10,
         ),
@@ -245,28 +276,26 @@ pub fn npy_data_bytes(head: &[u8]) -> std::result::Result<(u64, u64), String> {
             let b: [u8; 4] = rest
                 .get(..4)
                 .and_then(|b| b.try_into().ok())
-                .ok_or("truncated header")?;
+                .ok_or(E::Truncated)?;
             (u32::from_le_bytes(b) as usize, 12)
         }
-        v => return Err(format!("unknown .npy version {v}")),
+        v => return Err(E::UnknownVersion(v)),
     };
     if len > MAX_NPY_HEADER {
-        return Err(format!("header of {len} bytes is too long"));
+        return Err(E::TooLong(len));
     }
-    let text = head.get(start..start + len).ok_or("truncated header")?;
-    let text = std::str::from_utf8(text).map_err(|_| "header is not text")?;
-    let shape = dict_value(text, "shape").ok_or("header has no shape")?;
+    let text = head.get(start..start + len).ok_or(E::Truncated)?;
+    let text = std::str::from_utf8(text).map_err(|_| E::NotText)?;
+    let shape = dict_value(text, "shape").ok_or(E::NoShape)?;
     let shape = shape
         .strip_prefix('(')
         .and_then(|s| s.split_once(')'))
         .map(|(inner, _)| inner)
-        .ok_or("header's shape is not a tuple")?;
+        .ok_or(E::ShapeNotTuple)?;
     let mut count: u64 = 1;
     for dim in shape.split(',').map(str::trim).filter(|d| !d.is_empty()) {
-        let dim: u64 = dim
-            .parse()
-            .map_err(|_| format!("header's shape has a bad dimension `{dim}`"))?;
-        count = count.checked_mul(dim).ok_or("header's shape overflows")?;
+        let dim: u64 = dim.parse().map_err(|_| E::BadDimension(dim.to_owned()))?;
+        count = count.checked_mul(dim).ok_or(E::ShapeOverflows)?;
     }
     // `'<f8'` → 8 bytes per item; a dtype without a size suffix counts 1 (a lower bound).
     let descr = dict_value(text, "descr")
@@ -277,7 +306,7 @@ pub fn npy_data_bytes(head: &[u8]) -> std::result::Result<(u64, u64), String> {
         .unwrap_or_default();
     let digits = &descr[descr.trim_end_matches(|c: char| c.is_ascii_digit()).len()..];
     let item: u64 = digits.parse().unwrap_or(1).max(1);
-    let need = count.checked_mul(item).ok_or("header's shape overflows")?;
+    let need = count.checked_mul(item).ok_or(E::ShapeOverflows)?;
     Ok(((start + len) as u64, need))
 }
 

@@ -24,9 +24,9 @@
 //! normal. With [`RootDofs::Planar`] (the default) only `Δp_x, Δp_y` and the yaw `Δθ_z`
 //! move, so both robots keep their feet on the floor; [`RootDofs::Full`] frees all six.
 
-use crate::adam::Adam;
 use crate::error::{Result, RetargetError};
 use crate::so3::{exp, left_jacobian, skew};
+use interplay_core::optim::Adam;
 use interplay_robot::Robot;
 use nalgebra::{UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};

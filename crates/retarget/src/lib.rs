@@ -15,7 +15,6 @@
 //! Conventions: world z-up, SI units; in-memory rotations are nalgebra `UnitQuaternion`
 //! (`i, j, k, w` storage); files store quaternions `w, x, y, z`.
 
-pub mod adam;
 pub mod bench;
 pub mod collide;
 pub mod contact_map;

@@ -16,12 +16,12 @@
 //! (Gaussian kernel 5, σ 0.75). Finally each robot is grounded: its root z is lowered by the
 //! lowest point of its collision shapes at frame 0.
 
-use crate::adam::Adam;
 use crate::collide::CollisionSet;
 use crate::error::{Result, RetargetError};
 use crate::interaction::IcTerm;
 use crate::smooth::{gaussian_kernel, smooth_frames};
 use crate::so3::{exp, heading, right_jacobian};
+use interplay_core::optim::Adam;
 use interplay_robot::{KeypointSet, ROOT_DOF, Robot, RobotModel};
 use nalgebra::{DMatrix, DVector, Isometry3, Translation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
@@ -429,7 +429,7 @@ pub fn fit_motions(
     let kernel = gaussian_kernel(params.smooth_size, params.smooth_sigma);
     let mut xs: Vec<Vec<f64>> = problems.iter().map(FitProblem::initial).collect();
     let mut grads: Vec<Vec<f64>> = xs.iter().map(|x| vec![0.0; x.len()]).collect();
-    let mut adams: Vec<Adam> = xs.iter().map(|x| Adam::new(x.len(), params.lr)).collect();
+    let mut adams: Vec<Adam<f64>> = xs.iter().map(|x| Adam::new(x.len(), params.lr)).collect();
     let mut loss = f64::NAN;
     for _ in 0..params.iterations {
         loss = loss_grad(

@@ -19,6 +19,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// What to run.
 #[derive(Debug, Clone)]
@@ -48,7 +49,8 @@ pub struct ClipOutput {
     pub cached: bool,
 }
 
-/// One clip and method: its output or the error message.
+/// One clip and method: its output or its error (shared: one failed preparation of a clip is
+/// every method's error).
 #[derive(Debug, Clone)]
 pub struct ClipOutcome {
     /// Clip name (or the selection item that failed to load).
@@ -56,7 +58,7 @@ pub struct ClipOutcome {
     /// Method.
     pub method: Option<Method>,
     /// Output or error.
-    pub result: std::result::Result<ClipOutput, String>,
+    pub result: std::result::Result<ClipOutput, Arc<RetargetError>>,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -214,7 +216,7 @@ fn run_clip(
                 return vec![ClipOutcome {
                     clip: name.into(),
                     method: None,
-                    result: Err(e.to_string()),
+                    result: Err(Arc::new(e.into())),
                 }];
             }
         },
@@ -224,7 +226,7 @@ fn run_clip(
     let dir = opts
         .out_dir
         .join(interplay_core::io::safe_file_name(&clip.name));
-    let mut prepared: Option<std::result::Result<PreparedClip, String>> = None;
+    let mut prepared: Option<std::result::Result<PreparedClip, Arc<RetargetError>>> = None;
     opts.methods
         .iter()
         .map(|&m| {
@@ -234,12 +236,10 @@ fn run_clip(
                 None => {
                     let p = prepared.get_or_insert_with(|| {
                         PreparedClip::new(ctx, clip.clone(), opts.params.contact_eps)
-                            .map_err(|e| e.to_string())
+                            .map_err(Arc::new)
                     });
                     match p {
-                        Ok(p) => {
-                            run_one(ctx, p, m, &opts.params, &dir, &hash).map_err(|e| e.to_string())
-                        }
+                        Ok(p) => run_one(ctx, p, m, &opts.params, &dir, &hash).map_err(Arc::new),
                         Err(e) => Err(e.clone()),
                     }
                 }
@@ -276,7 +276,7 @@ pub fn run(
                 Err(e) => vec![ClipOutcome {
                     clip: name.clone(),
                     method: None,
-                    result: Err(e.to_string()),
+                    result: Err(Arc::new(e)),
                 }],
             };
             if out.iter().any(|o| o.result.is_err()) {

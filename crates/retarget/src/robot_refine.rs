@@ -15,13 +15,13 @@
 //! and `n₁` its normal towards robot 1 (parry). Shape pairs farther than `search` apart at the
 //! start are never considered, which bounds the cost.
 
-use crate::adam::Adam;
 use crate::collide::CollisionSet;
 use crate::contact_map::part_links;
 use crate::context::{PreparedClip, RetargetContext};
 use crate::error::Result;
 use crate::motion_fit::RobotMotion;
 use crate::quality::intended_link_pairs;
+use interplay_core::optim::Adam;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 

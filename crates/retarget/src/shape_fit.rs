@@ -17,8 +17,8 @@
 //! λ = 0 is PHC; λ = 0.0016 is Harmanoid's regulariser. Adam (lr 0.1, 3000 iterations by
 //! default), β initialised to 0 and s to 1.
 
-use crate::adam::Adam;
 use crate::error::{Result, RetargetError};
+use interplay_core::optim::Adam;
 use interplay_human::BodyModel;
 use interplay_human::skeleton::NUM_JOINTS;
 use interplay_robot::Robot;

@@ -17,7 +17,6 @@
 //!     semantics, contact report, groups and snapshots; 3–4× faster (`benchmarks/README.md`).
 //!     It agrees with rapier's multibody mass matrix to f32 precision and follows the same
 //!     PD trajectories to first order in dt (`tests/equivalence.rs`).
-//! - [`SceneBatch`]: M independent scenes stepped with rayon, deterministic for any thread count.
 //! - [`scenes`]: the standard H1 benchmark/test scenes (one robot, two apart, two touching).
 //!
 //! Conventions: world z-up, SI units; public poses are nalgebra `Isometry3<f64>` (quaternion
@@ -26,7 +25,6 @@
 pub mod actuation;
 pub mod articulated;
 pub mod backend;
-pub mod batch;
 pub mod bench;
 pub mod config;
 pub mod contacts;
@@ -42,7 +40,6 @@ pub mod state;
 pub use actuation::{Actuation, ActuationTables};
 pub use articulated::{ArticulatedScene, ArticulatedSnapshot};
 pub use backend::{Backend, RobotSpawn, SceneSpec};
-pub use batch::SceneBatch;
 pub use config::{BackendKind, GroundConfig, HealthLimits, SimConfig, SolverConfig};
 pub use contacts::{ContactReport, LinkPairContact};
 pub use error::SimError;

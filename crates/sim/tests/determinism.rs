@@ -41,25 +41,28 @@ fn scene_bytes(scene: &Scene) -> Vec<u8> {
     out
 }
 
-/// Steps a batch with seeded random actions; returns the bytes of every scene after every step.
+/// Steps 3 scenes in parallel (one thread per scene and step, as the env does) with seeded
+/// random actions; returns the bytes of every scene after every step.
 fn run_batch(threads: usize, seed: u64, backend: BackendKind) -> Vec<u8> {
+    use rayon::prelude::*;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .unwrap();
-    let mut batch = SceneBatch::<Scene>::new(&vec![touching_on(backend); 3]).unwrap();
+    let spec = touching_on(backend);
+    let mut batch: Vec<Scene> = (0..3).map(|_| Scene::new(&spec).unwrap()).collect();
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut out = Vec::new();
     for _ in 0..5 {
-        for scene in batch.scenes_mut() {
+        for scene in &mut batch {
             for r in 0..2 {
                 let a: Vec<f64> = (0..19).map(|_| rng.random_range(-1.0..1.0)).collect();
                 scene.set_action(r, &a).unwrap();
             }
         }
-        let health = pool.install(|| batch.step());
-        assert!(health.iter().all(|h| h.is_healthy()));
-        for scene in batch.scenes() {
+        pool.install(|| batch.par_iter_mut().for_each(|s| s.step().unwrap()));
+        assert!(batch.iter().all(|s| s.health().is_healthy()));
+        for scene in &batch {
             out.extend(scene_bytes(scene));
         }
     }

@@ -4,7 +4,7 @@
 use serde::Deserialize;
 
 use super::regularizers::ForceSource;
-use super::{RewardTerm, positive};
+use super::{ParamError, RewardTerm, positive};
 use crate::context::StepContext;
 
 /// Reward of one expected-contact link with force magnitude `f` (N): `r_max` inside
@@ -54,14 +54,17 @@ impl Default for ContactExpected {
 }
 
 impl ContactExpected {
-    pub(crate) fn validated(self) -> Result<Self, String> {
+    pub(crate) fn validated(self) -> Result<Self, ParamError> {
         positive("f_min", self.f_min)?;
         positive("kappa", self.kappa)?;
         positive("r_max", self.r_max)?;
         if !(self.f_max.is_finite() && self.f_max >= self.f_min) {
-            return Err(format!(
-                "f_max: must be finite and >= f_min ({}), got {}",
-                self.f_min, self.f_max
+            return Err(ParamError::at(
+                "f_max",
+                format!(
+                    "must be finite and >= f_min ({}), got {}",
+                    self.f_min, self.f_max
+                ),
             ));
         }
         Ok(self)
@@ -109,7 +112,7 @@ impl Default for ContactUnexpected {
 }
 
 impl ContactUnexpected {
-    pub(crate) fn validated(self) -> Result<Self, String> {
+    pub(crate) fn validated(self) -> Result<Self, ParamError> {
         positive("tau", self.tau)?;
         positive("kappa", self.kappa)?;
         Ok(self)

@@ -3,7 +3,7 @@
 use nalgebra::Vector3;
 use serde::Deserialize;
 
-use super::{RewardTerm, positive};
+use super::{ParamError, RewardTerm, positive};
 use crate::context::StepContext;
 
 /// `r_int = exp(−σ_int Σ_{u,v} w(u,v) E(u,v))` over the cross-agent pairs of interaction
@@ -31,7 +31,7 @@ impl Default for Interaction {
 }
 
 impl Interaction {
-    pub(crate) fn validated(self) -> Result<Self, String> {
+    pub(crate) fn validated(self) -> Result<Self, ParamError> {
         positive("sigma_iw", self.sigma_iw)?;
         positive("sigma_int", self.sigma_int)?;
         positive("d_min", self.d_min)?;

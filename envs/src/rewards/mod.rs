@@ -27,6 +27,10 @@ use serde::de::DeserializeOwned;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use serde_json::{Map, Value};
 
+/// Why a term's parameters were refused (the parameter and what is wrong); re-exported so a
+/// crate that registers a term needs nothing else.
+pub use interplay_core::config::ParamError;
+
 pub use contact::{
     ContactExpected, ContactUnexpected, expected_contact_reward, unexpected_contact_penalty,
 };
@@ -68,7 +72,7 @@ pub trait RewardTerm: Send + Sync + std::fmt::Debug {
 /// Builds a term from the parameters of its YAML entry (every key but `fn`, `weight` and
 /// `group`); the message of an error names the parameter.
 pub type RewardBuilder =
-    fn(params: &Map<String, Value>) -> std::result::Result<Box<dyn RewardTerm>, String>;
+    fn(params: &Map<String, Value>) -> std::result::Result<Box<dyn RewardTerm>, ParamError>;
 
 /// One registered reward function.
 #[derive(Clone, Copy, Debug)]
@@ -82,11 +86,11 @@ pub struct RegistryEntry {
 }
 
 /// A term's parameters parsed into its typed struct (use `#[serde(deny_unknown_fields)]` so a
-/// misspelt key is an error).
+/// misspelt key is an error); the error names the parameter at fault.
 pub fn parse_params<P: DeserializeOwned>(
     params: &Map<String, Value>,
-) -> std::result::Result<P, String> {
-    serde_json::from_value(Value::Object(params.clone())).map_err(|e| e.to_string())
+) -> std::result::Result<P, ParamError> {
+    interplay_core::config::parse_params(&Value::Object(params.clone()))
 }
 
 macro_rules! entry {
@@ -283,7 +287,8 @@ pub fn build_terms<'a>(
                 ),
             )
         })?;
-        let term = (entry.build)(&spec.params).map_err(|m| EnvsError::config(key.clone(), m))?;
+        let term = (entry.build)(&spec.params)
+            .map_err(|e| EnvsError::config(e.key_path(&key), e.message))?;
         if spec.weight == 0.0 {
             continue;
         }
@@ -300,11 +305,14 @@ pub fn build_terms<'a>(
 }
 
 /// Checks that a parameter is finite and > 0.
-pub(crate) fn positive(key: &str, v: f64) -> std::result::Result<(), String> {
+pub(crate) fn positive(key: &str, v: f64) -> std::result::Result<(), ParamError> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
-        Err(format!("{key}: must be finite and > 0, got {v}"))
+        Err(ParamError::at(
+            key,
+            format!("must be finite and > 0, got {v}"),
+        ))
     }
 }
 

@@ -2,7 +2,7 @@
 
 use serde::Deserialize;
 
-use super::{RewardTerm, positive};
+use super::{ParamError, RewardTerm, positive};
 use crate::context::{AgentStep, StepContext};
 
 /// Which joints a term covers.
@@ -45,7 +45,7 @@ pub struct ActionRate {
 }
 
 impl ActionRate {
-    pub(crate) fn validated(self) -> Result<Self, String> {
+    pub(crate) fn validated(self) -> Result<Self, ParamError> {
         Ok(self)
     }
 }
@@ -69,7 +69,7 @@ pub struct TorquesL2 {
 }
 
 impl TorquesL2 {
-    pub(crate) fn validated(self) -> Result<Self, String> {
+    pub(crate) fn validated(self) -> Result<Self, ParamError> {
         Ok(self)
     }
 }
@@ -98,7 +98,7 @@ impl Default for JointLimitsPenalty {
 }
 
 impl JointLimitsPenalty {
-    pub(crate) fn validated(self) -> Result<Self, String> {
+    pub(crate) fn validated(self) -> Result<Self, ParamError> {
         positive("soft_ratio", self.soft_ratio)?;
         Ok(self)
     }
@@ -131,7 +131,7 @@ impl RewardTerm for JointLimitsPenalty {
 pub struct Termination {}
 
 impl Termination {
-    pub(crate) fn validated(self) -> Result<Self, String> {
+    pub(crate) fn validated(self) -> Result<Self, ParamError> {
         Ok(self)
     }
 }
@@ -190,7 +190,7 @@ impl Default for UndesiredContacts {
 }
 
 impl UndesiredContacts {
-    pub(crate) fn validated(self) -> Result<Self, String> {
+    pub(crate) fn validated(self) -> Result<Self, ParamError> {
         positive("threshold", self.threshold)?;
         Ok(self)
     }

@@ -6,7 +6,7 @@ use nalgebra::{UnitQuaternion, Vector3};
 use serde::Deserialize;
 use serde_json::{Map, Value};
 
-use super::{RewardTerm, mean, parse_params, positive};
+use super::{ParamError, RewardTerm, mean, parse_params, positive};
 use crate::context::{AgentStep, StepContext};
 use crate::math::yaw_quat;
 
@@ -168,7 +168,7 @@ impl TrackingTerm {
         quantity: Quantity,
         kernel: Kernel,
         p: &Map<String, Value>,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, ParamError> {
         let divisor = match kernel {
             Kernel::Sigma => {
                 let v = parse_params::<SigmaParams>(p)?
@@ -224,7 +224,7 @@ impl Default for BodyPosExtended {
 }
 
 impl BodyPosExtended {
-    pub(crate) fn validated(self) -> Result<Self, String> {
+    pub(crate) fn validated(self) -> Result<Self, ParamError> {
         positive("sigma_lower", self.sigma_lower)?;
         positive("sigma_upper", self.sigma_upper)?;
         Ok(self)

@@ -25,6 +25,7 @@ mod merge;
 mod moved;
 mod node;
 mod overrides;
+mod params;
 
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -37,6 +38,7 @@ use sha2::{Digest, Sha256};
 pub use error::{ConfigError, SchemaOrigin};
 pub use moved::{MovedKey, OldNameUse};
 pub use overrides::Override;
+pub use params::{ParamError, parse_params};
 
 use merge::{Provenance, merge_patch};
 use node::parse_yaml;
@@ -293,17 +295,7 @@ impl Config {
     }
 
     fn schema_error(&self, e: serde_path_to_error::Error<serde_json::Error>) -> ConfigError {
-        let message = e.inner().to_string();
-        let mut key_path = e.path().to_string();
-        if key_path == "." {
-            key_path.clear();
-        }
-        // Unknown keys: point at the key itself, not at its parent map.
-        if let Some(field) = backticked_after(&message, "unknown field ")
-            && key_path.rsplit('.').next() != Some(field)
-        {
-            key_path = node::join_path(&key_path, field);
-        }
+        let (key_path, message) = params::located(&e);
         let origin = self.nearest_origin(&key_path).cloned().map_or_else(
             || SchemaOrigin::File(self.source.clone()),
             SchemaOrigin::Known,
@@ -369,11 +361,6 @@ fn write_canonical(value: &Value, out: &mut String) {
         }
         scalar => out.push_str(&scalar.to_string()),
     }
-}
-
-fn backticked_after<'a>(message: &'a str, prefix: &str) -> Option<&'a str> {
-    let rest = message.split_once(prefix)?.1.strip_prefix('`')?;
-    Some(rest.split_once('`')?.0)
 }
 
 /// All key paths below `path` inside `value` (for override provenance).

@@ -12,6 +12,7 @@ use interplay_algos::checkpoint::LearnerCheckpoint;
 use interplay_algos::error::AlgoError;
 use interplay_algos::ppo::Metrics;
 use interplay_algos::trainer::{Algorithm, restart_seed};
+use interplay_core::config::{ParamError, parse_params};
 use interplay_core::env::{EnvSpec, StepOutput, VecMultiAgentEnv};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -20,6 +21,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 use super::contract::{Learner, LearnerKind, LoadedLearner};
+use crate::run::RunnerError;
 
 /// Settings of `constant_search` (`learner.constant_search`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -42,20 +44,24 @@ impl Default for ConstantSearchParams {
 
 impl ConstantSearchParams {
     /// Typed settings from the section (null or `{}`: the defaults); errors name the key.
-    pub fn from_value(params: &Value) -> Result<Self, String> {
+    pub fn from_value(params: &Value) -> Result<Self, ParamError> {
         let p: Self = match params {
             Value::Null => Self::default(),
-            v @ Value::Object(_) => serde_json::from_value(v.clone()).map_err(|e| e.to_string())?,
-            other => return Err(format!("expected a map of settings, got {other}")),
+            v @ Value::Object(_) => parse_params(v)?,
+            other => {
+                return Err(ParamError::whole(format!(
+                    "expected a map of settings, got {other}"
+                )));
+            }
         };
         if !(p.sigma.is_finite() && p.sigma > 0.0) {
-            return Err(format!(
-                "learner.params.sigma: must be > 0, got {}",
-                p.sigma
+            return Err(ParamError::at(
+                "sigma",
+                format!("must be > 0, got {}", p.sigma),
             ));
         }
         if p.steps == 0 {
-            return Err("steps: must be at least 1".into());
+            return Err(ParamError::at("steps", "must be at least 1"));
         }
         Ok(p)
     }
@@ -89,7 +95,13 @@ pub(crate) fn kind() -> LearnerKind {
         about: "example: (1+1) evolution strategy over one constant posture per agent",
         check: |params| ConstantSearchParams::from_value(params).map(|_| ()),
         create: |init| {
-            let params = ConstantSearchParams::from_value(init.params)?;
+            let params = ConstantSearchParams::from_value(init.params).map_err(|e| {
+                RunnerError::Failed(format!(
+                    "{}: {}",
+                    e.key_path("learner.constant_search"),
+                    e.message
+                ))
+            })?;
             Ok(Box::new(ConstantSearch::new(init.spec, init.seed, params)))
         },
         load: |path, spec| {

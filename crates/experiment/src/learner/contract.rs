@@ -5,6 +5,7 @@ use std::path::Path;
 
 use interplay_algos::error::AlgoError;
 use interplay_algos::trainer::Algorithm;
+use interplay_core::config::ParamError;
 use interplay_core::env::EnvSpec;
 use serde_json::Value;
 
@@ -48,8 +49,8 @@ pub struct LearnerKind {
     /// One line for `interplay learners`.
     pub about: &'static str,
     /// Checks the settings section `learner.<name>` (for `config check` and grid dry runs);
-    /// the message names the key within the section.
-    pub check: fn(params: &Value) -> Result<(), String>,
+    /// the error names the key within the section.
+    pub check: fn(params: &Value) -> Result<(), ParamError>,
     /// A fresh learner.
     pub create: fn(init: &LearnerInit<'_>) -> Result<Box<dyn Learner>, RunnerError>,
     /// A learner from one of its checkpoints, for envs shaped like `spec` (`n_envs` may differ

@@ -47,15 +47,25 @@ pub fn learners() -> Vec<LearnerKind> {
 }
 
 /// The registered learner `name`, or an error listing the known ones.
-pub fn learner_kind(name: &str) -> Result<LearnerKind, String> {
+pub fn learner_kind(name: &str) -> Result<LearnerKind, UnknownLearner> {
     let all = learners();
-    all.iter().find(|k| k.name == name).copied().ok_or_else(|| {
-        let names: Vec<&str> = all.iter().map(|k| k.name).collect();
-        format!(
-            "unknown learner `{name}` (registered: {})",
-            names.join(", ")
-        )
-    })
+    all.iter()
+        .find(|k| k.name == name)
+        .copied()
+        .ok_or_else(|| UnknownLearner {
+            name: name.to_owned(),
+            registered: all.iter().map(|k| k.name).collect(),
+        })
+}
+
+/// A learner name that no registered learner has.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("unknown learner `{name}` (registered: {})", registered.join(", "))]
+pub struct UnknownLearner {
+    /// The name asked for.
+    pub name: String,
+    /// The registered names.
+    pub registered: Vec<&'static str>,
 }
 
 /// Loads a checkpoint of any registered learner (the file says which) to act with.
