@@ -179,6 +179,44 @@ fn the_medium_table1_grid_differs_from_the_small_one_only_in_resume_free_keys() 
     }
 }
 
+#[test]
+fn the_curriculum_ramp_grid_is_table1s_harmanoid_cell_with_only_the_ramp_changed() {
+    let table1 = load_grid(&grid_file("table1-small"), &[]).unwrap();
+    let ramp = load_grid(&grid_file("curriculum-ramp-small"), &[]).unwrap();
+    let harmanoid: Vec<_> = table1
+        .cells
+        .iter()
+        .filter(|c| c.id.starts_with("harmanoid/"))
+        .collect();
+    assert_eq!(harmanoid.len(), ramp.cells.len());
+    for (t, r) in harmanoid.into_iter().zip(&ramp.cells) {
+        assert_eq!(t.id, r.id);
+        let (t, r) = (table1.load_cell(t).unwrap(), ramp.load_cell(r).unwrap());
+        let mut changed = Vec::new();
+        diff("", t.config.value(), r.config.value(), &mut changed);
+        assert_eq!(
+            changed,
+            vec![
+                "env.curriculum.min_tracking_scale",
+                "env.curriculum.proficiency",
+                "env.rewards.contact.weight",
+                "env.rewards.contact_penalty.weight",
+                "env.rewards.interaction.weight",
+                "run.output_dir",
+            ]
+        );
+        // A quarter of the preset's weights, grown back to them by the curriculum's clamp.
+        let (te, re) = (&t.experiment.env, &r.experiment.env);
+        let scale = re.curriculum.max_interaction_scale;
+        assert_eq!(scale, 4.0);
+        for term in ["interaction", "contact", "contact_penalty"] {
+            let (preset, ramped) = (&te.rewards[term], &re.rewards[term]);
+            let (preset, ramped) = (preset.as_ref().unwrap(), ramped.as_ref().unwrap());
+            assert_eq!(ramped.weight * scale, preset.weight, "{term}");
+        }
+    }
+}
+
 fn diff(prefix: &str, a: &serde_json::Value, b: &serde_json::Value, out: &mut Vec<String>) {
     match (a, b) {
         (serde_json::Value::Object(x), serde_json::Value::Object(y)) => {
