@@ -1,4 +1,4 @@
-//! What reward terms and observation terms read: both agents' simulated and reference state
+//! What reward terms and observation terms read: every agent's simulated and reference state
 //! at one control step.
 
 use nalgebra::Vector3;
@@ -17,7 +17,7 @@ pub struct AgentStep<'a> {
     pub ref_contact: &'a [bool],
     /// Mean ground force on each link over the step (N, world).
     pub ground_force: &'a [Vector3<f64>],
-    /// Mean force of the partner on each link over the step (N, world).
+    /// Mean total force of the other robots on each link over the step (N, world).
     pub robot_force: &'a [Vector3<f64>],
     /// Mean applied joint torques (N m).
     pub torques: &'a [f64],
@@ -45,8 +45,8 @@ pub struct JointLimits {
 /// Everything a reward term sees for one env on one step.
 #[derive(Clone, Copy, Debug)]
 pub struct StepContext<'a> {
-    /// Agent 0 and agent 1.
-    pub agents: [AgentStep<'a>; 2],
+    /// Every agent, in agent order (`humanoid_0` first); a term writes one value per entry.
+    pub agents: &'a [AgentStep<'a>],
     /// Body sets.
     pub sets: &'a BodySets,
     /// Joint limits.

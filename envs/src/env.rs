@@ -1,4 +1,5 @@
-//! [`InteractionEnv`]: the vectorized two-humanoid `interaction_tracking` env.
+//! [`InteractionEnv`]: the vectorized multi-humanoid `interaction_tracking` env (two robots in
+//! the paper's task; one robot per agent of the clips, any number).
 //!
 //! Step order of every env (one rayon task per env; details in the crate docs):
 //! action → decimation × physics → terminations → rewards → reset (if done) → advance the
@@ -45,7 +46,9 @@ struct Shared {
     max_steps: usize,
     dt: f64,
     n_envs: usize,
-    /// Flat widths of one env's `policy` and `critic` rows (both agents) and of its state.
+    /// Robots per scene: the agent count of the clips.
+    n_agents: usize,
+    /// Flat widths of one env's `policy` and `critic` rows (every agent) and of its state.
     widths: PerGroup<usize>,
 }
 
@@ -59,11 +62,11 @@ struct StepInputs<'a> {
 /// One finished episode's statistics.
 #[derive(Clone, Debug, Default)]
 struct Finished {
-    returns: [f64; 2],
+    returns: Vec<f64>,
     length: usize,
-    term_sums: Vec<[f64; 2]>,
-    returns_unscaled: [f64; 2],
-    reasons: [Option<TerminationReason>; 2],
+    term_sums: Vec<Vec<f64>>,
+    returns_unscaled: Vec<f64>,
+    reasons: Vec<Option<TerminationReason>>,
     failure: Option<(usize, usize)>,
     record: Option<EpisodeRecord>,
 }
@@ -77,19 +80,24 @@ struct Slot {
     clip: usize,
     frame: usize,
     steps: usize,
-    action: [Vec<f64>; 2],
-    last_action: [Vec<f64>; 2],
-    sim: [BodyFrame; 2],
-    ground: [Vec<Vector3<f64>>; 2],
-    from_robot: [Vec<Vector3<f64>>; 2],
-    torques: [Vec<f64>; 2],
-    term_sums: Vec<[f64; 2]>,
-    returns: [f64; 2],
+    // Per agent (`[agent]`), `n_agents` entries each.
+    action: Vec<Vec<f64>>,
+    last_action: Vec<Vec<f64>>,
+    sim: Vec<BodyFrame>,
+    ground: Vec<Vec<Vector3<f64>>>,
+    from_robot: Vec<Vec<Vector3<f64>>>,
+    torques: Vec<Vec<f64>>,
+    /// `term_sums[term][agent]`.
+    term_sums: Vec<Vec<f64>>,
+    returns: Vec<f64>,
     /// The return with every curriculum scale at 1 (comparable across the curriculum).
-    returns_unscaled: [f64; 2],
+    returns_unscaled: Vec<f64>,
     vel_kernel: (f64, usize),
-    rewards: [f64; 2],
-    terminated: [bool; 2],
+    rewards: Vec<f64>,
+    terminated: Vec<bool>,
+    /// `term_values[term * n_agents + agent]`: this step's unweighted term values (a buffer
+    /// kept between steps).
+    term_values: Vec<f64>,
     truncated: bool,
     done: bool,
     obs: PerGroup<Vec<f32>>,
@@ -160,28 +168,62 @@ fn joint_limits(robot: &Robot) -> JointLimits {
     }
 }
 
-/// The observation groups of `cfg` resolved for a robot with these body sets; a `state` of
-/// `null` is the critic's terms.
-fn resolve_observations(cfg: &EnvConfig, sets: &BodySets) -> Result<PerGroup<Vec<ObsEntry>>> {
+/// The observation groups of `cfg` resolved for a scene of `n_agents` robots with these body
+/// sets; a `state` of `null` is the critic's terms.
+fn resolve_observations(
+    cfg: &EnvConfig,
+    sets: &BodySets,
+    n_agents: usize,
+) -> Result<PerGroup<Vec<ObsEntry>>> {
     let specs = &cfg.observations;
     PerGroup {
         policy: &specs.policy,
         critic: &specs.critic,
         state: specs.state.as_ref().unwrap_or(&specs.critic),
     }
-    .try_map(|group, specs| resolve_group(&format!("observations.{}", group.name()), specs, sets))
+    .try_map(|group, specs| {
+        resolve_group(
+            &format!("observations.{}", group.name()),
+            specs,
+            sets,
+            n_agents,
+        )
+    })
 }
 
-/// The observation layout `(term, dim)` per group that an env of `cfg` on `robot` has
-/// ([`InteractionEnv::observation_layout`]), without building one (no references needed).
-pub fn observation_layout_of(cfg: &EnvConfig, robot: &Robot) -> Result<ObsLayout> {
+/// The observation layout `(term, dim)` per group that an env of `cfg` on `robot` with
+/// `n_agents` robots per scene has ([`InteractionEnv::observation_layout`]), without building
+/// one (no references needed).
+pub fn observation_layout_of(cfg: &EnvConfig, robot: &Robot, n_agents: usize) -> Result<ObsLayout> {
     let sets = BodySets::resolve(&cfg.bodies, robot)?;
-    Ok(resolve_observations(cfg, &sets)?.map(|_, g| g.iter().map(|e| (e.name, e.dim)).collect()))
+    Ok(resolve_observations(cfg, &sets, n_agents)?
+        .map(|_, g| g.iter().map(|e| (e.name, e.dim)).collect()))
+}
+
+/// The agent count every selected clip shares (a scene has one robot per agent).
+fn common_agent_count(tracks: &[ReferenceTrack]) -> Result<usize> {
+    let Some(first) = tracks.first() else {
+        return Err(EnvsError::config("clips", "selects no clip"));
+    };
+    let n = first.n_agents();
+    if let Some(other) = tracks.iter().find(|t| t.n_agents() != n) {
+        return Err(EnvsError::config(
+            "clips",
+            format!(
+                "clip `{}` has {} agents but clip `{}` has {n}: the clips of one env need the \
+                 same agent count",
+                other.name,
+                other.n_agents(),
+                first.name
+            ),
+        ));
+    }
+    Ok(n)
 }
 
 impl InteractionEnv {
     /// Builds `n_envs` scenes of `robot` playing the clips of `library` that `cfg.clips`
-    /// selects.
+    /// selects; a scene has one robot per agent of the clips (all clips must agree).
     pub fn new(
         cfg: &EnvConfig,
         robot: &Robot,
@@ -203,9 +245,10 @@ impl InteractionEnv {
                 "shorter than two control steps",
             ));
         }
+        let n_agents = common_agent_count(&tracks)?;
         let sets = BodySets::resolve(&cfg.bodies, robot)?;
         let terms = build_terms(cfg.rewards.iter())?;
-        let observations = resolve_observations(cfg, &sets)?;
+        let observations = resolve_observations(cfg, &sets, n_agents)?;
         // Per agent; the global state is every agent's `state` terms.
         let dims = observations.map(|_, g| g.iter().map(|e| e.dim).sum::<usize>());
         let vel_term = terms
@@ -220,11 +263,11 @@ impl InteractionEnv {
         let n_joints = robot.model.dof();
         let spec = EnvSpec {
             n_envs,
-            agent_names: agent_names(2),
+            agent_names: agent_names(n_agents),
             action_space: BoxSpace::unbounded(n_joints),
             policy_obs_space: BoxSpace::unbounded(dims.policy),
             critic_obs_space: BoxSpace::unbounded(dims.critic),
-            state_space: BoxSpace::unbounded(2 * dims.state),
+            state_space: BoxSpace::unbounded(n_agents * dims.state),
             reward_terms: terms.iter().map(|t| t.name.clone()).collect(),
         };
         let bins = tracks
@@ -244,7 +287,8 @@ impl InteractionEnv {
             max_steps,
             dt,
             n_envs,
-            widths: dims.map(|_, d| 2 * d),
+            n_agents,
+            widths: dims.map(|_, d| n_agents * d),
         });
         let slots = (0..n_envs)
             .map(|e| Slot::new(e, &shared))
@@ -333,7 +377,7 @@ impl InteractionEnv {
         self.shared.dt
     }
 
-    /// The robot both agents use.
+    /// The robot every agent uses.
     pub fn robot(&self) -> &Robot {
         &self.shared.robot
     }
@@ -364,12 +408,12 @@ impl InteractionEnv {
         check_actions(&self.spec, actions)?;
         let probs = self.probabilities();
         let sh = self.shared.clone();
-        let j = sh.robot.model.dof();
+        let (j, n) = (sh.robot.model.dof(), sh.n_agents);
         self.slots
             .par_iter_mut()
-            .zip(actions.par_chunks(2 * j))
+            .zip(actions.par_chunks(n * j))
             .try_for_each(|(s, act)| {
-                for a in 0..2 {
+                for a in 0..n {
                     for (d, x) in s.action[a].iter_mut().zip(&act[a * j..(a + 1) * j]) {
                         *d = f64::from(*x);
                     }
@@ -405,16 +449,17 @@ impl InteractionEnv {
             critic: cw,
             state: sw,
         } = self.shared.widths;
+        let n = self.shared.n_agents;
         for s in &self.slots {
             let e = s.index;
             out.policy_obs[e * pw..(e + 1) * pw].copy_from_slice(&s.obs.policy);
             out.critic_obs[e * cw..(e + 1) * cw].copy_from_slice(&s.obs.critic);
             out.state[e * sw..(e + 1) * sw].copy_from_slice(&s.obs.state);
-            for a in 0..2 {
-                out.rewards[e * 2 + a] = s.rewards[a] as f32;
-                out.terminated[e * 2 + a] = s.terminated[a];
-                out.truncated[e * 2 + a] = s.truncated && !s.terminated[a];
-                out.active[e * 2 + a] = true;
+            for a in 0..n {
+                out.rewards[e * n + a] = s.rewards[a] as f32;
+                out.terminated[e * n + a] = s.terminated[a];
+                out.truncated[e * n + a] = s.truncated && !s.terminated[a];
+                out.active[e * n + a] = true;
             }
             out.episode_done[e] = s.done;
             if s.done {
@@ -434,7 +479,7 @@ impl InteractionEnv {
             .collect();
         for s in &mut self.slots {
             let Some(f) = s.finished.take() else { continue };
-            for a in 0..2 {
+            for a in 0..f.returns.len() {
                 out.episode_info.push(INFO_RETURN, f.returns[a] as f32);
                 out.episode_info
                     .push(INFO_RETURN_UNSCALED, f.returns_unscaled[a] as f32);
@@ -467,20 +512,21 @@ impl InteractionEnv {
     }
 
     fn check_finite(&self, out: &StepOutput) -> std::result::Result<(), EnvError> {
-        let pd = self.shared.widths.policy / 2;
+        let n = self.shared.n_agents;
+        let pd = self.shared.widths.policy / n;
         if let Some(i) = out.rewards.iter().position(|r| !r.is_finite()) {
             return Err(EnvError::NonFinite {
                 what: "reward",
-                env: i / 2,
-                agent: i % 2,
+                env: i / n,
+                agent: i % n,
             });
         }
         if let Some(i) = out.policy_obs.iter().position(|r| !r.is_finite()) {
             let row = i / pd.max(1);
             return Err(EnvError::NonFinite {
                 what: "observation",
-                env: row / 2,
-                agent: row % 2,
+                env: row / n,
+                agent: row % n,
             });
         }
         Ok(())
@@ -569,7 +615,7 @@ impl VecMultiAgentEnv for InteractionEnv {
         };
         let sh = self.shared.clone();
         let vel_term = self.vel_term;
-        let per_env = 2 * sh.robot.model.dof();
+        let per_env = sh.n_agents * sh.robot.model.dof();
         self.slots
             .par_iter_mut()
             .zip(actions.par_chunks(per_env))
@@ -591,7 +637,8 @@ impl Slot {
         let act = Arc::new(interplay_sim::Actuation::from_tables(&model, &tables)?);
         let feet = sh.robot.config.feet.clone();
         let first = &sh.tracks[0].frames;
-        let robots = (0..2)
+        let n = sh.n_agents;
+        let robots = (0..n)
             .map(|a| {
                 let f = &first[a][0];
                 RobotSpawn {
@@ -617,18 +664,19 @@ impl Slot {
             clip: 0,
             frame: 0,
             steps: 0,
-            action: [vec![0.0; j], vec![0.0; j]],
-            last_action: [vec![0.0; j], vec![0.0; j]],
-            sim: Default::default(),
-            ground: [vec![Vector3::zeros(); l], vec![Vector3::zeros(); l]],
-            from_robot: [vec![Vector3::zeros(); l], vec![Vector3::zeros(); l]],
-            torques: [vec![0.0; j], vec![0.0; j]],
-            term_sums: vec![[0.0; 2]; sh.terms.len()],
-            returns: [0.0; 2],
-            returns_unscaled: [0.0; 2],
+            action: vec![vec![0.0; j]; n],
+            last_action: vec![vec![0.0; j]; n],
+            sim: vec![BodyFrame::default(); n],
+            ground: vec![vec![Vector3::zeros(); l]; n],
+            from_robot: vec![vec![Vector3::zeros(); l]; n],
+            torques: vec![vec![0.0; j]; n],
+            term_sums: vec![vec![0.0; n]; sh.terms.len()],
+            returns: vec![0.0; n],
+            returns_unscaled: vec![0.0; n],
             vel_kernel: (0.0, 0),
-            rewards: [0.0; 2],
-            terminated: [false; 2],
+            rewards: vec![0.0; n],
+            terminated: vec![false; n],
+            term_values: vec![0.0; sh.terms.len() * n],
             truncated: false,
             done: false,
             obs: sh.widths.map(|_, &w| vec![0.0; w]),
@@ -639,9 +687,9 @@ impl Slot {
         })
     }
 
-    /// Reads both robots' state and the contact forces of the last step from the scene.
+    /// Reads every robot's state and the contact forces of the last step from the scene.
     fn read_scene(&mut self, kps: &KeypointSet) -> std::result::Result<(), EnvError> {
-        for a in 0..2 {
+        for a in 0..self.sim.len() {
             let links = self.scene.link_states(a).map_err(backend)?;
             let st = self.scene.robot_state(a).map_err(backend)?;
             let f = &mut self.sim[a];
@@ -737,7 +785,7 @@ impl Slot {
         );
         self.scene.reset();
         let noise = sh.cfg.reset.joint_pos_noise;
-        for a in 0..2 {
+        for a in 0..sh.n_agents {
             let f = &track.frames[a][self.frame];
             let mut q = f.q.clone();
             if noise > 0.0 {
@@ -756,15 +804,16 @@ impl Slot {
             self.last_action[a].fill(0.0);
         }
         self.read_scene(&sh.robot.resolved().keypoints)?;
-        for a in 0..2 {
-            self.ground[a].fill(Vector3::zeros());
-            self.from_robot[a].fill(Vector3::zeros());
+        for (ground, from_robot) in self.ground.iter_mut().zip(&mut self.from_robot) {
+            ground.fill(Vector3::zeros());
+            from_robot.fill(Vector3::zeros());
         }
         self.steps = 0;
-        self.returns = [0.0; 2];
-        self.returns_unscaled = [0.0; 2];
-        self.term_sums.iter_mut().for_each(|s| *s = [0.0; 2]);
-        self.record = record.then(|| EpisodeRecord::new(&track.name, &track.category));
+        self.returns.fill(0.0);
+        self.returns_unscaled.fill(0.0);
+        self.term_sums.iter_mut().for_each(|s| s.fill(0.0));
+        self.record =
+            record.then(|| EpisodeRecord::new(&track.name, &track.category, sh.n_agents));
         self.record_frame(sh);
         // Advance the reference: the first observation shows the target of the first step.
         self.frame += 1;
@@ -776,7 +825,7 @@ impl Slot {
             return;
         };
         let th = sh.cfg.contact.threshold;
-        for a in 0..2 {
+        for a in 0..sh.n_agents {
             let st = self.agent_step(sh, a, self.frame);
             rec.push(
                 a,
@@ -812,7 +861,7 @@ impl Slot {
         vel_term: Option<usize>,
     ) -> std::result::Result<(), EnvError> {
         let j = sh.robot.model.dof();
-        for a in 0..2 {
+        for a in 0..sh.n_agents {
             std::mem::swap(&mut self.last_action[a], &mut self.action[a]);
             for (d, s) in self.action[a].iter_mut().zip(&actions[a * j..(a + 1) * j]) {
                 *d = f64::from(*s);
@@ -822,7 +871,7 @@ impl Slot {
         let tp = std::time::Instant::now();
         let healthy = self.scene.step().is_ok() && self.scene.health().is_healthy();
         self.timing.1 += tp.elapsed().as_secs_f64();
-        let mut reasons = [None; 2];
+        let mut reasons = vec![None; sh.n_agents];
         if healthy {
             self.read_scene(&sh.robot.resolved().keypoints)?;
             for (a, r) in reasons.iter_mut().enumerate() {
@@ -831,9 +880,11 @@ impl Slot {
                     .check(&self.agent_step(sh, a, self.frame), &sh.sets);
             }
         } else {
-            reasons = [Some(TerminationReason::SimHealth); 2];
+            reasons.fill(Some(TerminationReason::SimHealth));
         }
-        self.terminated = [reasons[0].is_some(), reasons[1].is_some()];
+        for (t, r) in self.terminated.iter_mut().zip(&reasons) {
+            *t = r.is_some();
+        }
         self.compute_rewards(sh, &inp.scales, healthy, vel_term);
         self.steps += 1;
         let track_len = sh.tracks[self.clip].len();
@@ -870,63 +921,66 @@ impl Slot {
         healthy: bool,
         vel_term: Option<usize>,
     ) {
-        let values: Vec<[f64; 2]> = {
+        let n = sh.n_agents;
+        let mut values = std::mem::take(&mut self.term_values);
+        {
+            let agents: Vec<AgentStep<'_>> =
+                (0..n).map(|a| self.agent_step(sh, a, self.frame)).collect();
             let ctx = StepContext {
-                agents: [
-                    self.agent_step(sh, 0, self.frame),
-                    self.agent_step(sh, 1, self.frame),
-                ],
+                agents: &agents,
                 sets: &sh.sets,
                 limits: &sh.limits,
                 dt: sh.dt,
             };
-            sh.terms
-                .iter()
-                .map(|term| {
-                    let mut v = [0.0; 2];
-                    if healthy || !term.term.needs_state() {
-                        term.term.compute(&ctx, &mut v);
-                    }
-                    v
-                })
-                .collect()
-        };
+            for (term, v) in sh.terms.iter().zip(values.chunks_exact_mut(n)) {
+                v.fill(0.0);
+                if healthy || !term.term.needs_state() {
+                    term.term.compute(&ctx, v);
+                }
+            }
+        }
         if let Some(i) = vel_term.filter(|_| healthy) {
-            self.vel_kernel.0 += values[i][0] + values[i][1];
-            self.vel_kernel.1 += 2;
+            // Summed over the agents first, then added: the order the two-agent sums had.
+            self.vel_kernel.0 += values[i * n..(i + 1) * n].iter().sum::<f64>();
+            self.vel_kernel.1 += n;
         }
         let dt_scale = if sh.cfg.rewards_scale_by_dt {
             sh.dt
         } else {
             1.0
         };
-        let mut total = [0.0; 2];
-        for (i, (v, sums)) in values.iter().zip(self.term_sums.iter_mut()).enumerate() {
+        self.rewards.fill(0.0);
+        for (i, (v, sums)) in values
+            .chunks_exact(n)
+            .zip(self.term_sums.iter_mut())
+            .enumerate()
+        {
             let (scale, weight) = (scales[i], sh.terms[i].weight);
-            for a in 0..2 {
+            for a in 0..n {
                 let r = scale * v[a] * dt_scale;
                 sums[a] += r;
-                total[a] += r;
+                self.rewards[a] += r;
                 self.returns_unscaled[a] += weight * v[a] * dt_scale;
             }
         }
-        self.rewards = total;
-        self.returns[0] += total[0];
-        self.returns[1] += total[1];
+        for (ret, r) in self.returns.iter_mut().zip(&self.rewards) {
+            *ret += r;
+        }
+        self.term_values = values;
     }
 
-    fn finish(&mut self, reasons: [Option<TerminationReason>; 2]) {
+    fn finish(&mut self, reasons: Vec<Option<TerminationReason>>) {
         let failed = reasons.iter().any(|r| r.is_some());
         let mut record = self.record.take();
         if let Some(r) = record.as_mut() {
-            r.terminated = [reasons[0].is_some(), reasons[1].is_some()];
-            r.reasons = reasons;
+            r.terminated = reasons.iter().map(|r| r.is_some()).collect();
+            r.reasons.clone_from(&reasons);
         }
         self.finished = Some(Finished {
-            returns: self.returns,
+            returns: self.returns.clone(),
             length: self.steps,
             term_sums: self.term_sums.clone(),
-            returns_unscaled: self.returns_unscaled,
+            returns_unscaled: self.returns_unscaled.clone(),
             reasons,
             failure: failed.then_some((self.clip, self.frame)),
             record,
@@ -947,10 +1001,13 @@ impl Slot {
             bufs.get_mut(group).clear();
         }
         let mut noisy = Vec::new();
-        for a in 0..2 {
+        let agents: Vec<AgentStep<'_>> = (0..sh.n_agents)
+            .map(|a| self.agent_step(sh, a, self.frame))
+            .collect();
+        for (a, me) in agents.iter().enumerate() {
             let c = ObsContext {
-                me: self.agent_step(sh, a, self.frame),
-                partner: self.agent_step(sh, 1 - a, self.frame),
+                me: *me,
+                agents: &agents,
                 agent: a,
                 phase,
                 default_q: &sh.limits.default_q,

@@ -5,13 +5,14 @@
 //!   the root of E_MPJPE is the first tracked keypoint (pelvis);
 //! - a "frame" is one control step (50 Hz, HOVER's evaluator), so E_vel is mm/frame and E_acc
 //!   mm/frame² at 50 Hz; E_vel is PHC's per-joint `vel_dist`, not root-only;
-//! - position errors are averaged over every frame of every recorded episode and both agents
+//! - position errors are averaged over every frame of every recorded episode and every agent
 //!   (HOVER's element weighting), over all rollouts (not success-only);
-//! - predicted contact of a link = partner force above the contact threshold (1 N); Contact F1
-//!   pools TP/FP/FN over frames × links × agents per sequence, then averages over sequences
-//!   with a defined F1 (a sequence with no predicted and no reference contact has none);
-//! - a pair succeeds if neither robot terminated before the episode ended (clip end or time
-//!   limit); the per-robot rate counts robots.
+//! - predicted contact of a link = the other robots' force above the contact threshold (1 N);
+//!   Contact F1 pools TP/FP/FN over frames × links × agents per sequence, then averages over
+//!   sequences with a defined F1 (a sequence with no predicted and no reference contact has
+//!   none);
+//! - an episode (a pair, or a scene of N robots) succeeds if no robot terminated before it
+//!   ended (clip end or time limit); the per-robot rate counts robots.
 
 use std::collections::BTreeMap;
 
@@ -99,7 +100,8 @@ fn mean(it: impl Iterator<Item = f64>) -> f64 {
     if n == 0 { f64::NAN } else { s / n as f64 }
 }
 
-/// One recorded episode of a pair.
+/// One recorded episode of a scene (a pair in the paper's task); every per-agent field has
+/// one entry per agent.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct EpisodeRecord {
     /// Clip name.
@@ -107,31 +109,43 @@ pub struct EpisodeRecord {
     /// Clip category.
     pub category: String,
     /// `pred[agent][frame][keypoint]`: simulated tracked keypoints (world, m).
-    pub pred: [Vec<Vec<V3>>; 2],
+    pub pred: Vec<Vec<Vec<V3>>>,
     /// `gt[agent][frame][keypoint]`: reference tracked keypoints.
-    pub gt: [Vec<Vec<V3>>; 2],
-    /// `pred_contact[agent][frame][link]`: measured partner contact above the threshold.
-    pub pred_contact: [Vec<Vec<bool>>; 2],
+    pub gt: Vec<Vec<Vec<V3>>>,
+    /// `pred_contact[agent][frame][link]`: measured contact of the other robots above the
+    /// threshold.
+    pub pred_contact: Vec<Vec<Vec<bool>>>,
     /// `ref_contact[agent][frame][link]`: reference contact masks.
-    pub ref_contact: [Vec<Vec<bool>>; 2],
+    pub ref_contact: Vec<Vec<Vec<bool>>>,
     /// Whether each robot terminated (failed).
-    pub terminated: [bool; 2],
+    pub terminated: Vec<bool>,
     /// Why each robot terminated (`None`: it reached the clip end or the time limit); it
     /// terminated at its last recorded frame.
-    pub reasons: [Option<crate::terminations::TerminationReason>; 2],
+    pub reasons: Vec<Option<crate::terminations::TerminationReason>>,
 }
 
 impl EpisodeRecord {
-    /// An empty record.
-    pub fn new(clip: &str, category: &str) -> Self {
+    /// An empty record of `n_agents` robots.
+    pub fn new(clip: &str, category: &str, n_agents: usize) -> Self {
         EpisodeRecord {
             clip: clip.into(),
             category: category.into(),
-            ..Default::default()
+            pred: vec![Vec::new(); n_agents],
+            gt: vec![Vec::new(); n_agents],
+            pred_contact: vec![Vec::new(); n_agents],
+            ref_contact: vec![Vec::new(); n_agents],
+            terminated: vec![false; n_agents],
+            reasons: vec![None; n_agents],
         }
     }
 
-    /// Appends one frame of agent `a`.
+    /// Number of agents.
+    pub fn n_agents(&self) -> usize {
+        self.pred.len()
+    }
+
+    /// Appends one frame of agent `a` (an index of [`EpisodeRecord::new`]'s agents; another
+    /// index is ignored).
     #[allow(clippy::too_many_arguments)]
     pub fn push(
         &mut self,
@@ -143,25 +157,38 @@ impl EpisodeRecord {
         ref_contact: &[bool],
         threshold: f64,
     ) {
-        self.pred[a].push(tracked.iter().map(|&k| sim.keypoints[k]).collect());
-        self.gt[a].push(tracked.iter().map(|&k| reference.keypoints[k]).collect());
-        self.pred_contact[a].push(robot_force.iter().map(|f| f.norm() > threshold).collect());
-        self.ref_contact[a].push(ref_contact.to_vec());
+        let (Some(pred), Some(gt), Some(pred_contact), Some(ref_contact_of)) = (
+            self.pred.get_mut(a),
+            self.gt.get_mut(a),
+            self.pred_contact.get_mut(a),
+            self.ref_contact.get_mut(a),
+        ) else {
+            return;
+        };
+        pred.push(tracked.iter().map(|&k| sim.keypoints[k]).collect());
+        gt.push(tracked.iter().map(|&k| reference.keypoints[k]).collect());
+        pred_contact.push(robot_force.iter().map(|f| f.norm() > threshold).collect());
+        ref_contact_of.push(ref_contact.to_vec());
     }
 
-    /// Whether both robots survived.
+    /// Whether every robot survived.
     pub fn success(&self) -> bool {
-        !self.terminated[0] && !self.terminated[1]
+        !self.terminated.iter().any(|t| *t)
     }
 
     /// How the episode ended for each robot, with control period `dt` (s).
     pub fn outcome(&self, dt: f64) -> EpisodeOutcome {
-        let agents = (0..2)
+        let agents = (0..self.n_agents())
             .map(|a| {
                 // The reset frame is recorded too: n frames are n − 1 steps.
                 let steps = self.pred[a].len().saturating_sub(1);
                 AgentOutcome {
-                    termination: self.reasons[a].map(|r| r.name().to_owned()),
+                    termination: self
+                        .reasons
+                        .get(a)
+                        .copied()
+                        .flatten()
+                        .map(|r| r.name().to_owned()),
                     steps,
                     seconds: steps as f64 * dt,
                 }
@@ -200,7 +227,7 @@ pub struct EpisodeOutcome {
 pub struct EvalSummary {
     /// Number of episodes.
     pub episodes: usize,
-    /// Pair success rate.
+    /// Episode success rate (every robot of the pair or scene survived).
     pub success_rate: f64,
     /// Per-robot success rate.
     pub robot_success_rate: f64,
@@ -230,6 +257,7 @@ struct Acc {
     n: usize,
     ok: usize,
     robots_ok: usize,
+    robots: usize,
     sums: [(f64, usize); 4],
     f1: Vec<f64>,
 }
@@ -239,8 +267,8 @@ impl Acc {
         self.n += 1;
         self.ok += usize::from(r.success());
         self.robots_ok += r.terminated.iter().filter(|t| !**t).count();
-        for a in 0..2 {
-            let (p, g) = (&r.pred[a], &r.gt[a]);
+        self.robots += r.terminated.len();
+        for (p, g) in r.pred.iter().zip(&r.gt) {
             let weights = [
                 p.len(),
                 p.len(),
@@ -261,8 +289,8 @@ impl Acc {
             }
         }
         let mut c = ContactCounts::default();
-        for a in 0..2 {
-            c.add(&r.pred_contact[a], &r.ref_contact[a]);
+        for (pred, reference) in r.pred_contact.iter().zip(&r.ref_contact) {
+            c.add(pred, reference);
         }
         self.f1.extend(c.f1());
     }
@@ -271,7 +299,7 @@ impl Acc {
         EvalSummary {
             episodes: self.n,
             success_rate: self.ok as f64 / self.n.max(1) as f64,
-            robot_success_rate: self.robots_ok as f64 / (2 * self.n).max(1) as f64,
+            robot_success_rate: self.robots_ok as f64 / self.robots.max(1) as f64,
             g_mpjpe_mm: m(self.sums[0]),
             mpjpe_mm: m(self.sums[1]),
             acc_mm_per_frame2: m(self.sums[2]),

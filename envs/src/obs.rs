@@ -25,7 +25,7 @@ use crate::math::{heading_inv, projected_gravity, rot6d};
 /// The built-in observation terms (each registered under its snake-case name).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ObsTerm {
-    /// Agent identity (0 or 1); for critics.
+    /// Agent identity (the agent's index: 0, 1, ...); for critics.
     AgentId,
     /// Root angular velocity in the root frame (3).
     BaseAngVel,
@@ -37,9 +37,9 @@ pub enum ObsTerm {
     BodyPosB,
     /// Tracked keypoints relative to the root, heading frame (3 × tracked; HOVER robot state).
     BodyPosH,
-    /// Contact force magnitude per link (ground + partner) × 0.01 /N (links; privileged).
+    /// Contact force magnitude per link (ground + other robots) × 0.01 /N (links; privileged).
     ContactForceMag,
-    /// Measured contact per link: 1 if ground + partner force > threshold (links).
+    /// Measured contact per link: 1 if ground + other robots' force > threshold (links).
     ContactState,
     /// Joint positions relative to the default pose (joints).
     JointPosRel,
@@ -48,7 +48,8 @@ pub enum ObsTerm {
     /// The action applied on the last step (joints).
     LastAction,
     /// The partner's interaction keypoints relative to my root, and their velocities, in my
-    /// heading frame (6 × interaction keypoints): the paper's s_other.
+    /// heading frame (6 × interaction keypoints per partner): the paper's s_other. With more
+    /// than two agents, one such block per other agent, in agent order.
     PartnerSummary,
     /// Projected gravity in the root frame (3).
     ProjectedGravity,
@@ -63,7 +64,8 @@ pub enum ObsTerm {
     RefBodyRelH,
     /// Reference minus simulated keypoint velocities, heading frame (3 × tracked; HOVER).
     RefBodyVelH,
-    /// Partner's reference contact mask (links).
+    /// Partner's reference contact mask (links per partner; one mask per other agent, in
+    /// agent order).
     RefContactPartner,
     /// Own reference contact mask (links).
     RefContactSelf,
@@ -81,8 +83,9 @@ pub enum ObsTerm {
 /// and calling [`register_observation_term`] before the env is built (see
 /// `docs/extending.md`).
 pub trait ObservationTerm: Send + Sync + std::fmt::Debug {
-    /// Flat dimension for a robot with these body sets.
-    fn dim(&self, sets: &BodySets) -> usize;
+    /// Flat dimension for one agent of a scene of `n_agents` robots with these body sets (a
+    /// term that reads only its own agent ignores `n_agents`).
+    fn dim(&self, sets: &BodySets, n_agents: usize) -> usize;
     /// Appends exactly [`ObservationTerm::dim`] values for `c` to `out`.
     fn write(&self, c: &ObsContext<'_>, out: &mut Vec<f32>);
 }
@@ -282,13 +285,18 @@ pub fn check_group(key: &str, specs: &[ObsTermSpec]) -> Result<()> {
     registered(key, specs).map(|_| ())
 }
 
-/// Resolves a group's term list for a robot with these body sets.
-pub fn resolve_group(key: &str, specs: &[ObsTermSpec], sets: &BodySets) -> Result<Vec<ObsEntry>> {
+/// Resolves a group's term list for a scene of `n_agents` robots with these body sets.
+pub fn resolve_group(
+    key: &str,
+    specs: &[ObsTermSpec],
+    sets: &BodySets,
+    n_agents: usize,
+) -> Result<Vec<ObsEntry>> {
     Ok(registered(key, specs)?
         .into_iter()
         .map(|(ObsRegistration { name, term }, noise)| ObsEntry {
             name,
-            dim: term.dim(sets),
+            dim: term.dim(sets, n_agents),
             term,
             noise,
         })
@@ -328,10 +336,10 @@ fn registered(key: &str, specs: &[ObsTermSpec]) -> Result<Vec<(ObsRegistration, 
 /// Everything an observation term reads for one agent.
 #[derive(Clone, Copy, Debug)]
 pub struct ObsContext<'a> {
-    /// This agent.
+    /// This agent (`agents[agent]`).
     pub me: AgentStep<'a>,
-    /// The partner.
-    pub partner: AgentStep<'a>,
+    /// Every agent of the scene, in agent order (this one included).
+    pub agents: &'a [AgentStep<'a>],
     /// Agent index.
     pub agent: usize,
     /// Clip phase in [0, 1].
@@ -344,9 +352,22 @@ pub struct ObsContext<'a> {
     pub sets: &'a BodySets,
 }
 
+impl ObsContext<'_> {
+    /// The other agents, in agent order (for two agents: the partner).
+    pub fn partners(&self) -> impl Iterator<Item = &AgentStep<'_>> + '_ {
+        let me = self.agent;
+        self.agents
+            .iter()
+            .enumerate()
+            .filter(move |(a, _)| *a != me)
+            .map(|(_, s)| s)
+    }
+}
+
 impl ObservationTerm for ObsTerm {
-    fn dim(&self, s: &BodySets) -> usize {
+    fn dim(&self, s: &BodySets, n_agents: usize) -> usize {
         use ObsTerm::*;
+        let partners = n_agents.saturating_sub(1);
         match self {
             AgentId | RefPhase => 1,
             BaseAngVel | BaseLinVel | ProjectedGravity | RefAnchorPosB => 3,
@@ -354,9 +375,10 @@ impl ObservationTerm for ObsTerm {
             BodyOriB => 6 * s.n_links,
             BodyPosB => 3 * s.n_links,
             BodyPosH | RefBodyPosH | RefBodyRelH | RefBodyVelH => 3 * s.tracked.len(),
-            ContactForceMag | ContactState | RefContactPartner | RefContactSelf => s.n_links,
+            ContactForceMag | ContactState | RefContactSelf => s.n_links,
+            RefContactPartner => s.n_links * partners,
             JointPosRel | JointVel | LastAction | RefJointPos | RefJointVel => s.n_joints,
-            PartnerSummary => 6 * s.interaction.len(),
+            PartnerSummary => 6 * s.interaction.len() * partners,
         }
     }
 
@@ -444,21 +466,23 @@ impl ObservationTerm for ObsTerm {
                 }),
             ),
             RefContactSelf => mask(out, me.ref_contact),
-            RefContactPartner => mask(out, c.partner.ref_contact),
+            RefContactPartner => c.partners().for_each(|p| mask(out, p.ref_contact)),
             JointPosRel => scalars(out, &mut sim.q.iter().zip(c.default_q).map(|(q, d)| q - d)),
             JointVel => scalars(out, &mut sim.qd.iter().copied()),
             LastAction => scalars(out, &mut me.action.iter().copied()),
             RefJointPos => scalars(out, &mut r.q.iter().copied()),
             RefJointVel => scalars(out, &mut r.qd.iter().copied()),
-            PartnerSummary => {
-                let p = c.partner.sim;
+            // Why one block per partner, in agent order: a fixed layout a network can read; for
+            // two agents it is the paper's s_other.
+            PartnerSummary => c.partners().for_each(|partner| {
+                let p = partner.sim;
                 for &k in &sets.interaction {
                     push3(out, hinv * (p.keypoints[k] - root.translation.vector));
                 }
                 for &k in &sets.interaction {
                     push3(out, hinv * p.keypoint_vel[k]);
                 }
-            }
+            }),
         }
     }
 }

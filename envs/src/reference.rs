@@ -15,7 +15,9 @@ use interplay_robot::{Robot, RobotMotion};
 use crate::error::{EnvsError, Result};
 use crate::math::angular_velocity;
 
-/// A synchronised pair of reference motions (`humanoid_0`, `humanoid_1`).
+/// Synchronised reference motions, one per agent (`humanoid_0`, `humanoid_1`, ...): a pair in
+/// the paper's task, any number of agents (≥ 1) in general. The scene the env builds has one
+/// robot per motion, so the agent count of an env is its clips' agent count.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ReferencePair {
     /// Clip name (unique in a library).
@@ -24,8 +26,15 @@ pub struct ReferencePair {
     pub category: String,
     /// Source frame rate (Hz).
     pub fps: f64,
-    /// Agent 0 and agent 1, each with its contact mask (`frames × links`).
-    pub agents: [RobotMotion; 2],
+    /// One motion per agent, in agent order, each with its contact mask (`frames × links`).
+    pub agents: Vec<RobotMotion>,
+}
+
+impl ReferencePair {
+    /// Number of agents (robots) the pair drives.
+    pub fn n_agents(&self) -> usize {
+        self.agents.len()
+    }
 }
 
 /// The kinematic state of one robot at one instant (simulated or reference), world frame.
@@ -64,15 +73,19 @@ pub struct ReferenceTrack {
     /// Control period (s) between frames.
     pub dt: f64,
     /// `frames[agent][k]`: the reference state at control frame `k`.
-    pub frames: [Vec<BodyFrame>; 2],
+    pub frames: Vec<Vec<BodyFrame>>,
     /// `contact[agent][k][link]`: the reference contact mask.
-    pub contact: [Vec<Vec<bool>>; 2],
+    pub contact: Vec<Vec<Vec<bool>>>,
 }
 
 impl ReferenceTrack {
+    /// Number of agents.
+    pub fn n_agents(&self) -> usize {
+        self.frames.len()
+    }
     /// Number of control frames.
     pub fn len(&self) -> usize {
-        self.frames[0].len()
+        self.frames.first().map_or(0, Vec::len)
     }
     /// Whether the track has no frame.
     pub fn is_empty(&self) -> bool {
@@ -90,8 +103,8 @@ impl ReferenceTrack {
         let src_frames = pair.agents[0].root_pos.len();
         let duration = (src_frames - 1) as f64 / pair.fps;
         let n = (duration / dt + 1e-9).floor() as usize + 1;
-        let mut frames: [Vec<BodyFrame>; 2] = Default::default();
-        let mut contact: [Vec<Vec<bool>>; 2] = Default::default();
+        let mut frames = vec![Vec::new(); pair.n_agents()];
+        let mut contact = vec![Vec::new(); pair.n_agents()];
         for (a, motion) in pair.agents.iter().enumerate() {
             let mut roots = Vec::with_capacity(n);
             let mut qs = Vec::with_capacity(n);
@@ -140,7 +153,10 @@ impl ReferencePair {
         if !(self.fps.is_finite() && self.fps > 0.0) {
             return bad(format!("fps must be finite and > 0, got {}", self.fps));
         }
-        let t = self.agents[0].frames();
+        let Some(first) = self.agents.first() else {
+            return bad("has no agent".into());
+        };
+        let t = first.frames();
         if t < 2 {
             return bad(format!("needs at least 2 frames, got {t}"));
         }

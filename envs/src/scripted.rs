@@ -5,8 +5,11 @@
 //!   other 0.84 m apart; their arms rise forward (shoulder pitch to −0.25, elbow to 0.45) over
 //!   the first half of the clip and hold, so the hand keypoints end about 6 cm apart in front
 //!   of the chests, at handshake height. Contact masks mark the link a hand keypoint is
-//!   attached to whenever it is within [`CONTACT_DISTANCE`] of a partner's hand keypoint.
+//!   attached to whenever it is within [`CONTACT_DISTANCE`] of another agent's hand keypoint.
 //! - `stand` (category `idle`): both stand still; no expected contacts.
+//!
+//! [`ScriptOptions::agents`] sets the robot count: two face each other along x; three or more
+//! stand evenly spaced on a circle whose diameter is the `distance`, facing its centre.
 
 use std::f64::consts::PI;
 
@@ -38,6 +41,8 @@ pub struct ScriptOptions {
     pub fps: f64,
     /// Final shoulder pitch and elbow angles of the reach (rad); `None` stands still.
     pub reach: Option<(f64, f64)>,
+    /// Number of robots (≥ 1).
+    pub agents: usize,
 }
 
 impl ScriptOptions {
@@ -50,6 +55,7 @@ impl ScriptOptions {
             seconds: 3.0,
             fps: 30.0,
             reach: Some((-0.25, 0.45)),
+            agents: 2,
         }
     }
     /// The `stand` clip: 1 m apart, 2 s at 30 fps.
@@ -61,6 +67,7 @@ impl ScriptOptions {
             seconds: 2.0,
             fps: 30.0,
             reach: None,
+            agents: 2,
         }
     }
 }
@@ -73,9 +80,32 @@ pub fn library(robot: &Robot) -> Result<Vec<ReferencePair>> {
     ])
 }
 
-/// Builds a scripted pair for `robot` (it must have `*_shoulder_pitch_joint` and
-/// `*_elbow_joint` joints and `left_hand_link` / `right_hand_link` keypoints to reach).
+/// Where agent `a` of `n` stands (x, y) and its yaw: two agents face each other along x (the
+/// layout every two-agent number was recorded with, written out so it stays exact); more
+/// stand evenly on a circle of diameter `distance`, facing its centre.
+fn placement(a: usize, n: usize, distance: f64) -> (f64, f64, f64) {
+    match (n, a) {
+        (1, _) => (0.0, 0.0, 0.0),
+        (2, 0) => (-distance / 2.0, 0.0, 0.0),
+        (2, _) => (distance / 2.0, 0.0, PI),
+        _ => {
+            let angle = PI + 2.0 * PI * a as f64 / n as f64;
+            let r = distance / 2.0;
+            (r * angle.cos(), r * angle.sin(), angle + PI)
+        }
+    }
+}
+
+/// Builds a scripted pair (or scene of [`ScriptOptions::agents`] robots) for `robot` (it
+/// must have `*_shoulder_pitch_joint` and `*_elbow_joint` joints and `left_hand_link` /
+/// `right_hand_link` keypoints to reach).
 pub fn scripted_pair(robot: &Robot, o: &ScriptOptions) -> Result<ReferencePair> {
+    if o.agents == 0 {
+        return Err(crate::error::EnvsError::reference(
+            &o.name,
+            "a scripted clip needs at least one agent",
+        ));
+    }
     let spec = ArticulationSpec::from_robot(robot)?;
     let default_q = robot.default_q().to_vec();
     let frames = (o.seconds * o.fps).round().max(1.0) as usize + 1;
@@ -89,13 +119,9 @@ pub fn scripted_pair(robot: &Robot, o: &ScriptOptions) -> Result<ReferencePair> 
             ))
         })
         .collect();
-    let mut agents: [RobotMotion; 2] = Default::default();
+    let mut agents = vec![RobotMotion::default(); o.agents];
     for (a, agent) in agents.iter_mut().enumerate() {
-        let (x, yaw) = if a == 0 {
-            (-o.distance / 2.0, 0.0)
-        } else {
-            (o.distance / 2.0, PI)
-        };
+        let (x, y, yaw) = placement(a, o.agents, o.distance);
         let rot = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw);
         for f in 0..frames {
             let t = f as f64 / o.fps;
@@ -108,7 +134,7 @@ pub fn scripted_pair(robot: &Robot, o: &ScriptOptions) -> Result<ReferencePair> 
                 }
             }
             let z = standing_height(&spec, &q, 0.0);
-            agent.root_pos.push(Vector3::new(x, 0.0, z));
+            agent.root_pos.push(Vector3::new(x, y, z));
             agent.root_rot.push(rot);
             agent.q.extend(q);
         }
@@ -130,20 +156,16 @@ fn reach_profile(u: f64) -> f64 {
     0.5 * (1.0 - (PI * u.clamp(0.0, 1.0)).cos())
 }
 
-/// Contact masks from hand-keypoint proximity.
-fn hand_contacts(robot: &Robot, agents: &[RobotMotion; 2]) -> Result<[Vec<Vec<bool>>; 2]> {
+/// Contact masks from hand-keypoint proximity, between every pair of agents.
+fn hand_contacts(robot: &Robot, agents: &[RobotMotion]) -> Result<Vec<Vec<Vec<bool>>>> {
     let kps = robot.keypoints();
     let hands: Vec<usize> = ["left_hand_link", "right_hand_link"]
         .iter()
         .filter_map(|n| kps.index(n))
         .collect();
     let links = robot.model.links.len();
-    let frames = agents[0].frames();
-    let mut masks = [
-        vec![vec![false; links]; frames],
-        vec![vec![false; links]; frames],
-    ];
-    #[allow(clippy::needless_range_loop)] // f indexes four parallel arrays
+    let frames = agents.first().map_or(0, RobotMotion::frames);
+    let mut masks = vec![vec![vec![false; links]; frames]; agents.len()];
     for f in 0..frames {
         let mut pts = Vec::new();
         for agent in agents {
@@ -153,11 +175,15 @@ fn hand_contacts(robot: &Robot, agents: &[RobotMotion; 2]) -> Result<[Vec<Vec<bo
             );
             pts.push(kps.positions(&robot.model.fk(&root, agent.q_at(f, robot.model.dof()))?)?);
         }
-        for &h0 in &hands {
-            for &h1 in &hands {
-                if (pts[0][h0] - pts[1][h1]).norm() < CONTACT_DISTANCE {
-                    masks[0][f][kps.points[h0].link] = true;
-                    masks[1][f][kps.points[h1].link] = true;
+        for i in 0..agents.len() {
+            for j in i + 1..agents.len() {
+                for &hi in &hands {
+                    for &hj in &hands {
+                        if (pts[i][hi] - pts[j][hj]).norm() < CONTACT_DISTANCE {
+                            masks[i][f][kps.points[hi].link] = true;
+                            masks[j][f][kps.points[hj].link] = true;
+                        }
+                    }
                 }
             }
         }

@@ -24,7 +24,7 @@ struct Constant {
 }
 
 impl RewardTerm for Constant {
-    fn compute(&self, _ctx: &StepContext<'_>, out: &mut [f64; 2]) {
+    fn compute(&self, _ctx: &StepContext<'_>, out: &mut [f64]) {
         out.fill(self.value);
     }
 }
@@ -51,11 +51,15 @@ fn bonus(function: &str, weight: f64, params: serde_json::Value) -> EnvConfig {
 struct PartnerDistance;
 
 impl ObservationTerm for PartnerDistance {
-    fn dim(&self, _sets: &BodySets) -> usize {
+    fn dim(&self, _sets: &BodySets, _n_agents: usize) -> usize {
         1
     }
     fn write(&self, c: &ObsContext<'_>, out: &mut Vec<f32>) {
-        let keypoint = c.partner.sim.keypoints[c.sets.interaction[0]];
+        let Some(partner) = c.partners().next() else {
+            out.push(0.0);
+            return;
+        };
+        let keypoint = partner.sim.keypoints[c.sets.interaction[0]];
         let root = c.me.sim.root().translation.vector;
         out.push((keypoint - root).norm() as f32);
     }

@@ -69,14 +69,14 @@ fn contact_f1_counts() {
 }
 
 fn record(cat: &str, err: f64, terminated: [bool; 2], contact: bool) -> EpisodeRecord {
-    let mut r = EpisodeRecord::new("c", cat);
+    let mut r = EpisodeRecord::new("c", cat, 2);
     for a in 0..2 {
         r.gt[a] = traj(|_| [V::zeros(), V::new(0.0, 0.0, 1.0)], 4);
         r.pred[a] = traj(|_| [V::new(err, 0.0, 0.0), V::new(err, 0.0, 1.0)], 4);
         r.ref_contact[a] = vec![vec![contact, false]; 4];
         r.pred_contact[a] = vec![vec![contact, false]; 4];
     }
-    r.terminated = terminated;
+    r.terminated = terminated.to_vec();
     r
 }
 
@@ -177,7 +177,7 @@ fn clip_keys_are_read_checked_and_kept_out_of_default_definitions() {
 fn episode_outcome_names_the_termination_and_when() {
     use interplay_envs::terminations::TerminationReason;
     let mut r = record("hug", 0.01, [true, false], false);
-    r.reasons = [Some(TerminationReason::AnchorHeight), None];
+    r.reasons = vec![Some(TerminationReason::AnchorHeight), None];
     let o = r.outcome(0.02);
     assert_eq!(o.clip, "c");
     // 4 recorded frames (the reset frame included) are 3 control steps.

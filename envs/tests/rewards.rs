@@ -104,7 +104,7 @@ impl<'a> Case<'a> {
         let spec = Some(RewardTermSpec::new(function, 1.0, params));
         let terms = build_terms([(&"t".to_string(), &spec)]).expect("builds");
         let ctx = StepContext {
-            agents: [self.agent(0), self.agent(1)],
+            agents: &[self.agent(0), self.agent(1)],
             sets: &self.fx.sets,
             limits: &self.fx.limits,
             dt: 0.02,

@@ -18,8 +18,8 @@ struct AliveBonus {
 }
 
 impl RewardTerm for AliveBonus {
-    fn compute(&self, ctx: &StepContext<'_>, out: &mut [f64; 2]) {
-        for (o, agent) in out.iter_mut().zip(&ctx.agents) {
+    fn compute(&self, ctx: &StepContext<'_>, out: &mut [f64]) {
+        for (o, agent) in out.iter_mut().zip(ctx.agents) {
             *o = if agent.terminated { 0.0 } else { self.value };
         }
     }
@@ -30,7 +30,7 @@ impl RewardTerm for AliveBonus {
 struct RootHeight;
 
 impl ObservationTerm for RootHeight {
-    fn dim(&self, _sets: &BodySets) -> usize {
+    fn dim(&self, _sets: &BodySets, _n_agents: usize) -> usize {
         1
     }
     fn write(&self, c: &ObsContext<'_>, out: &mut Vec<f32>) {

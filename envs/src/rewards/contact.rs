@@ -1,5 +1,6 @@
 //! The paper's contact reward and unexpected-contact penalty on non-foot links (§3.3), team
-//! terms summed over the links of both agents.
+//! terms summed over the links of every agent (for N agents: the same sum over all N, given
+//! to each; a link's force is the total of every other robot on it).
 
 use serde::Deserialize;
 
@@ -37,7 +38,7 @@ pub struct ContactExpected {
     pub kappa: f64,
     /// Per-link maximum r_max.
     pub r_max: f64,
-    /// Force source (default: the partner robot).
+    /// Force source (default: the other robots).
     pub source: ForceSource,
 }
 
@@ -69,9 +70,9 @@ impl ContactExpected {
 }
 
 impl RewardTerm for ContactExpected {
-    fn compute(&self, ctx: &StepContext<'_>, out: &mut [f64; 2]) {
+    fn compute(&self, ctx: &StepContext<'_>, out: &mut [f64]) {
         let mut total = 0.0;
-        for a in &ctx.agents {
+        for a in ctx.agents {
             for &b in ctx.sets.non_foot.iter().filter(|&&b| a.ref_contact[b]) {
                 total += expected_contact_reward(
                     self.source.magnitude(a, b),
@@ -82,7 +83,7 @@ impl RewardTerm for ContactExpected {
                 );
             }
         }
-        *out = [total, total];
+        out.fill(total);
     }
 }
 
@@ -94,7 +95,7 @@ pub struct ContactUnexpected {
     pub tau: f64,
     /// Sigmoid steepness κ (1/N).
     pub kappa: f64,
-    /// Force source (default: the partner robot).
+    /// Force source (default: the other robots).
     pub source: ForceSource,
 }
 
@@ -117,14 +118,14 @@ impl ContactUnexpected {
 }
 
 impl RewardTerm for ContactUnexpected {
-    fn compute(&self, ctx: &StepContext<'_>, out: &mut [f64; 2]) {
+    fn compute(&self, ctx: &StepContext<'_>, out: &mut [f64]) {
         let mut total = 0.0;
-        for a in &ctx.agents {
+        for a in ctx.agents {
             for &b in ctx.sets.non_foot.iter().filter(|&&b| !a.ref_contact[b]) {
                 total +=
                     unexpected_contact_penalty(self.source.magnitude(a, b), self.tau, self.kappa);
             }
         }
-        *out = [total, total];
+        out.fill(total);
     }
 }

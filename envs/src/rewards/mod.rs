@@ -12,8 +12,10 @@
 //! value, `group` (`tracking | interaction | contact | regularization`, default per function)
 //! selects the curriculum scale, and every other key is a typed parameter of the function
 //! (unknown keys are errors). `null` or `weight: 0` disables a term. The reward of agent i is
-//! `Σ_terms weight · scale(group) · value_i` (× dt when `rewards_scale_by_dt`). Team terms
-//! (interaction, contact) compute one value per env and give it to both agents.
+//! `Σ_terms weight · scale(group) · value_i` (× dt when `rewards_scale_by_dt`). The contact
+//! terms are team terms: one value per env, given to every agent. The interaction reward is
+//! per agent: agent i's value covers its keypoint pairs with every other agent (for two
+//! agents both get the same, the paper's team value).
 //! The catalogue with formulas and defaults is `docs/rewards.md`.
 
 mod contact;
@@ -56,8 +58,9 @@ pub enum RewardGroup {
 
 /// A reward function: a pure computation over a step context.
 pub trait RewardTerm: Send + Sync + std::fmt::Debug {
-    /// Writes the unweighted value for agent 0 and 1 (team terms write the same value twice).
-    fn compute(&self, ctx: &StepContext<'_>, out: &mut [f64; 2]);
+    /// Writes the unweighted value of every agent: `out[i]` for `ctx.agents[i]` (the env
+    /// passes `out.len() == ctx.agents.len()`; team terms write the same value to each).
+    fn compute(&self, ctx: &StepContext<'_>, out: &mut [f64]);
     /// Whether the term reads the simulated state (false: it can be evaluated on a step whose
     /// physics failed, e.g. the termination penalty).
     fn needs_state(&self) -> bool {

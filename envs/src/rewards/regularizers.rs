@@ -29,8 +29,8 @@ fn joints<'a>(
     }
 }
 
-fn per_agent(ctx: &StepContext<'_>, out: &mut [f64; 2], f: impl Fn(&AgentStep<'_>) -> f64) {
-    for (o, a) in out.iter_mut().zip(&ctx.agents) {
+fn per_agent(ctx: &StepContext<'_>, out: &mut [f64], f: impl Fn(&AgentStep<'_>) -> f64) {
+    for (o, a) in out.iter_mut().zip(ctx.agents) {
         *o = f(a);
     }
 }
@@ -51,7 +51,7 @@ impl ActionRate {
 }
 
 impl RewardTerm for ActionRate {
-    fn compute(&self, ctx: &StepContext<'_>, out: &mut [f64; 2]) {
+    fn compute(&self, ctx: &StepContext<'_>, out: &mut [f64]) {
         per_agent(ctx, out, |a| {
             joints(ctx, self.joints)
                 .map(|j| (a.action[j] - a.last_action[j]).powi(2))
@@ -75,7 +75,7 @@ impl TorquesL2 {
 }
 
 impl RewardTerm for TorquesL2 {
-    fn compute(&self, ctx: &StepContext<'_>, out: &mut [f64; 2]) {
+    fn compute(&self, ctx: &StepContext<'_>, out: &mut [f64]) {
         per_agent(ctx, out, |a| {
             joints(ctx, self.joints).map(|j| a.torques[j].powi(2)).sum()
         });
@@ -105,7 +105,7 @@ impl JointLimitsPenalty {
 }
 
 impl RewardTerm for JointLimitsPenalty {
-    fn compute(&self, ctx: &StepContext<'_>, out: &mut [f64; 2]) {
+    fn compute(&self, ctx: &StepContext<'_>, out: &mut [f64]) {
         let l = ctx.limits;
         per_agent(ctx, out, |a| {
             a.sim
@@ -137,7 +137,7 @@ impl Termination {
 }
 
 impl RewardTerm for Termination {
-    fn compute(&self, ctx: &StepContext<'_>, out: &mut [f64; 2]) {
+    fn compute(&self, ctx: &StepContext<'_>, out: &mut [f64]) {
         per_agent(ctx, out, |a| f64::from(u8::from(a.terminated)));
     }
     fn needs_state(&self) -> bool {
@@ -152,9 +152,9 @@ pub enum ForceSource {
     /// The ground only.
     #[default]
     Ground,
-    /// The partner robot only.
+    /// The other robots only (the total force of every other robot).
     Robot,
-    /// Ground and partner (vector sum).
+    /// Ground and the other robots (vector sum).
     All,
 }
 
@@ -197,7 +197,7 @@ impl UndesiredContacts {
 }
 
 impl RewardTerm for UndesiredContacts {
-    fn compute(&self, ctx: &StepContext<'_>, out: &mut [f64; 2]) {
+    fn compute(&self, ctx: &StepContext<'_>, out: &mut [f64]) {
         per_agent(ctx, out, |a| {
             ctx.sets
                 .non_foot

@@ -190,8 +190,8 @@ impl TrackingTerm {
 }
 
 impl RewardTerm for TrackingTerm {
-    fn compute(&self, ctx: &StepContext<'_>, out: &mut [f64; 2]) {
-        for (o, a) in out.iter_mut().zip(&ctx.agents) {
+    fn compute(&self, ctx: &StepContext<'_>, out: &mut [f64]) {
+        for (o, a) in out.iter_mut().zip(ctx.agents) {
             *o = (-self.quantity.error(ctx, a) / self.divisor).exp();
         }
     }
@@ -232,8 +232,8 @@ impl BodyPosExtended {
 }
 
 impl RewardTerm for BodyPosExtended {
-    fn compute(&self, ctx: &StepContext<'_>, out: &mut [f64; 2]) {
-        for (o, a) in out.iter_mut().zip(&ctx.agents) {
+    fn compute(&self, ctx: &StepContext<'_>, out: &mut [f64]) {
+        for (o, a) in out.iter_mut().zip(ctx.agents) {
             let e =
                 |idx: &[usize]| {
                     mean(idx.iter().map(|&i| {
