@@ -377,6 +377,11 @@ impl InteractionEnv {
         self.shared.dt
     }
 
+    /// Robots (agents) per scene: the agent count of the clips.
+    pub fn n_agents(&self) -> usize {
+        self.shared.n_agents
+    }
+
     /// The robot every agent uses.
     pub fn robot(&self) -> &Robot {
         &self.shared.robot

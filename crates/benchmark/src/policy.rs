@@ -89,7 +89,7 @@ impl TrainedPolicy {
     /// name then says how many terms it reads.
     pub fn for_protocol(path: &Path, run: &ProtocolRun, name: &str) -> Result<Self> {
         let task_terms = run.policy_layout();
-        let Some(own) = own_layout(path) else {
+        let Some(own) = own_layout(path, run.spec().n_agents()) else {
             return Self::load(path, run.spec(), name);
         };
         if own.policy == task_terms {
@@ -138,8 +138,9 @@ fn load_checkpoint(path: &Path, spec: &EnvSpec) -> Result<Box<dyn Learner>> {
 }
 
 /// The observation layout of the run a checkpoint belongs to (`<run>/checkpoints/<file>`,
-/// read from `<run>/config.resolved.yaml`); `None` for a checkpoint outside a run directory.
-fn own_layout(path: &Path) -> Option<ObsLayout> {
+/// read from `<run>/config.resolved.yaml`) in a scene of the task's `n_agents` robots; `None`
+/// for a checkpoint outside a run directory.
+fn own_layout(path: &Path, n_agents: usize) -> Option<ObsLayout> {
     let run = path
         .parent()
         .and_then(Path::parent)
@@ -149,7 +150,7 @@ fn own_layout(path: &Path) -> Option<ObsLayout> {
     let layout = interplay_experiment::load_run(run, &[])
         .map_err(|e| e.to_string())
         .and_then(|exp| {
-            observation_layout_of(&exp.experiment.env, &exp.resolved.robot)
+            observation_layout_of(&exp.experiment.env, &exp.resolved.robot, n_agents)
                 .map_err(|e| e.to_string())
         });
     match layout {

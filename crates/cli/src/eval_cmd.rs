@@ -247,9 +247,9 @@ pub fn render_clip(
     };
     let scene_at = |k: usize| -> Result<Scene> {
         let mut scene = Scene::new();
-        for (a, color) in [palette::ROBOT_0, palette::ROBOT_1].into_iter().enumerate() {
-            let mut look = RobotLook::solid(color);
-            for (l, on) in track.contact[a][k].iter().enumerate() {
+        for (a, contact) in track.contact.iter().enumerate() {
+            let mut look = RobotLook::solid(palette::robot(a));
+            for (l, on) in contact[k].iter().enumerate() {
                 if *on {
                     look = look.with_highlight(l, palette::CONTACT);
                 }

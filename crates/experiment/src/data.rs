@@ -326,18 +326,19 @@ pub fn read_reference(
     }
     let (dof, links) = (expected.len(), robot.model.links.len());
     let fps = z.f64_shaped("fps", &[Some(1)]).map_err(err)?;
+    // The first axis is the agent: a retargeted pair has two, a file may hold any number.
     let q = z
-        .f64_shaped("joint_pos", &[Some(2), None, Some(dof)])
+        .f64_shaped("joint_pos", &[None, None, Some(dof)])
         .map_err(err)?;
-    let t = q.shape()[1];
+    let (n, t) = (q.shape()[0], q.shape()[1]);
     let pos = z
-        .f64_shaped("root_pos_w", &[Some(2), Some(t), Some(3)])
+        .f64_shaped("root_pos_w", &[Some(n), Some(t), Some(3)])
         .map_err(err)?;
     let rot = z
-        .f64_shaped("root_quat_w", &[Some(2), Some(t), Some(4)])
+        .f64_shaped("root_quat_w", &[Some(n), Some(t), Some(4)])
         .map_err(err)?;
     let mask = z
-        .f64_shaped("contact_mask", &[Some(2), Some(t), Some(links)])
+        .f64_shaped("contact_mask", &[Some(n), Some(t), Some(links)])
         .map_err(err)?;
     let q: Vec<f64> = q.iter().copied().collect();
     let pos: Vec<f64> = pos.iter().copied().collect();
@@ -362,7 +363,7 @@ pub fn read_reference(
         name: name.into(),
         category: category.into(),
         fps: fps.iter().next().copied().unwrap_or(30.0),
-        agents: [agent(0), agent(1)],
+        agents: (0..n).map(agent).collect(),
     })
 }
 

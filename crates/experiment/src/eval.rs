@@ -205,28 +205,29 @@ pub fn fit_camera(scene: &Scene, o: &VideoOptions) -> Result<Camera, RunnerError
     )?)
 }
 
-/// Env `e`'s two simulated robots, their reference ghosts and contact highlights.
+/// Env `e`'s simulated robots, their reference ghosts and contact highlights.
 pub fn frame_scene(
     env: &mut InteractionEnv,
     e: usize,
     o: &VideoOptions,
 ) -> Result<Scene, RunnerError> {
     let (clip, k) = env.phase(e).ok_or("env index out of range")?;
+    let n = env.n_agents();
     let touching: Vec<Vec<bool>> = match env.scene_mut(e) {
-        Some(s) if o.contacts => (0..2)
+        Some(s) if o.contacts => (0..n)
             .map(|a| {
                 let f = s.contacts().robot_contact_magnitudes(a);
                 f.iter().map(|x| *x > CONTACT_HIGHLIGHT_N).collect()
             })
             .collect(),
-        _ => vec![Vec::new(), Vec::new()],
+        _ => vec![Vec::new(); n],
     };
     let model = env.robot().model.clone();
     let mut scene = Scene::new();
-    for (a, color) in [palette::ROBOT_0, palette::ROBOT_1].into_iter().enumerate() {
+    for (a, touching) in touching.iter().enumerate() {
         let sim = env.sim_frame(e, a).ok_or("no simulated frame")?;
-        let mut look = RobotLook::solid(color);
-        for (l, on) in touching[a].iter().enumerate() {
+        let mut look = RobotLook::solid(palette::robot(a));
+        for (l, on) in touching.iter().enumerate() {
             if *on {
                 look = look.with_highlight(l, palette::CONTACT);
             }

@@ -1,4 +1,4 @@
-//! `rgb_array` frames of one scene: both robots' collision shapes at their simulated link
+//! `rgb_array` frames of one scene: every robot's collision shapes at its simulated link
 //! poses, drawn by the software renderer (the same look as `interplay render`).
 
 use interplay_envs::InteractionEnv;
@@ -20,13 +20,12 @@ pub fn render_scene(
     height: u32,
 ) -> Result<Frame, String> {
     let mut scene = Scene::new();
-    let colors = [palette::ROBOT_0, palette::ROBOT_1];
-    for (a, color) in colors.into_iter().enumerate() {
+    for a in 0..env.n_agents() {
         let frame = env
             .sim_frame(e, a)
             .ok_or_else(|| format!("render: no env {e} (n_envs = {})", env_count(env)))?;
         scene
-            .add_robot(model, &frame.link_pose, &RobotLook::solid(color))
+            .add_robot(model, &frame.link_pose, &RobotLook::solid(palette::robot(a)))
             .map_err(|err| err.to_string())?;
     }
     let aspect = f64::from(width) / f64::from(height.max(1));

@@ -21,6 +21,12 @@ pub mod palette {
     pub const CONTACT: Rgb = [250, 222, 40];
     /// Reference-motion ghosts: pale grey.
     pub const GHOST: Rgb = [235, 235, 245];
+
+    /// The colour of robot `a` of a scene: the two robot colours alternate (a third robot is
+    /// blue again), since the GIF palette has shading ramps for these two only.
+    pub const fn robot(a: usize) -> Rgb {
+        if a % 2 == 0 { ROBOT_0 } else { ROBOT_1 }
+    }
 }
 
 /// One primitive shape placed in the world.
