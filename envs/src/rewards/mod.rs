@@ -32,7 +32,7 @@ use serde_json::{Map, Value};
 pub use contact::{
     ContactExpected, ContactUnexpected, expected_contact_reward, unexpected_contact_penalty,
 };
-pub use interaction::{Interaction, interaction_reward};
+pub use interaction::{Interaction, interaction_reward, interaction_rewards};
 pub use regularizers::{
     ActionRate, ForceSource, JointLimitsPenalty, JointSubset, Termination, TorquesL2,
     UndesiredContacts,
