@@ -1,10 +1,11 @@
-//! interplay-envs: the two-humanoid interaction-tracking environment of the Harmanoid
-//! reproduction.
+//! interplay-envs: the interaction-tracking environment of the Harmanoid reproduction (two
+//! humanoids in the paper's task, any number in general).
 //!
-//! - [`InteractionEnv`]: `n_envs` rapier scenes of two robots implementing
-//!   [`interplay_core::env::VecMultiAgentEnv`] (agents `humanoid_0`, `humanoid_1`), task
-//!   `interaction_tracking`: both robots track a [`ReferencePair`] from a reference state
-//!   sampled uniformly or adaptively ([`sampling`]).
+//! - [`InteractionEnv`]: `n_envs` physics scenes implementing
+//!   [`interplay_core::env::VecMultiAgentEnv`], one robot per agent of the clips (agents
+//!   `humanoid_0`, `humanoid_1`, ...), task `interaction_tracking`: every robot tracks its
+//!   motion of a [`ReferencePair`] from a reference state sampled uniformly or adaptively
+//!   ([`sampling`]).
 //! - [`obs`]: the observation-term registry (`policy` / `critic` groups and the global state).
 //! - [`rewards`]: the reward-module trait, registry and built-in terms (HOVER, BeyondMimic,
 //!   regularizers, the paper's interaction reward and contact reward/penalty).
@@ -16,7 +17,7 @@
 //! For every env, in one rayon task (scenes share nothing, so results are bit-identical for
 //! any thread count; shared state such as adaptive-sampling bins is updated serially after
 //! the parallel section, in env order):
-//! 1. **action**: PD targets = default + action_scale × action, both robots;
+//! 1. **action**: PD targets = default + action_scale × action, every robot;
 //! 2. **physics**: `decimation` × physics steps (one control step);
 //! 3. **terminations** against the current reference frame k;
 //! 4. **rewards** against frame k (weights × curriculum scales; per-term episode sums);
