@@ -817,8 +817,7 @@ impl Slot {
         self.returns.fill(0.0);
         self.returns_unscaled.fill(0.0);
         self.term_sums.iter_mut().for_each(|s| s.fill(0.0));
-        self.record =
-            record.then(|| EpisodeRecord::new(&track.name, &track.category, sh.n_agents));
+        self.record = record.then(|| EpisodeRecord::new(&track.name, &track.category, sh.n_agents));
         self.record_frame(sh);
         // Advance the reference: the first observation shows the target of the first step.
         self.frame += 1;

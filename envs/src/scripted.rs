@@ -166,6 +166,7 @@ fn hand_contacts(robot: &Robot, agents: &[RobotMotion]) -> Result<Vec<Vec<Vec<bo
     let links = robot.model.links.len();
     let frames = agents.first().map_or(0, RobotMotion::frames);
     let mut masks = vec![vec![vec![false; links]; frames]; agents.len()];
+    #[allow(clippy::needless_range_loop)] // f indexes every agent's motion and mask arrays
     for f in 0..frames {
         let mut pts = Vec::new();
         for agent in agents {

@@ -52,7 +52,11 @@ fn dim_of(layout: &[(&str, usize)], term: &str) -> usize {
 }
 
 fn offset_of(layout: &[(&str, usize)], term: &str) -> usize {
-    layout.iter().take_while(|(n, _)| *n != term).map(|(_, d)| d).sum()
+    layout
+        .iter()
+        .take_while(|(n, _)| *n != term)
+        .map(|(_, d)| d)
+        .sum()
 }
 
 #[test]
@@ -69,10 +73,7 @@ fn three_robot_scene_has_per_agent_spaces_and_partner_blocks() {
     .expect("two-robot env");
     let spec = env.spec().clone();
     assert_eq!(env.n_agents(), 3);
-    assert_eq!(
-        spec.agent_names,
-        ["humanoid_0", "humanoid_1", "humanoid_2"]
-    );
+    assert_eq!(spec.agent_names, ["humanoid_0", "humanoid_1", "humanoid_2"]);
     let (layout, two_layout) = (env.observation_layout(), two.observation_layout());
     let sum = |g: &[(&str, usize)]| g.iter().map(|(_, d)| d).sum::<usize>();
     assert_eq!(spec.policy_dim(), sum(&layout.policy));
@@ -139,7 +140,11 @@ fn third_robot_falls_under_gravity_and_takes_its_own_actions() {
     let mut out = StepOutput::new(&spec);
     env.reset(5, &mut out).expect("reset");
     let start: Vec<Vec<_>> = (0..2)
-        .map(|e| (0..n).map(|a| env.sim_frame(e, a).expect("frame").clone()).collect())
+        .map(|e| {
+            (0..n)
+                .map(|a| env.sim_frame(e, a).expect("frame").clone())
+                .collect()
+        })
         .collect();
 
     // Env 0: lift robot 2 by 0.15 m at rest; with PD holding the reference pose it falls
@@ -175,12 +180,16 @@ fn third_robot_falls_under_gravity_and_takes_its_own_actions() {
         0.5 * GRAVITY * t * t
     );
     let vz = env.sim_frame(0, 2).expect("frame").link_linvel[0].z;
-    assert!((vz + GRAVITY * t).abs() < 0.05, "vz {vz}, −g t = {}", -GRAVITY * t);
+    assert!(
+        (vz + GRAVITY * t).abs() < 0.05,
+        "vz {vz}, −g t = {}",
+        -GRAVITY * t
+    );
     // Robots 0 and 1 only settle on their feet, exactly as in env 1 where nobody was lifted:
     // the third robot's state does not leak into theirs.
-    for a in 0..2 {
+    for (a, standing) in start[0].iter().enumerate().take(2) {
         assert!(
-            (z(0, a) - start[0][a].root().translation.z).abs() < 0.025,
+            (z(0, a) - standing.root().translation.z).abs() < 0.025,
             "robot {a} keeps standing"
         );
         assert_relative_eq!(z(0, a), z(1, a), epsilon = 1e-9);
@@ -194,10 +203,13 @@ fn third_robot_falls_under_gravity_and_takes_its_own_actions() {
 
     let q = |a: usize| env.sim_frame(1, a).expect("frame").q[elbow];
     let moved = q(2) - start[1][2].q[elbow];
-    assert!(moved > 0.05, "robot 2's elbow moved {moved} rad toward its target");
-    for a in 0..2 {
+    assert!(
+        moved > 0.05,
+        "robot 2's elbow moved {moved} rad toward its target"
+    );
+    for (a, idle) in start[1].iter().enumerate().take(2) {
         assert!(
-            (q(a) - start[1][a].q[elbow]).abs() < 0.02,
+            (q(a) - idle.q[elbow]).abs() < 0.02,
             "robot {a}'s elbow stays"
         );
     }
@@ -255,7 +267,10 @@ fn interaction_reward_of_three_agents_pools_each_agents_pairs() {
     assert_relative_eq!(out[1], r1, max_relative = 1e-12);
     assert_relative_eq!(out[2], r2, max_relative = 1e-12);
     assert!(out[0] > 1.0 - 1e-9 && out[1] > 1.0 - 1e-7, "{out:?}");
-    assert!(out[2] < 0.9, "the off agent is judged on its own pairs: {out:?}");
+    assert!(
+        out[2] < 0.9,
+        "the off agent is judged on its own pairs: {out:?}"
+    );
 
     // Two agents: both get the pair function's (the paper's team) value, bit for bit.
     let mut pair = [f64::NAN; 2];

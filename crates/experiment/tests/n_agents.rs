@@ -96,8 +96,15 @@ fn ppo_trains_on_a_three_robot_scene() {
         assert!(start.iter().all(|q| q.len() == j));
         for (a, q0) in start.iter().enumerate() {
             let q = &env.sim_frame(0, a).expect("frame").q;
-            let moved = q.iter().zip(q0).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
-            assert!(moved > 1e-3, "{critic}: robot {a} moved at most {moved} rad");
+            let moved = q
+                .iter()
+                .zip(q0)
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f64::max);
+            assert!(
+                moved > 1e-3,
+                "{critic}: robot {a} moved at most {moved} rad"
+            );
         }
     }
 }

@@ -25,7 +25,11 @@ pub fn render_scene(
             .sim_frame(e, a)
             .ok_or_else(|| format!("render: no env {e} (n_envs = {})", env_count(env)))?;
         scene
-            .add_robot(model, &frame.link_pose, &RobotLook::solid(palette::robot(a)))
+            .add_robot(
+                model,
+                &frame.link_pose,
+                &RobotLook::solid(palette::robot(a)),
+            )
             .map_err(|err| err.to_string())?;
     }
     let aspect = f64::from(width) / f64::from(height.max(1));

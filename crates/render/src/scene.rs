@@ -25,7 +25,11 @@ pub mod palette {
     /// The colour of robot `a` of a scene: the two robot colours alternate (a third robot is
     /// blue again), since the GIF palette has shading ramps for these two only.
     pub const fn robot(a: usize) -> Rgb {
-        if a % 2 == 0 { ROBOT_0 } else { ROBOT_1 }
+        if a.is_multiple_of(2) {
+            ROBOT_0
+        } else {
+            ROBOT_1
+        }
     }
 }
 

@@ -125,7 +125,8 @@ impl RewardTerm for Interaction {
     fn compute(&self, ctx: &StepContext<'_>, out: &mut [f64]) {
         let idx = &ctx.sets.interaction;
         let pick = |pts: &[Vector3<f64>]| idx.iter().map(|&i| pts[i]).collect::<Vec<_>>();
-        let sim: Vec<Vec<Vector3<f64>>> = ctx.agents.iter().map(|a| pick(&a.sim.keypoints)).collect();
+        let sim: Vec<Vec<Vector3<f64>>> =
+            ctx.agents.iter().map(|a| pick(&a.sim.keypoints)).collect();
         let reference: Vec<Vec<Vector3<f64>>> = ctx
             .agents
             .iter()
