@@ -358,11 +358,12 @@ pub fn read_reference(
     }
     let (dof, links) = (expected.len(), robot.model.links.len());
     let fps = z.f64_shaped("fps", &[Some(1)])?;
-    let q = z.f64_shaped("joint_pos", &[Some(2), None, Some(dof)])?;
-    let t = q.shape()[1];
-    let pos = z.f64_shaped("root_pos_w", &[Some(2), Some(t), Some(3)])?;
-    let rot = z.f64_shaped("root_quat_w", &[Some(2), Some(t), Some(4)])?;
-    let mask = z.f64_shaped("contact_mask", &[Some(2), Some(t), Some(links)])?;
+    // The first axis is the agent: a retargeted pair has two, a file may hold any number.
+    let q = z.f64_shaped("joint_pos", &[None, None, Some(dof)])?;
+    let (n, t) = (q.shape()[0], q.shape()[1]);
+    let pos = z.f64_shaped("root_pos_w", &[Some(n), Some(t), Some(3)])?;
+    let rot = z.f64_shaped("root_quat_w", &[Some(n), Some(t), Some(4)])?;
+    let mask = z.f64_shaped("contact_mask", &[Some(n), Some(t), Some(links)])?;
     let q: Vec<f64> = q.iter().copied().collect();
     let pos: Vec<f64> = pos.iter().copied().collect();
     let rot: Vec<f64> = rot.iter().copied().collect();
@@ -386,7 +387,7 @@ pub fn read_reference(
         name: name.into(),
         category: category.into(),
         fps: fps.iter().next().copied().unwrap_or(30.0),
-        agents: [agent(0), agent(1)],
+        agents: (0..n).map(agent).collect(),
     })
 }
 
