@@ -13,7 +13,7 @@ name: curriculum-ramp-small
 description: Harmanoid (Table 1, small scale) with the interaction and contact terms brought in by the curriculum
 experiments:
   - ../presets/harmanoid.yaml
-seeds: [0, 1, 2]
+seeds: [0, 1, 2, 3, 4]
 set:
   # Table 1's small scale (table1-small.yaml), line for line.
   - data.clips=[hug_00, handshake_00, high_five_00, linked_arms_00, shoulder_to_shoulder_00, dance_holding_hands_00, push_00, pat_on_back_00]

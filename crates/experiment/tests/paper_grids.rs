@@ -183,12 +183,15 @@ fn the_medium_table1_grid_differs_from_the_small_one_only_in_resume_free_keys() 
 fn the_curriculum_ramp_grid_is_table1s_harmanoid_cell_with_only_the_ramp_changed() {
     let table1 = load_grid(&grid_file("table1-small"), &[]).unwrap();
     let ramp = load_grid(&grid_file("curriculum-ramp-small"), &[]).unwrap();
+    // Seeds 0-2 are Table 1's Harmanoid cells; the ramp grid adds seeds 3 and 4.
+    let ids: Vec<&str> = ramp.cells.iter().map(|c| c.id.as_str()).collect();
+    assert_eq!(ids, (0..5).map(|s| format!("harmanoid/seed{s}")).collect::<Vec<_>>());
     let harmanoid: Vec<_> = table1
         .cells
         .iter()
         .filter(|c| c.id.starts_with("harmanoid/"))
         .collect();
-    assert_eq!(harmanoid.len(), ramp.cells.len());
+    assert_eq!(harmanoid.len(), 3);
     for (t, r) in harmanoid.into_iter().zip(&ramp.cells) {
         assert_eq!(t.id, r.id);
         let (t, r) = (table1.load_cell(t).unwrap(), ramp.load_cell(r).unwrap());
