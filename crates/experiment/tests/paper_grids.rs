@@ -185,7 +185,12 @@ fn the_curriculum_ramp_grid_is_table1s_harmanoid_cell_with_only_the_ramp_changed
     let ramp = load_grid(&grid_file("curriculum-ramp-small"), &[]).unwrap();
     // Seeds 0-2 are Table 1's Harmanoid cells; the ramp grid adds seeds 3 and 4.
     let ids: Vec<&str> = ramp.cells.iter().map(|c| c.id.as_str()).collect();
-    assert_eq!(ids, (0..5).map(|s| format!("harmanoid/seed{s}")).collect::<Vec<_>>());
+    assert_eq!(
+        ids,
+        (0..5)
+            .map(|s| format!("harmanoid/seed{s}"))
+            .collect::<Vec<_>>()
+    );
     let harmanoid: Vec<_> = table1
         .cells
         .iter()
