@@ -111,21 +111,14 @@ pub fn check_name(name: &str) -> Result<(), BadName> {
 }
 
 /// Why [`check_name`] refused a name.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("`{}` {reason}", name.escape_debug())]
 pub struct BadName {
     /// The name as given.
     pub name: String,
     /// What is wrong with it.
     pub reason: &'static str,
 }
-
-impl std::fmt::Display for BadName {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "`{}` {}", self.name.escape_debug(), self.reason)
-    }
-}
-
-impl std::error::Error for BadName {}
 
 /// `name` made into one safe file name, for names that come from data files (clip names):
 /// every character other than ASCII letters, digits, `-`, `_` and `.` becomes `_`, leading
