@@ -177,7 +177,7 @@ impl Ppo {
             }
             // The buffer keeps the unclipped sample (its log-probability is the one the
             // update recomputes); only the env sees the clipped action.
-            self.spec.action_space.clip_batch(&mut env_actions);
+            self.spec.clip_actions(&mut env_actions);
             env.step(&env_actions, &mut out)?;
             self.record_step(t, &out, &active)?;
             for (k, v) in out.episode_info.iter() {

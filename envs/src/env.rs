@@ -14,8 +14,8 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
 use interplay_core::env::{
-    EnvError, EnvSpec, INFO_FELL, INFO_LENGTH, INFO_RETURN, INFO_RETURN_UNSCALED, INFO_TERM_PREFIX,
-    StepOutput, VecMultiAgentEnv, agent_names, check_actions,
+    AgentSpaces, EnvError, EnvSpec, INFO_FELL, INFO_LENGTH, INFO_RETURN, INFO_RETURN_UNSCALED,
+    INFO_TERM_PREFIX, StepOutput, VecMultiAgentEnv, check_actions,
 };
 use interplay_core::spaces::BoxSpace;
 use interplay_robot::{KeypointSet, Robot};
@@ -261,15 +261,17 @@ impl InteractionEnv {
             ));
         }
         let n_joints = robot.model.dof();
-        let spec = EnvSpec {
-            n_envs,
-            agent_names: agent_names(n_agents),
-            action_space: BoxSpace::unbounded(n_joints),
-            policy_obs_space: BoxSpace::unbounded(dims.policy),
-            critic_obs_space: BoxSpace::unbounded(dims.critic),
-            state_space: BoxSpace::unbounded(n_agents * dims.state),
-            reward_terms: terms.iter().map(|t| t.name.clone()).collect(),
+        let agent = AgentSpaces {
+            action: BoxSpace::unbounded(n_joints),
+            policy_obs: BoxSpace::unbounded(dims.policy),
+            critic_obs: BoxSpace::unbounded(dims.critic),
         };
+        let spec = EnvSpec::new(
+            n_envs,
+            vec![agent; n_agents],
+            BoxSpace::unbounded(n_agents * dims.state),
+            terms.iter().map(|t| t.name.clone()).collect(),
+        );
         let bins = tracks
             .iter()
             .map(|t| ClipBins::new(t.len(), dt, cfg.reset.bin_s))

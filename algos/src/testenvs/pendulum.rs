@@ -6,8 +6,8 @@
 //! `θ̇ ~ U(−1, 1)`; episodes are truncated after 200 steps (`TimeLimit`), never terminated.
 
 use interplay_core::env::{
-    EnvError, EnvSpec, INFO_LENGTH, INFO_RETURN, INFO_TERM_PREFIX, StepOutput, VecMultiAgentEnv,
-    agent_names, check_actions,
+    AgentSpaces, EnvError, EnvSpec, INFO_LENGTH, INFO_RETURN, INFO_TERM_PREFIX, StepOutput,
+    VecMultiAgentEnv, check_actions,
 };
 use interplay_core::spaces::BoxSpace;
 use rand::Rng;
@@ -63,15 +63,13 @@ impl VecPendulum {
     pub fn new(n_envs: usize) -> Self {
         let obs = BoxSpace::new(vec![-1.0, -1.0, -8.0], vec![1.0, 1.0, 8.0], vec![3])
             .expect("static bounds");
-        let spec = EnvSpec {
-            n_envs,
-            agent_names: agent_names(1),
-            action_space: BoxSpace::uniform(1, -2.0, 2.0).expect("static bounds"),
-            policy_obs_space: obs.clone(),
-            critic_obs_space: obs.clone(),
-            state_space: obs,
-            reward_terms: TERMS.iter().map(|s| s.to_string()).collect(),
+        let agent = AgentSpaces {
+            action: BoxSpace::uniform(1, -2.0, 2.0).expect("static bounds"),
+            policy_obs: obs.clone(),
+            critic_obs: obs.clone(),
         };
+        let terms = TERMS.iter().map(|s| s.to_string()).collect();
+        let spec = EnvSpec::new(n_envs, vec![agent], obs, terms);
         Self {
             spec,
             state: vec![(0.0, 0.0); n_envs],

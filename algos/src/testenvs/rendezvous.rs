@@ -12,8 +12,8 @@
 //! both perfect ≈ −5.
 
 use interplay_core::env::{
-    EnvError, EnvSpec, INFO_LENGTH, INFO_RETURN, INFO_TERM_PREFIX, StepOutput, VecMultiAgentEnv,
-    agent_names, check_actions,
+    AgentSpaces, EnvError, EnvSpec, INFO_LENGTH, INFO_RETURN, INFO_TERM_PREFIX, StepOutput,
+    VecMultiAgentEnv, check_actions,
 };
 use interplay_core::spaces::BoxSpace;
 use rand::Rng;
@@ -51,15 +51,13 @@ fn dist(a: [f32; 2], b: [f32; 2]) -> f32 {
 impl VecRendezvous {
     /// `n_envs` scenes (reset before stepping).
     pub fn new(n_envs: usize) -> Self {
-        let spec = EnvSpec {
-            n_envs,
-            agent_names: agent_names(2),
-            action_space: BoxSpace::uniform(2, -1.0, 1.0).expect("static bounds"),
-            policy_obs_space: BoxSpace::unbounded(6),
-            critic_obs_space: BoxSpace::unbounded(6),
-            state_space: BoxSpace::unbounded(6),
-            reward_terms: vec!["dist_0".into(), "dist_1".into()],
+        let agent = AgentSpaces {
+            action: BoxSpace::uniform(2, -1.0, 1.0).expect("static bounds"),
+            policy_obs: BoxSpace::unbounded(6),
+            critic_obs: BoxSpace::unbounded(6),
         };
+        let terms = vec!["dist_0".into(), "dist_1".into()];
+        let spec = EnvSpec::new(n_envs, vec![agent; 2], BoxSpace::unbounded(6), terms);
         Self {
             spec,
             scenes: vec![Scene::default(); n_envs],

@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use interplay_core::env::EnvSpec;
+use interplay_core::env::{AgentSpaces, EnvSpec};
 use interplay_core::spaces::BoxSpace;
 use interplay_envs::env::observation_layout_of;
 use interplay_envs::obs::ObsLayout;
@@ -112,12 +112,17 @@ impl TrainedPolicy {
         })?;
         let dim = |g: &[(&str, usize)]| g.iter().map(|(_, d)| d).sum::<usize>();
         let spec = run.spec();
-        let own_spec = EnvSpec {
-            policy_obs_space: BoxSpace::unbounded(dim(&own.policy)),
-            critic_obs_space: BoxSpace::unbounded(dim(&own.critic)),
-            state_space: BoxSpace::unbounded(spec.n_agents() * dim(&own.state)),
-            ..spec.clone()
+        let agent = |a: &AgentSpaces| AgentSpaces {
+            action: a.action.clone(),
+            policy_obs: BoxSpace::unbounded(dim(&own.policy)),
+            critic_obs: BoxSpace::unbounded(dim(&own.critic)),
         };
+        let own_spec = EnvSpec::new(
+            spec.n_envs,
+            spec.agents.iter().map(agent).collect(),
+            BoxSpace::unbounded(spec.n_agents() * dim(&own.state)),
+            spec.reward_terms.clone(),
+        );
         Ok(Self {
             learner: load_checkpoint(path, &own_spec)?,
             name: format!(

@@ -103,18 +103,48 @@ pub enum EnvError {
     Backend(String),
 }
 
+/// The spaces of one agent.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AgentSpaces {
+    /// Action space.
+    pub action: BoxSpace,
+    /// Observation space of the `policy` group.
+    pub policy_obs: BoxSpace,
+    /// Observation space of the `critic` group (asymmetric / privileged).
+    pub critic_obs: BoxSpace,
+}
+
+impl AgentSpaces {
+    /// The spaces widened to the row widths `(act, policy, critic)` (see [`BoxSpace::padded`]).
+    fn padded(&self, (act, policy, critic): (usize, usize, usize)) -> Self {
+        Self {
+            action: self.action.padded(act),
+            policy_obs: self.policy_obs.padded(policy),
+            critic_obs: self.critic_obs.padded(critic),
+        }
+    }
+}
+
 /// Static description of a vectorized multi-agent env.
+///
+/// Agents may differ (two robots with different joint counts): [`EnvSpec::agents`] holds each
+/// agent's own spaces. The flat buffers give every agent a row of the same width, that of the
+/// widest agent: agent `a`'s values are the first `agents[a]` dims of its row, and the rest are
+/// zeros (observations) or ignored (actions; their bounds are `[0, 0]`). When all agents share
+/// their spaces the rows are exactly those spaces.
 #[derive(Debug, Clone)]
 pub struct EnvSpec {
     /// Number of independent scenes.
     pub n_envs: usize,
     /// Agent names, `humanoid_0`, `humanoid_1`, ... (see [`agent_names`]).
     pub agent_names: Vec<String>,
-    /// Action space of one agent (all agents share it).
+    /// Each agent's own spaces, `agents[a]`.
+    pub agents: Vec<AgentSpaces>,
+    /// The action space of one row (every agent's, padded to the widest).
     pub action_space: BoxSpace,
-    /// Observation space of the `policy` group, per agent.
+    /// The `policy` observation space of one row.
     pub policy_obs_space: BoxSpace,
-    /// Observation space of the `critic` group (asymmetric / privileged), per agent.
+    /// The `critic` observation space of one row.
     pub critic_obs_space: BoxSpace,
     /// Global state space per env (input of a centralized critic).
     pub state_space: BoxSpace,
@@ -123,19 +153,69 @@ pub struct EnvSpec {
 }
 
 impl EnvSpec {
+    /// The spec of `n_envs` scenes whose agents have the spaces `agents` (one entry per agent,
+    /// named `humanoid_0`, ...); the row spaces are derived from them.
+    pub fn new(
+        n_envs: usize,
+        agents: Vec<AgentSpaces>,
+        state_space: BoxSpace,
+        reward_terms: Vec<String>,
+    ) -> Self {
+        let widest = |f: fn(&AgentSpaces) -> &BoxSpace| {
+            agents.iter().map(|a| f(a).flat_dim()).max().unwrap_or(0)
+        };
+        let widths = (
+            widest(|a| &a.action),
+            widest(|a| &a.policy_obs),
+            widest(|a| &a.critic_obs),
+        );
+        // A row's bounds: the agents' own where all agree, the padded union otherwise.
+        let row = match agents.first() {
+            Some(first) if agents.iter().all(|a| a == first) => first.clone(),
+            Some(_) => {
+                let padded: Vec<AgentSpaces> = agents.iter().map(|a| a.padded(widths)).collect();
+                let hull = |f: fn(&AgentSpaces) -> &BoxSpace| hull(padded.iter().map(f));
+                AgentSpaces {
+                    action: hull(|a| &a.action),
+                    policy_obs: hull(|a| &a.policy_obs),
+                    critic_obs: hull(|a| &a.critic_obs),
+                }
+            }
+            None => AgentSpaces {
+                action: BoxSpace::unbounded(0),
+                policy_obs: BoxSpace::unbounded(0),
+                critic_obs: BoxSpace::unbounded(0),
+            },
+        };
+        Self {
+            n_envs,
+            agent_names: agent_names(agents.len()),
+            agents,
+            action_space: row.action,
+            policy_obs_space: row.policy_obs,
+            critic_obs_space: row.critic_obs,
+            state_space,
+            reward_terms,
+        }
+    }
+
     /// Number of agents per env.
     pub fn n_agents(&self) -> usize {
         self.agent_names.len()
     }
-    /// Flat action dimension per agent.
+    /// Whether every agent has the same spaces (one network can serve them all).
+    pub fn agents_alike(&self) -> bool {
+        self.agents.windows(2).all(|w| w[0] == w[1])
+    }
+    /// Flat action dimension of one row (the widest agent's).
     pub fn act_dim(&self) -> usize {
         self.action_space.flat_dim()
     }
-    /// Flat `policy` observation dimension per agent.
+    /// Flat `policy` observation dimension of one row.
     pub fn policy_dim(&self) -> usize {
         self.policy_obs_space.flat_dim()
     }
-    /// Flat `critic` observation dimension per agent.
+    /// Flat `critic` observation dimension of one row.
     pub fn critic_dim(&self) -> usize {
         self.critic_obs_space.flat_dim()
     }
@@ -143,6 +223,41 @@ impl EnvSpec {
     pub fn state_dim(&self) -> usize {
         self.state_space.flat_dim()
     }
+    /// Agent `a`'s spaces widened to the row widths (bounds `[0, 0]` past its own dims).
+    pub fn agent_row(&self, a: usize) -> AgentSpaces {
+        let widths = (self.act_dim(), self.policy_dim(), self.critic_dim());
+        self.agents[a].padded(widths)
+    }
+    /// Clamps a batch of actions `[.., n_agents, act_dim]` into each agent's own action space,
+    /// setting the padding of narrower agents to 0.
+    pub fn clip_actions(&self, actions: &mut [f32]) {
+        if self.agents_alike() {
+            return self.action_space.clip_batch(actions);
+        }
+        let rows: Vec<BoxSpace> = (0..self.n_agents())
+            .map(|a| self.agent_row(a).action)
+            .collect();
+        let width = self.act_dim().max(1);
+        for (i, row) in actions.chunks_mut(width).enumerate() {
+            rows[i % rows.len()].clip_batch(row);
+        }
+    }
+}
+
+/// The smallest box holding every one of `spaces` (all of one width).
+fn hull<'a>(spaces: impl Iterator<Item = &'a BoxSpace>) -> BoxSpace {
+    let mut spaces = spaces.peekable();
+    let width = spaces.peek().map_or(0, |s| s.flat_dim());
+    let (mut low, mut high) = (vec![f32::INFINITY; width], vec![f32::NEG_INFINITY; width]);
+    for s in spaces {
+        low.iter_mut()
+            .zip(s.low())
+            .for_each(|(l, v)| *l = l.min(*v));
+        high.iter_mut()
+            .zip(s.high())
+            .for_each(|(h, v)| *h = h.max(*v));
+    }
+    BoxSpace::new(low, high, vec![width]).unwrap_or_else(|_| BoxSpace::unbounded(width))
 }
 
 /// Statistics of the episodes that finished on the last step.
@@ -350,16 +465,41 @@ pub fn check_actions(spec: &EnvSpec, actions: &[f32]) -> Result<(), EnvError> {
 mod tests {
     use super::*;
 
-    fn spec() -> EnvSpec {
-        EnvSpec {
-            n_envs: 3,
-            agent_names: agent_names(2),
-            action_space: BoxSpace::uniform(4, -1.0, 1.0).expect("valid"),
-            policy_obs_space: BoxSpace::unbounded(5),
-            critic_obs_space: BoxSpace::unbounded(6),
-            state_space: BoxSpace::unbounded(7),
-            reward_terms: vec!["alive".into()],
+    fn agent(act: usize, policy: usize, critic: usize) -> AgentSpaces {
+        AgentSpaces {
+            action: BoxSpace::uniform(act, -1.0, 1.0).expect("valid"),
+            policy_obs: BoxSpace::unbounded(policy),
+            critic_obs: BoxSpace::unbounded(critic),
         }
+    }
+
+    fn spec() -> EnvSpec {
+        let agents = vec![agent(4, 5, 6); 2];
+        EnvSpec::new(3, agents, BoxSpace::unbounded(7), vec!["alive".into()])
+    }
+
+    #[test]
+    fn agents_of_different_widths_share_rows_of_the_widest() {
+        let mut narrow = agent(2, 5, 3);
+        narrow.action = BoxSpace::uniform(2, -0.5, 2.0).expect("valid");
+        let s = EnvSpec::new(
+            1,
+            vec![narrow, agent(3, 4, 6)],
+            BoxSpace::unbounded(1),
+            vec![],
+        );
+        assert!(!s.agents_alike());
+        assert_eq!((s.act_dim(), s.policy_dim(), s.critic_dim()), (3, 5, 6));
+        assert_eq!(s.agent_names, ["humanoid_0", "humanoid_1"]);
+        // A row's bounds hold every agent's padded row.
+        assert_eq!(s.action_space.low(), [-1.0, -1.0, -1.0]);
+        assert_eq!(s.action_space.high(), [2.0, 2.0, 1.0]);
+        assert_eq!(s.agent_row(0).action.high(), [2.0, 2.0, 0.0]);
+        // Each agent is clipped into its own space; the narrow agent's padding becomes 0.
+        let mut a = [9.0, -9.0, 9.0, 9.0, -9.0, 9.0];
+        s.clip_actions(&mut a);
+        assert_eq!(a, [2.0, -0.5, 0.0, 1.0, -1.0, 1.0]);
+        assert_eq!(StepOutput::new(&s).policy_obs.len(), 2 * 5);
     }
 
     #[test]

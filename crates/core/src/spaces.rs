@@ -101,6 +101,23 @@ impl BoxSpace {
         self.low.len()
     }
 
+    /// This 1-D box widened to `width` elements: the added elements are pinned to `[0, 0]`
+    /// (the padding of an agent's row in an env whose agents have different widths).
+    pub fn padded(&self, width: usize) -> BoxSpace {
+        let pad = width.saturating_sub(self.flat_dim());
+        let grow = |v: &[f32]| {
+            v.iter()
+                .copied()
+                .chain(std::iter::repeat_n(0.0, pad))
+                .collect()
+        };
+        BoxSpace {
+            low: grow(&self.low),
+            high: grow(&self.high),
+            shape: vec![self.flat_dim() + pad],
+        }
+    }
+
     /// Whether `x` (flat) lies inside the box.
     pub fn contains(&self, x: &[f32]) -> bool {
         x.len() == self.flat_dim()
@@ -124,6 +141,18 @@ impl BoxSpace {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn padding_pins_the_added_elements_to_zero() {
+        let b = BoxSpace::uniform(2, -1.0, 3.0).expect("valid").padded(4);
+        assert_eq!(b.low(), [-1.0, -1.0, 0.0, 0.0]);
+        assert_eq!(b.high(), [3.0, 3.0, 0.0, 0.0]);
+        assert_eq!(b.shape(), [4]);
+        let mut x = [5.0, -2.0, 0.7, -0.1];
+        b.clip_batch(&mut x);
+        assert_eq!(x, [3.0, -1.0, 0.0, 0.0]);
+        assert_eq!(BoxSpace::unbounded(3).padded(2), BoxSpace::unbounded(3));
+    }
 
     #[test]
     fn rejects_bad_lengths_and_bounds() {
