@@ -9,6 +9,10 @@ use crate::reference::BodyFrame;
 /// One agent's view of a step.
 #[derive(Clone, Copy, Debug)]
 pub struct AgentStep<'a> {
+    /// This agent's robot's body sets (agents may be different robots).
+    pub sets: &'a BodySets,
+    /// This agent's robot's joint limits and default pose.
+    pub limits: &'a JointLimits,
     /// Simulated state after the physics of this step.
     pub sim: &'a BodyFrame,
     /// Reference state the step is compared with.
@@ -46,11 +50,8 @@ pub struct JointLimits {
 #[derive(Clone, Copy, Debug)]
 pub struct StepContext<'a> {
     /// Every agent, in agent order (`humanoid_0` first); a term writes one value per entry.
+    /// Each carries its own robot's body sets and joint limits.
     pub agents: &'a [AgentStep<'a>],
-    /// Body sets.
-    pub sets: &'a BodySets,
-    /// Joint limits.
-    pub limits: &'a JointLimits,
     /// Control period (s).
     pub dt: f64,
 }

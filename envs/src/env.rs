@@ -18,8 +18,10 @@ use interplay_core::env::{
     INFO_TERM_PREFIX, StepOutput, VecMultiAgentEnv, check_actions,
 };
 use interplay_core::spaces::BoxSpace;
-use interplay_robot::{KeypointSet, Robot};
-use interplay_sim::{Backend, RobotSpawn, RobotState, Scene, SceneSpec};
+use interplay_robot::Robot;
+use interplay_sim::{
+    Actuation, ActuationTables, ArticulationSpec, Backend, RobotSpawn, RobotState, Scene, SceneSpec,
+};
 
 use crate::bodies::BodySets;
 use crate::config::{ActionOffset, ClipSelection, EnvConfig};
@@ -33,13 +35,25 @@ use crate::rewards::{ActiveTerm, RewardGroup, build_terms};
 use crate::sampling::{ClipBins, ClipOrder, sample_frame};
 use crate::terminations::{TerminationConfig, TerminationReason};
 
-/// Everything the per-env step reads and never writes.
-struct Shared {
+/// One agent's robot and everything resolved against it (agents may be different robots).
+struct AgentModel {
     robot: Robot,
     sets: BodySets,
     limits: JointLimits,
-    terms: Vec<ActiveTerm>,
     observations: PerGroup<Vec<ObsEntry>>,
+}
+
+impl AgentModel {
+    fn dof(&self) -> usize {
+        self.robot.model.dof()
+    }
+}
+
+/// Everything the per-env step reads and never writes.
+struct Shared {
+    /// One per agent.
+    agents: Vec<AgentModel>,
+    terms: Vec<ActiveTerm>,
     tracks: Vec<ReferenceTrack>,
     terminations: TerminationConfig,
     cfg: EnvConfig,
@@ -48,6 +62,10 @@ struct Shared {
     n_envs: usize,
     /// Robots per scene: the agent count of the clips.
     n_agents: usize,
+    /// The width of one agent's row of actions, `policy` and `critic` observations (the
+    /// widest agent's; narrower agents are padded with zeros). `state` is unpadded.
+    rows: PerGroup<usize>,
+    act_row: usize,
     /// Flat widths of one env's `policy` and `critic` rows (every agent) and of its state.
     widths: PerGroup<usize>,
 }
@@ -168,12 +186,12 @@ fn joint_limits(robot: &Robot) -> JointLimits {
     }
 }
 
-/// The observation groups of `cfg` resolved for a scene of `n_agents` robots with these body
-/// sets; a `state` of `null` is the critic's terms.
+/// The observation groups of `cfg` resolved for agent `agent` of a scene whose robots have
+/// the body sets `sets`; a `state` of `null` is the critic's terms.
 fn resolve_observations(
     cfg: &EnvConfig,
-    sets: &BodySets,
-    n_agents: usize,
+    agent: usize,
+    sets: &[BodySets],
 ) -> Result<PerGroup<Vec<ObsEntry>>> {
     let specs = &cfg.observations;
     PerGroup {
@@ -185,23 +203,45 @@ fn resolve_observations(
         resolve_group(
             &format!("observations.{}", group.name()),
             specs,
+            agent,
             sets,
-            n_agents,
         )
     })
 }
 
-/// The observation layout `(term, dim)` per group that an env of `cfg` on `robot` with
-/// `n_agents` robots per scene has ([`InteractionEnv::observation_layout`]), without building
-/// one (no references needed).
-pub fn observation_layout_of(cfg: &EnvConfig, robot: &Robot, n_agents: usize) -> Result<ObsLayout> {
-    let sets = BodySets::resolve(&cfg.bodies, robot)?;
-    Ok(resolve_observations(cfg, &sets, n_agents)?
-        .map(|_, g| g.iter().map(|e| (e.name, e.dim)).collect()))
+/// The observation layout `(term, dim)` per group of each agent of an env of `cfg` whose
+/// agents are `robots` (one per agent) ([`InteractionEnv::observation_layout`]), without
+/// building one (no references needed).
+pub fn observation_layouts_of(cfg: &EnvConfig, robots: &[&Robot]) -> Result<Vec<ObsLayout>> {
+    let sets = robots
+        .iter()
+        .map(|r| BodySets::resolve(&cfg.bodies, r))
+        .collect::<Result<Vec<_>>>()?;
+    (0..robots.len())
+        .map(|a| {
+            Ok(resolve_observations(cfg, a, &sets)?
+                .map(|_, g| g.iter().map(|e| (e.name, e.dim)).collect()))
+        })
+        .collect()
+}
+
+/// One robot per agent: `robots` has one for every agent, or one per agent.
+pub fn robots_per_agent(robots: &[Robot], n_agents: usize) -> Result<Vec<&Robot>> {
+    match robots.len() {
+        1 => Ok(vec![&robots[0]; n_agents]),
+        n if n == n_agents => Ok(robots.iter().collect()),
+        n => Err(EnvsError::config(
+            "robots",
+            format!(
+                "{n} robots for clips of {n_agents} agents: give one robot for every agent, \
+                 or one per agent"
+            ),
+        )),
+    }
 }
 
 /// The agent count every selected clip shares (a scene has one robot per agent).
-fn common_agent_count(tracks: &[ReferenceTrack]) -> Result<usize> {
+fn common_agent_count(tracks: &[ReferencePair]) -> Result<usize> {
     let Some(first) = tracks.first() else {
         return Err(EnvsError::config("clips", "selects no clip"));
     };
@@ -230,14 +270,28 @@ impl InteractionEnv {
         library: &[ReferencePair],
         n_envs: usize,
     ) -> Result<Self> {
+        Self::with_robots(cfg, std::slice::from_ref(robot), library, n_envs)
+    }
+
+    /// [`InteractionEnv::new`] with one robot per agent (`robots[a]` plays agent `a`'s
+    /// motions), or one robot for every agent.
+    pub fn with_robots(
+        cfg: &EnvConfig,
+        robots: &[Robot],
+        library: &[ReferencePair],
+        n_envs: usize,
+    ) -> Result<Self> {
         cfg.validate()?;
         if n_envs == 0 {
             return Err(EnvsError::config("n_envs", "must be >= 1"));
         }
         let dt = cfg.sim.control_dt();
-        let tracks = select_clips(&cfg.clips, library)?
+        let clips = select_clips(&cfg.clips, library)?;
+        let n_agents = common_agent_count(&clips)?;
+        let robots = robots_per_agent(robots, n_agents)?;
+        let tracks = clips
             .iter()
-            .map(|p| ReferenceTrack::build(p, robot, dt))
+            .map(|p| ReferenceTrack::build(p, &robots, dt))
             .collect::<Result<Vec<_>>>()?;
         if let Some(t) = tracks.iter().find(|t| t.len() < 2) {
             return Err(EnvsError::reference(
@@ -245,12 +299,35 @@ impl InteractionEnv {
                 "shorter than two control steps",
             ));
         }
-        let n_agents = common_agent_count(&tracks)?;
-        let sets = BodySets::resolve(&cfg.bodies, robot)?;
+        let sets = robots
+            .iter()
+            .map(|r| BodySets::resolve(&cfg.bodies, r))
+            .collect::<Result<Vec<_>>>()?;
         let terms = build_terms(cfg.rewards.iter())?;
-        let observations = resolve_observations(cfg, &sets, n_agents)?;
+        let agents = robots
+            .iter()
+            .enumerate()
+            .map(|(a, robot)| {
+                Ok(AgentModel {
+                    robot: (*robot).clone(),
+                    sets: sets[a].clone(),
+                    limits: joint_limits(robot),
+                    observations: resolve_observations(cfg, a, &sets)?,
+                })
+            })
+            .collect::<Result<Vec<_>>>()?;
         // Per agent; the global state is every agent's `state` terms.
-        let dims = observations.map(|_, g| g.iter().map(|e| e.dim).sum::<usize>());
+        let dims: Vec<PerGroup<usize>> = agents
+            .iter()
+            .map(|m| m.observations.map(|_, g| g.iter().map(|e| e.dim).sum()))
+            .collect();
+        let widest = |group: ObsGroup| dims.iter().map(|d| *d.get(group)).max().unwrap_or(0);
+        let rows = PerGroup {
+            policy: widest(ObsGroup::Policy),
+            critic: widest(ObsGroup::Critic),
+            state: widest(ObsGroup::State),
+        };
+        let state_dim: usize = dims.iter().map(|d| d.state).sum();
         let vel_term = terms
             .iter()
             .position(|t| t.name == cfg.curriculum.velocity_term);
@@ -260,29 +337,30 @@ impl InteractionEnv {
                 format!("no active reward term `{}`", cfg.curriculum.velocity_term),
             ));
         }
-        let n_joints = robot.model.dof();
-        let agent = AgentSpaces {
-            action: BoxSpace::unbounded(n_joints),
-            policy_obs: BoxSpace::unbounded(dims.policy),
-            critic_obs: BoxSpace::unbounded(dims.critic),
-        };
+        let spaces = agents
+            .iter()
+            .zip(&dims)
+            .map(|(m, d)| AgentSpaces {
+                action: BoxSpace::unbounded(m.dof()),
+                policy_obs: BoxSpace::unbounded(d.policy),
+                critic_obs: BoxSpace::unbounded(d.critic),
+            })
+            .collect();
         let spec = EnvSpec::new(
             n_envs,
-            vec![agent; n_agents],
-            BoxSpace::unbounded(n_agents * dims.state),
+            spaces,
+            BoxSpace::unbounded(state_dim),
             terms.iter().map(|t| t.name.clone()).collect(),
         );
+        let act_row = spec.act_dim();
         let bins = tracks
             .iter()
             .map(|t| ClipBins::new(t.len(), dt, cfg.reset.bin_s))
             .collect();
         let max_steps = ((cfg.episode_s / dt).round() as usize).max(1);
         let shared = Arc::new(Shared {
-            limits: joint_limits(robot),
-            robot: robot.clone(),
-            sets,
+            agents,
             terms,
-            observations,
             terminations: cfg.terminations.clone(),
             cfg: cfg.clone(),
             tracks,
@@ -290,7 +368,13 @@ impl InteractionEnv {
             dt,
             n_envs,
             n_agents,
-            widths: dims.map(|_, d| n_agents * d),
+            widths: PerGroup {
+                policy: n_agents * rows.policy,
+                critic: n_agents * rows.critic,
+                state: state_dim,
+            },
+            rows,
+            act_row,
         });
         let slots = (0..n_envs)
             .map(|e| Slot::new(e, &shared))
@@ -316,9 +400,10 @@ impl InteractionEnv {
             .collect()
     }
 
-    /// Names and per-agent dimensions of the terms of each observation group.
-    pub fn observation_layout(&self) -> ObsLayout {
-        self.shared
+    /// Names and dimensions of the terms of each observation group of agent `a` (agents
+    /// that are different robots have different layouts).
+    pub fn observation_layout(&self, a: usize) -> ObsLayout {
+        self.shared.agents[a]
             .observations
             .map(|_, g| g.iter().map(|e| (e.name, e.dim)).collect())
     }
@@ -384,9 +469,9 @@ impl InteractionEnv {
         self.shared.n_agents
     }
 
-    /// The robot every agent uses.
-    pub fn robot(&self) -> &Robot {
-        &self.shared.robot
+    /// The robot agent `a` plays.
+    pub fn robot(&self, a: usize) -> &Robot {
+        &self.shared.agents[a].robot
     }
 
     /// Current `(clip, frame)` of env `e`.
@@ -415,15 +500,13 @@ impl InteractionEnv {
         check_actions(&self.spec, actions)?;
         let probs = self.probabilities();
         let sh = self.shared.clone();
-        let (j, n) = (sh.robot.model.dof(), sh.n_agents);
+        let (row, n) = (sh.act_row, sh.n_agents);
         self.slots
             .par_iter_mut()
-            .zip(actions.par_chunks(n * j))
+            .zip(actions.par_chunks(n * row))
             .try_for_each(|(s, act)| {
                 for a in 0..n {
-                    for (d, x) in s.action[a].iter_mut().zip(&act[a * j..(a + 1) * j]) {
-                        *d = f64::from(*x);
-                    }
+                    s.set_action(a, &act[a * row..(a + 1) * row]);
                     s.apply_action(&sh, a)?;
                 }
                 let ok = s.scene.step().is_ok();
@@ -520,7 +603,7 @@ impl InteractionEnv {
 
     fn check_finite(&self, out: &StepOutput) -> std::result::Result<(), EnvError> {
         let n = self.shared.n_agents;
-        let pd = self.shared.widths.policy / n;
+        let pd = self.shared.rows.policy;
         if let Some(i) = out.rewards.iter().position(|r| !r.is_finite()) {
             return Err(EnvError::NonFinite {
                 what: "reward",
@@ -622,7 +705,7 @@ impl VecMultiAgentEnv for InteractionEnv {
         };
         let sh = self.shared.clone();
         let vel_term = self.vel_term;
-        let per_env = sh.n_agents * sh.robot.model.dof();
+        let per_env = sh.n_agents * sh.act_row;
         self.slots
             .par_iter_mut()
             .zip(actions.par_chunks(per_env))
@@ -639,30 +722,43 @@ fn backend(e: impl std::fmt::Display) -> EnvError {
 
 impl Slot {
     fn new(index: usize, sh: &Shared) -> Result<Self> {
-        let model = Arc::new(interplay_sim::ArticulationSpec::from_robot(&sh.robot)?);
-        let tables = interplay_sim::ActuationTables::from_robot(&sh.robot);
-        let act = Arc::new(interplay_sim::Actuation::from_tables(&model, &tables)?);
-        let feet = sh.robot.config.feet.clone();
         let first = &sh.tracks[0].frames;
         let n = sh.n_agents;
-        let robots = (0..n)
-            .map(|a| {
-                let f = &first[a][0];
-                RobotSpawn {
-                    model: model.clone(),
-                    actuation: act.clone(),
-                    feet: feet.clone(),
-                    initial: RobotState::at_rest(*f.root(), f.q.clone()),
-                    fixed_base: false,
+        // One model per distinct robot, shared by the agents that play it.
+        let mut models: Vec<(Arc<ArticulationSpec>, Arc<Actuation>)> = Vec::new();
+        let mut robots = Vec::with_capacity(n);
+        for (a, m) in sh.agents.iter().enumerate() {
+            let model = ArticulationSpec::from_robot(&m.robot)?;
+            let act = Actuation::from_tables(&model, &ActuationTables::from_robot(&m.robot))?;
+            let (model, act) = match models.iter().find(|(k, c)| **k == model && **c == act) {
+                Some((model, act)) => (model.clone(), act.clone()),
+                None => {
+                    models.push((Arc::new(model), Arc::new(act)));
+                    models[models.len() - 1].clone()
                 }
-            })
-            .collect();
+            };
+            let f = &first[a][0];
+            robots.push(RobotSpawn {
+                model,
+                actuation: act,
+                feet: m.robot.config.feet.clone(),
+                initial: RobotState::at_rest(*f.root(), f.q.clone()),
+                fixed_base: false,
+            });
+        }
         let scene = Scene::new(&SceneSpec {
             config: sh.cfg.sim.clone(),
             robots,
         })?;
-        let j = sh.robot.model.dof();
-        let l = sh.sets.n_links;
+        let per_agent = |f: fn(&AgentModel) -> usize| sh.agents.iter().map(f).collect::<Vec<_>>();
+        let (joints, links) = (per_agent(AgentModel::dof), per_agent(|m| m.sets.n_links));
+        let zeros = |sizes: &[usize]| sizes.iter().map(|&k| vec![0.0; k]).collect::<Vec<_>>();
+        let forces = || {
+            links
+                .iter()
+                .map(|&l| vec![Vector3::zeros(); l])
+                .collect::<Vec<_>>()
+        };
         Ok(Slot {
             index,
             scene,
@@ -671,12 +767,12 @@ impl Slot {
             clip: 0,
             frame: 0,
             steps: 0,
-            action: vec![vec![0.0; j]; n],
-            last_action: vec![vec![0.0; j]; n],
+            action: zeros(&joints),
+            last_action: zeros(&joints),
             sim: vec![BodyFrame::default(); n],
-            ground: vec![vec![Vector3::zeros(); l]; n],
-            from_robot: vec![vec![Vector3::zeros(); l]; n],
-            torques: vec![vec![0.0; j]; n],
+            ground: forces(),
+            from_robot: forces(),
+            torques: zeros(&joints),
             term_sums: vec![vec![0.0; n]; sh.terms.len()],
             returns: vec![0.0; n],
             returns_unscaled: vec![0.0; n],
@@ -695,8 +791,9 @@ impl Slot {
     }
 
     /// Reads every robot's state and the contact forces of the last step from the scene.
-    fn read_scene(&mut self, kps: &KeypointSet) -> std::result::Result<(), EnvError> {
+    fn read_scene(&mut self, sh: &Shared) -> std::result::Result<(), EnvError> {
         for a in 0..self.sim.len() {
+            let kps = &sh.agents[a].robot.resolved().keypoints;
             let links = self.scene.link_states(a).map_err(backend)?;
             let st = self.scene.robot_state(a).map_err(backend)?;
             let f = &mut self.sim[a];
@@ -742,7 +839,7 @@ impl Slot {
             ActionOffset::Default => self.scene.set_action(a, &self.action[a]),
             ActionOffset::Reference => {
                 let reference = &sh.tracks[self.clip].frames[a][self.frame].q;
-                let scale = &sh.robot.resolved().action_scale;
+                let scale = &sh.agents[a].robot.resolved().action_scale;
                 let targets: Vec<f64> = reference
                     .iter()
                     .zip(scale)
@@ -755,9 +852,19 @@ impl Slot {
         .map_err(backend)
     }
 
+    /// Agent `a`'s action from its row of the flat actions (the padding of a narrower robot
+    /// is ignored).
+    fn set_action(&mut self, a: usize, row: &[f32]) {
+        for (d, x) in self.action[a].iter_mut().zip(row) {
+            *d = f64::from(*x);
+        }
+    }
+
     fn agent_step<'a>(&'a self, sh: &'a Shared, a: usize, frame: usize) -> AgentStep<'a> {
         let track = &sh.tracks[self.clip];
         AgentStep {
+            sets: &sh.agents[a].sets,
+            limits: &sh.agents[a].limits,
             sim: &self.sim[a],
             reference: &track.frames[a][frame],
             ref_contact: &track.contact[a][frame],
@@ -810,7 +917,7 @@ impl Slot {
             self.action[a].fill(0.0);
             self.last_action[a].fill(0.0);
         }
-        self.read_scene(&sh.robot.resolved().keypoints)?;
+        self.read_scene(sh)?;
         for (ground, from_robot) in self.ground.iter_mut().zip(&mut self.from_robot) {
             ground.fill(Vector3::zeros());
             from_robot.fill(Vector3::zeros());
@@ -835,7 +942,7 @@ impl Slot {
             let st = self.agent_step(sh, a, self.frame);
             rec.push(
                 a,
-                &sh.sets.tracked,
+                &sh.agents[a].sets.tracked,
                 st.sim,
                 st.reference,
                 st.robot_force,
@@ -866,12 +973,10 @@ impl Slot {
         actions: &[f32],
         vel_term: Option<usize>,
     ) -> std::result::Result<(), EnvError> {
-        let j = sh.robot.model.dof();
+        let row = sh.act_row;
         for a in 0..sh.n_agents {
             std::mem::swap(&mut self.last_action[a], &mut self.action[a]);
-            for (d, s) in self.action[a].iter_mut().zip(&actions[a * j..(a + 1) * j]) {
-                *d = f64::from(*s);
-            }
+            self.set_action(a, &actions[a * row..(a + 1) * row]);
             self.apply_action(sh, a)?;
         }
         let tp = std::time::Instant::now();
@@ -879,11 +984,9 @@ impl Slot {
         self.timing.1 += tp.elapsed().as_secs_f64();
         let mut reasons = vec![None; sh.n_agents];
         if healthy {
-            self.read_scene(&sh.robot.resolved().keypoints)?;
+            self.read_scene(sh)?;
             for (a, r) in reasons.iter_mut().enumerate() {
-                *r = sh
-                    .terminations
-                    .check(&self.agent_step(sh, a, self.frame), &sh.sets);
+                *r = sh.terminations.check(&self.agent_step(sh, a, self.frame));
             }
         } else {
             reasons.fill(Some(TerminationReason::SimHealth));
@@ -934,8 +1037,6 @@ impl Slot {
                 (0..n).map(|a| self.agent_step(sh, a, self.frame)).collect();
             let ctx = StepContext {
                 agents: &agents,
-                sets: &sh.sets,
-                limits: &sh.limits,
                 dt: sh.dt,
             };
             for (term, v) in sh.terms.iter().zip(values.chunks_exact_mut(n)) {
@@ -1016,19 +1117,22 @@ impl Slot {
                 agents: &agents,
                 agent: a,
                 phase,
-                default_q: &sh.limits.default_q,
                 contact_threshold: sh.cfg.contact.threshold,
-                sets: &sh.sets,
             };
             for group in ObsGroup::ALL {
                 let buf = bufs.get_mut(group);
-                for e in sh.observations.get(group) {
+                let row_start = buf.len();
+                for e in sh.agents[a].observations.get(group) {
                     let start = buf.len();
                     e.term.write(&c, buf);
                     debug_assert_eq!(buf.len() - start, e.dim, "term `{}`", e.name);
                     if group == ObsGroup::Policy && e.noise > 0.0 {
                         noisy.push((start, buf.len(), e.noise));
                     }
+                }
+                // A narrower robot's row is padded to the widest agent's (the state is not).
+                if group != ObsGroup::State {
+                    buf.resize(row_start + *sh.rows.get(group), 0.0);
                 }
             }
         }

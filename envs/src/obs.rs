@@ -83,9 +83,10 @@ pub enum ObsTerm {
 /// and calling [`register_observation_term`] before the env is built (see
 /// `docs/extending.md`).
 pub trait ObservationTerm: Send + Sync + std::fmt::Debug {
-    /// Flat dimension for one agent of a scene of `n_agents` robots with these body sets (a
-    /// term that reads only its own agent ignores `n_agents`).
-    fn dim(&self, sets: &BodySets, n_agents: usize) -> usize;
+    /// Flat dimension for agent `agent` of a scene whose robots have the body sets `sets`
+    /// (one entry per agent, `sets[agent]` its own; a term that reads only its own agent
+    /// reads only that entry).
+    fn dim(&self, agent: usize, sets: &[BodySets]) -> usize;
     /// Appends exactly [`ObservationTerm::dim`] values for `c` to `out`.
     fn write(&self, c: &ObsContext<'_>, out: &mut Vec<f32>);
 }
@@ -285,18 +286,19 @@ pub fn check_group(key: &str, specs: &[ObsTermSpec]) -> Result<()> {
     registered(key, specs).map(|_| ())
 }
 
-/// Resolves a group's term list for a scene of `n_agents` robots with these body sets.
+/// Resolves a group's term list for agent `agent` of a scene whose robots have the body sets
+/// `sets` (one entry per agent).
 pub fn resolve_group(
     key: &str,
     specs: &[ObsTermSpec],
-    sets: &BodySets,
-    n_agents: usize,
+    agent: usize,
+    sets: &[BodySets],
 ) -> Result<Vec<ObsEntry>> {
     Ok(registered(key, specs)?
         .into_iter()
         .map(|(ObsRegistration { name, term }, noise)| ObsEntry {
             name,
-            dim: term.dim(sets, n_agents),
+            dim: term.dim(agent, sets),
             term,
             noise,
         })
@@ -344,12 +346,8 @@ pub struct ObsContext<'a> {
     pub agent: usize,
     /// Clip phase in [0, 1].
     pub phase: f64,
-    /// Default joint positions.
-    pub default_q: &'a [f64],
     /// Measured-contact threshold (N).
     pub contact_threshold: f64,
-    /// Body sets.
-    pub sets: &'a BodySets,
 }
 
 impl ObsContext<'_> {
@@ -365,9 +363,10 @@ impl ObsContext<'_> {
 }
 
 impl ObservationTerm for ObsTerm {
-    fn dim(&self, s: &BodySets, n_agents: usize) -> usize {
+    fn dim(&self, agent: usize, sets: &[BodySets]) -> usize {
         use ObsTerm::*;
-        let partners = n_agents.saturating_sub(1);
+        let s = &sets[agent];
+        let partners = || sets.iter().enumerate().filter(move |(a, _)| *a != agent);
         match self {
             AgentId | RefPhase => 1,
             BaseAngVel | BaseLinVel | ProjectedGravity | RefAnchorPosB => 3,
@@ -376,15 +375,15 @@ impl ObservationTerm for ObsTerm {
             BodyPosB => 3 * s.n_links,
             BodyPosH | RefBodyPosH | RefBodyRelH | RefBodyVelH => 3 * s.tracked.len(),
             ContactForceMag | ContactState | RefContactSelf => s.n_links,
-            RefContactPartner => s.n_links * partners,
+            RefContactPartner => partners().map(|(_, p)| p.n_links).sum(),
             JointPosRel | JointVel | LastAction | RefJointPos | RefJointVel => s.n_joints,
-            PartnerSummary => 6 * s.interaction.len() * partners,
+            PartnerSummary => partners().map(|(_, p)| 6 * p.interaction.len()).sum(),
         }
     }
 
     fn write(&self, c: &ObsContext<'_>, out: &mut Vec<f32>) {
         use ObsTerm::*;
-        let (me, sim, r, sets) = (&c.me, c.me.sim, c.me.reference, c.sets);
+        let (me, sim, r, sets) = (&c.me, c.me.sim, c.me.reference, c.me.sets);
         let root = sim.root();
         let hinv = heading_inv(&root.rotation);
         let anchor = &sim.link_pose[sets.anchor];
@@ -467,19 +466,23 @@ impl ObservationTerm for ObsTerm {
             ),
             RefContactSelf => mask(out, me.ref_contact),
             RefContactPartner => c.partners().for_each(|p| mask(out, p.ref_contact)),
-            JointPosRel => scalars(out, &mut sim.q.iter().zip(c.default_q).map(|(q, d)| q - d)),
+            JointPosRel => {
+                let default_q = &me.limits.default_q;
+                scalars(out, &mut sim.q.iter().zip(default_q).map(|(q, d)| q - d))
+            }
             JointVel => scalars(out, &mut sim.qd.iter().copied()),
             LastAction => scalars(out, &mut me.action.iter().copied()),
             RefJointPos => scalars(out, &mut r.q.iter().copied()),
             RefJointVel => scalars(out, &mut r.qd.iter().copied()),
             // Why one block per partner, in agent order: a fixed layout a network can read; for
             // two agents it is the paper's s_other.
+            // The partner's own interaction keypoints: the robots may differ.
             PartnerSummary => c.partners().for_each(|partner| {
                 let p = partner.sim;
-                for &k in &sets.interaction {
+                for &k in &partner.sets.interaction {
                     push3(out, hinv * (p.keypoints[k] - root.translation.vector));
                 }
-                for &k in &sets.interaction {
+                for &k in &partner.sets.interaction {
                     push3(out, hinv * p.keypoint_vel[k]);
                 }
             }),

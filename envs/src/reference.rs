@@ -98,14 +98,15 @@ impl ReferenceTrack {
 
     /// Resamples `pair` to the control period `dt` (lerp positions and joints, slerp rotations,
     /// nearest frame for contact masks) and computes link poses, keypoints and velocities.
-    pub fn build(pair: &ReferencePair, robot: &Robot, dt: f64) -> Result<Self> {
-        pair.validate(robot)?;
+    /// `robots` has one robot per agent of the pair (agents may be different robots).
+    pub fn build(pair: &ReferencePair, robots: &[&Robot], dt: f64) -> Result<Self> {
+        pair.validate(robots)?;
         let src_frames = pair.agents[0].root_pos.len();
         let duration = (src_frames - 1) as f64 / pair.fps;
         let n = (duration / dt + 1e-9).floor() as usize + 1;
         let mut frames = vec![Vec::new(); pair.n_agents()];
         let mut contact = vec![Vec::new(); pair.n_agents()];
-        for (a, motion) in pair.agents.iter().enumerate() {
+        for (a, (motion, robot)) in pair.agents.iter().zip(robots).enumerate() {
             let mut roots = Vec::with_capacity(n);
             let mut qs = Vec::with_capacity(n);
             for k in 0..n {
@@ -147,8 +148,9 @@ fn sample(motion: &RobotMotion, s: f64, dof: usize) -> (Isometry3<f64>, Vec<f64>
 }
 
 impl ReferencePair {
-    /// Checks frame counts, vector lengths and finiteness against `robot`.
-    pub fn validate(&self, robot: &Robot) -> Result<()> {
+    /// Checks the agent count, frame counts, vector lengths and finiteness against `robots`
+    /// (one per agent).
+    pub fn validate(&self, robots: &[&Robot]) -> Result<()> {
         let bad = |m: String| Err(EnvsError::reference(&self.name, m));
         if !(self.fps.is_finite() && self.fps > 0.0) {
             return bad(format!("fps must be finite and > 0, got {}", self.fps));
@@ -160,8 +162,15 @@ impl ReferencePair {
         if t < 2 {
             return bad(format!("needs at least 2 frames, got {t}"));
         }
-        let (dof, links) = (robot.model.dof(), robot.model.links.len());
-        for (a, m) in self.agents.iter().enumerate() {
+        if robots.len() != self.agents.len() {
+            return bad(format!(
+                "has {} agents, but {} robots were given",
+                self.agents.len(),
+                robots.len()
+            ));
+        }
+        for (a, (m, robot)) in self.agents.iter().zip(robots).enumerate() {
+            let (dof, links) = (robot.model.dof(), robot.model.links.len());
             let lens = [
                 ("root_pos", m.root_pos.len()),
                 ("root_rot", m.root_rot.len()),

@@ -74,9 +74,14 @@ impl ScriptOptions {
 
 /// The built-in scripted library: `reach_hands` and `stand`.
 pub fn library(robot: &Robot) -> Result<Vec<ReferencePair>> {
+    library_of(&[robot, robot])
+}
+
+/// The built-in scripted library for a pair of (possibly different) robots.
+pub fn library_of(robots: &[&Robot]) -> Result<Vec<ReferencePair>> {
     Ok(vec![
-        scripted_pair(robot, &ScriptOptions::reach_hands())?,
-        scripted_pair(robot, &ScriptOptions::stand())?,
+        scripted_scene(robots, &ScriptOptions::reach_hands())?,
+        scripted_scene(robots, &ScriptOptions::stand())?,
     ])
 }
 
@@ -100,27 +105,38 @@ fn placement(a: usize, n: usize, distance: f64) -> (f64, f64, f64) {
 /// must have `*_shoulder_pitch_joint` and `*_elbow_joint` joints and `left_hand_link` /
 /// `right_hand_link` keypoints to reach).
 pub fn scripted_pair(robot: &Robot, o: &ScriptOptions) -> Result<ReferencePair> {
-    if o.agents == 0 {
+    scripted_scene(&vec![robot; o.agents], o)
+}
+
+/// [`scripted_pair`] with one robot per agent (`robots.len()` must be `o.agents`): each robot
+/// reaches with its own arm joints and stands at its own height.
+pub fn scripted_scene(robots: &[&Robot], o: &ScriptOptions) -> Result<ReferencePair> {
+    if o.agents == 0 || robots.len() != o.agents {
         return Err(crate::error::EnvsError::reference(
             &o.name,
-            "a scripted clip needs at least one agent",
+            format!(
+                "a scripted clip needs at least one agent and one robot per agent (agents {}, \
+                 robots {})",
+                o.agents,
+                robots.len()
+            ),
         ));
     }
-    let spec = ArticulationSpec::from_robot(robot)?;
-    let default_q = robot.default_q().to_vec();
     let frames = (o.seconds * o.fps).round().max(1.0) as usize + 1;
-    let joints = |name: &str| robot.model.dof_index(name);
-    let arm: Vec<(usize, usize)> = ["left", "right"]
-        .iter()
-        .filter_map(|s| {
-            Some((
-                joints(&format!("{s}_shoulder_pitch_joint"))?,
-                joints(&format!("{s}_elbow_joint"))?,
-            ))
-        })
-        .collect();
     let mut agents = vec![RobotMotion::default(); o.agents];
-    for (a, agent) in agents.iter_mut().enumerate() {
+    for (a, (agent, robot)) in agents.iter_mut().zip(robots).enumerate() {
+        let spec = ArticulationSpec::from_robot(robot)?;
+        let default_q = robot.default_q().to_vec();
+        let joints = |name: &str| robot.model.dof_index(name);
+        let arm: Vec<(usize, usize)> = ["left", "right"]
+            .iter()
+            .filter_map(|s| {
+                Some((
+                    joints(&format!("{s}_shoulder_pitch_joint"))?,
+                    joints(&format!("{s}_elbow_joint"))?,
+                ))
+            })
+            .collect();
         let (x, y, yaw) = placement(a, o.agents, o.distance);
         let rot = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw);
         for f in 0..frames {
@@ -139,7 +155,7 @@ pub fn scripted_pair(robot: &Robot, o: &ScriptOptions) -> Result<ReferencePair> 
             agent.q.extend(q);
         }
     }
-    let contact = hand_contacts(robot, &agents)?;
+    let contact = hand_contacts(robots, &agents)?;
     for (agent, c) in agents.iter_mut().zip(contact) {
         agent.contact = c;
     }
@@ -157,32 +173,41 @@ fn reach_profile(u: f64) -> f64 {
 }
 
 /// Contact masks from hand-keypoint proximity, between every pair of agents.
-fn hand_contacts(robot: &Robot, agents: &[RobotMotion]) -> Result<Vec<Vec<Vec<bool>>>> {
-    let kps = robot.keypoints();
-    let hands: Vec<usize> = ["left_hand_link", "right_hand_link"]
+fn hand_contacts(robots: &[&Robot], agents: &[RobotMotion]) -> Result<Vec<Vec<Vec<bool>>>> {
+    // Per agent: the keypoint and link index of each hand.
+    let hands: Vec<Vec<(usize, usize)>> = robots
         .iter()
-        .filter_map(|n| kps.index(n))
+        .map(|r| {
+            let kps = r.keypoints();
+            ["left_hand_link", "right_hand_link"]
+                .iter()
+                .filter_map(|n| kps.index(n).map(|k| (k, kps.points[k].link)))
+                .collect()
+        })
         .collect();
-    let links = robot.model.links.len();
     let frames = agents.first().map_or(0, RobotMotion::frames);
-    let mut masks = vec![vec![vec![false; links]; frames]; agents.len()];
+    let mut masks: Vec<Vec<Vec<bool>>> = robots
+        .iter()
+        .map(|r| vec![vec![false; r.model.links.len()]; frames])
+        .collect();
     #[allow(clippy::needless_range_loop)] // f indexes every agent's motion and mask arrays
     for f in 0..frames {
         let mut pts = Vec::new();
-        for agent in agents {
+        for (agent, robot) in agents.iter().zip(robots) {
             let root = nalgebra::Isometry3::from_parts(
                 Translation3::from(agent.root_pos[f]),
                 agent.root_rot[f],
             );
-            pts.push(kps.positions(&robot.model.fk(&root, agent.q_at(f, robot.model.dof()))?)?);
+            let poses = robot.model.fk(&root, agent.q_at(f, robot.model.dof()))?;
+            pts.push(robot.keypoints().positions(&poses)?);
         }
         for i in 0..agents.len() {
             for j in i + 1..agents.len() {
-                for &hi in &hands {
-                    for &hj in &hands {
-                        if (pts[i][hi] - pts[j][hj]).norm() < CONTACT_DISTANCE {
-                            masks[i][f][kps.points[hi].link] = true;
-                            masks[j][f][kps.points[hj].link] = true;
+                for &(ki, li) in &hands[i] {
+                    for &(kj, lj) in &hands[j] {
+                        if (pts[i][ki] - pts[j][kj]).norm() < CONTACT_DISTANCE {
+                            masks[i][f][li] = true;
+                            masks[j][f][lj] = true;
                         }
                     }
                 }

@@ -4,7 +4,6 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::bodies::BodySets;
 use crate::context::AgentStep;
 use crate::error::{EnvsError, Result};
 use crate::math::projected_gravity;
@@ -94,7 +93,8 @@ impl TerminationConfig {
     }
 
     /// The first failed check of agent `a`, in [`TerminationReason::ALL`] order.
-    pub fn check(&self, a: &AgentStep<'_>, sets: &BodySets) -> Option<TerminationReason> {
+    pub fn check(&self, a: &AgentStep<'_>) -> Option<TerminationReason> {
+        let sets = a.sets;
         let (s, r) = (
             &a.sim.link_pose[sets.anchor],
             &a.reference.link_pose[sets.anchor],

@@ -51,7 +51,7 @@ fn bonus(function: &str, weight: f64, params: serde_json::Value) -> EnvConfig {
 struct PartnerDistance;
 
 impl ObservationTerm for PartnerDistance {
-    fn dim(&self, _sets: &BodySets, _n_agents: usize) -> usize {
+    fn dim(&self, _agent: usize, _sets: &[BodySets]) -> usize {
         1
     }
     fn write(&self, c: &ObsContext<'_>, out: &mut Vec<f32>) {
@@ -59,7 +59,7 @@ impl ObservationTerm for PartnerDistance {
             out.push(0.0);
             return;
         };
-        let keypoint = partner.sim.keypoints[c.sets.interaction[0]];
+        let keypoint = partner.sim.keypoints[partner.sets.interaction[0]];
         let root = c.me.sim.root().translation.vector;
         out.push((keypoint - root).norm() as f32);
     }
@@ -102,7 +102,7 @@ fn terms_from_outside_the_crate_are_selected_by_name() {
         (table[0].1, table[0].3),
         ("test_constant", RewardGroup::Regularization)
     );
-    let layout = env.observation_layout();
+    let layout = env.observation_layout(0);
     assert_eq!(layout.policy[0], ("test_partner_distance", 1));
 
     let spec = env.spec().clone();

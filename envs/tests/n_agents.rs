@@ -74,7 +74,7 @@ fn three_robot_scene_has_per_agent_spaces_and_partner_blocks() {
     let spec = env.spec().clone();
     assert_eq!(env.n_agents(), 3);
     assert_eq!(spec.agent_names, ["humanoid_0", "humanoid_1", "humanoid_2"]);
-    let (layout, two_layout) = (env.observation_layout(), two.observation_layout());
+    let (layout, two_layout) = (env.observation_layout(0), two.observation_layout(0));
     let sum = |g: &[(&str, usize)]| g.iter().map(|(_, d)| d).sum::<usize>();
     assert_eq!(spec.policy_dim(), sum(&layout.policy));
     assert_eq!(spec.critic_dim(), sum(&layout.critic));

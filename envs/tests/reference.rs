@@ -12,7 +12,7 @@ fn resampling_and_velocities() {
     let robot = Robot::h1();
     let pair = scripted_pair(&robot, &ScriptOptions::reach_hands()).expect("pair");
     assert_eq!(pair.agents[0].frames(), 91, "3 s at 30 fps");
-    let track = ReferenceTrack::build(&pair, &robot, 0.02).expect("track");
+    let track = ReferenceTrack::build(&pair, &[&robot; 2], 0.02).expect("track");
     assert_eq!(track.len(), 151, "3 s at 50 Hz");
     let sp = robot
         .model
@@ -73,7 +73,7 @@ fn observation_layout_sums_to_the_spaces() {
     let lib = library(&robot).expect("lib");
     let env = InteractionEnv::new(&EnvConfig::default(), &robot, &lib, 1).expect("env");
     let spec = interplay_core::env::VecMultiAgentEnv::spec(&env);
-    let layout = env.observation_layout();
+    let layout = env.observation_layout(0);
     let (p, c, s) = (layout.policy, layout.critic, layout.state);
     let sum = |g: &[(&str, usize)]| g.iter().map(|x| x.1).sum::<usize>();
     assert_eq!(sum(&p), spec.policy_dim());

@@ -89,6 +89,8 @@ impl<'a> Case<'a> {
     }
     fn agent(&self, a: usize) -> AgentStep<'_> {
         AgentStep {
+            sets: &self.fx.sets,
+            limits: &self.fx.limits,
             sim: &self.sim[a],
             reference: &self.fx.frames[a],
             ref_contact: &self.masks[a],
@@ -105,8 +107,6 @@ impl<'a> Case<'a> {
         let terms = build_terms([(&"t".to_string(), &spec)]).expect("builds");
         let ctx = StepContext {
             agents: &[self.agent(0), self.agent(1)],
-            sets: &self.fx.sets,
-            limits: &self.fx.limits,
             dt: 0.02,
         };
         let mut out = [f64::NAN; 2];
@@ -488,34 +488,34 @@ fn terminations_fire_on_their_thresholds() {
         ..Default::default()
     };
     let mut c = Case::new(&fx);
-    assert_eq!(cfg.check(&c.agent(0), &fx.sets), None);
+    assert_eq!(cfg.check(&c.agent(0)), None);
     // Robot–robot force never terminates.
     c.robot[0]
         .iter_mut()
         .for_each(|f| *f = Vector3::new(0.0, 0.0, 1000.0));
-    assert_eq!(cfg.check(&c.agent(0), &fx.sets), None);
+    assert_eq!(cfg.check(&c.agent(0)), None);
     let knee = Robot::h1()
         .model
         .link_index("left_knee_link")
         .expect("knee");
     c.ground[0][knee] = Vector3::new(0.0, 0.0, 2.0);
     assert_eq!(
-        cfg.check(&c.agent(0), &fx.sets),
+        cfg.check(&c.agent(0)),
         Some(TerminationReason::GroundContact)
     );
     // Feet on the ground are fine.
     let mut c = Case::new(&fx);
     c.ground[0][fx.sets.feet[0]] = Vector3::new(0.0, 0.0, 400.0);
-    assert_eq!(cfg.check(&c.agent(0), &fx.sets), None);
+    assert_eq!(cfg.check(&c.agent(0)), None);
     shift(&mut c.sim[0], Vector3::new(0.0, 0.0, -0.26));
     assert_eq!(
-        cfg.check(&c.agent(0), &fx.sets),
+        cfg.check(&c.agent(0)),
         Some(TerminationReason::AnchorHeight)
     );
     let mut c = Case::new(&fx);
     shift(&mut c.sim[1], Vector3::new(0.6, 0.0, 0.0));
     assert_eq!(
-        cfg.check(&c.agent(1), &fx.sets),
+        cfg.check(&c.agent(1)),
         Some(TerminationReason::BodyDistance)
     );
     let mut c = Case::new(&fx);
@@ -524,7 +524,7 @@ fn terminations_fire_on_their_thresholds() {
     c.sim[0].link_pose[a].rotation =
         UnitQuaternion::from_axis_angle(&Vector3::y_axis(), std::f64::consts::FRAC_PI_2);
     assert_eq!(
-        cfg.check(&c.agent(0), &fx.sets),
+        cfg.check(&c.agent(0)),
         Some(TerminationReason::AnchorOrientation)
     );
 }

@@ -4,7 +4,7 @@ use std::path::Path;
 
 use interplay_core::env::{AgentSpaces, EnvSpec};
 use interplay_core::spaces::BoxSpace;
-use interplay_envs::env::observation_layout_of;
+use interplay_envs::env::observation_layouts_of;
 use interplay_envs::obs::ObsLayout;
 use interplay_experiment::learner::{Learner, load_for_eval};
 use rand::{Rng, SeedableRng};
@@ -65,9 +65,9 @@ impl Policy for RandomPolicy {
 pub struct TrainedPolicy {
     learner: Box<dyn Learner>,
     name: String,
-    /// For a policy that reads only some of the env's policy terms: the columns of one
-    /// agent's observation it reads, in its own order.
-    columns: Option<Vec<usize>>,
+    /// For a policy that reads only some of the env's policy terms: per agent, the columns
+    /// of its observation row it reads, in its own order.
+    columns: Option<Vec<Vec<usize>>>,
 }
 
 impl TrainedPolicy {
@@ -88,47 +88,58 @@ impl TrainedPolicy {
     /// metrics stay as they are, and the policy ignores what it never learned to read. Its
     /// name then says how many terms it reads.
     pub fn for_protocol(path: &Path, run: &ProtocolRun, name: &str) -> Result<Self> {
-        let task_terms = run.policy_layout();
-        let Some(own) = own_layout(path, run.spec().n_agents()) else {
-            return Self::load(path, run.spec(), name);
-        };
-        if own.policy == task_terms {
-            return Self::load(path, run.spec(), name);
-        }
-        let columns = subset_columns(&task_terms, &own.policy).ok_or_else(|| {
-            let missing: Vec<&str> = own
-                .policy
-                .iter()
-                .filter(|t| !task_terms.contains(t))
-                .map(|(n, _)| *n)
-                .collect();
-            BenchmarkError::Policy {
-                policy: path.display().to_string(),
-                message: format!(
-                    "reads observation terms the task's policy group does not have: {}",
-                    missing.join(", ")
-                ),
-            }
-        })?;
-        let dim = |g: &[(&str, usize)]| g.iter().map(|(_, d)| d).sum::<usize>();
         let spec = run.spec();
-        let agent = |a: &AgentSpaces| AgentSpaces {
-            action: a.action.clone(),
-            policy_obs: BoxSpace::unbounded(dim(&own.policy)),
-            critic_obs: BoxSpace::unbounded(dim(&own.critic)),
+        let task_terms: Vec<_> = (0..spec.n_agents()).map(|a| run.policy_layout(a)).collect();
+        let Some(own) = own_layout(path, spec.n_agents()) else {
+            return Self::load(path, spec, name);
         };
+        if own.iter().zip(&task_terms).all(|(o, t)| &o.policy == t) {
+            return Self::load(path, spec, name);
+        }
+        let columns = own
+            .iter()
+            .zip(&task_terms)
+            .map(|(own, task)| {
+                subset_columns(task, &own.policy).ok_or_else(|| {
+                    let missing: Vec<&str> = own
+                        .policy
+                        .iter()
+                        .filter(|t| !task.contains(t))
+                        .map(|(n, _)| *n)
+                        .collect();
+                    BenchmarkError::Policy {
+                        policy: path.display().to_string(),
+                        message: format!(
+                            "reads observation terms the task's policy group does not have: {}",
+                            missing.join(", ")
+                        ),
+                    }
+                })
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let dim = |g: &[(&str, usize)]| g.iter().map(|(_, d)| d).sum::<usize>();
+        let agents = spec
+            .agents
+            .iter()
+            .zip(&own)
+            .map(|(a, own)| AgentSpaces {
+                action: a.action.clone(),
+                policy_obs: BoxSpace::unbounded(dim(&own.policy)),
+                critic_obs: BoxSpace::unbounded(dim(&own.critic)),
+            })
+            .collect();
         let own_spec = EnvSpec::new(
             spec.n_envs,
-            spec.agents.iter().map(agent).collect(),
-            BoxSpace::unbounded(spec.n_agents() * dim(&own.state)),
+            agents,
+            BoxSpace::unbounded(own.iter().map(|o| dim(&o.state)).sum()),
             spec.reward_terms.clone(),
         );
         Ok(Self {
             learner: load_checkpoint(path, &own_spec)?,
             name: format!(
                 "{name} (reads {} of the task's {} policy terms)",
-                own.policy.len(),
-                task_terms.len()
+                own[0].policy.len(),
+                task_terms[0].len()
             ),
             columns: Some(columns),
         })
@@ -142,10 +153,10 @@ fn load_checkpoint(path: &Path, spec: &EnvSpec) -> Result<Box<dyn Learner>> {
     })
 }
 
-/// The observation layout of the run a checkpoint belongs to (`<run>/checkpoints/<file>`,
-/// read from `<run>/config.resolved.yaml`) in a scene of the task's `n_agents` robots; `None`
-/// for a checkpoint outside a run directory.
-fn own_layout(path: &Path, n_agents: usize) -> Option<ObsLayout> {
+/// The observation layout of each agent of the run a checkpoint belongs to
+/// (`<run>/checkpoints/<file>`, read from `<run>/config.resolved.yaml`) in a scene of the
+/// task's `n_agents` robots; `None` for a checkpoint outside a run directory.
+fn own_layout(path: &Path, n_agents: usize) -> Option<Vec<ObsLayout>> {
     let run = path
         .parent()
         .and_then(Path::parent)
@@ -155,8 +166,11 @@ fn own_layout(path: &Path, n_agents: usize) -> Option<ObsLayout> {
     let layout = interplay_experiment::load_run(run, &[])
         .map_err(|e| e.to_string())
         .and_then(|exp| {
-            observation_layout_of(&exp.experiment.env, &exp.resolved.robot, n_agents)
-                .map_err(|e| e.to_string())
+            let robots = exp
+                .resolved
+                .robots_for(n_agents)
+                .map_err(|e| e.to_string())?;
+            observation_layouts_of(&exp.experiment.env, &robots).map_err(|e| e.to_string())
         });
     match layout {
         Ok(layout) => Some(layout),
@@ -196,9 +210,18 @@ impl Policy for TrainedPolicy {
         let obs = match &self.columns {
             None => policy_obs,
             Some(cols) => {
+                // Rows of the policy's own width (its widest agent's), padded with zeros.
+                let width = cols.iter().map(Vec::len).max().unwrap_or(0);
                 picked = policy_obs
                     .chunks_exact(spec.policy_dim())
-                    .flat_map(|row| cols.iter().map(|&c| row[c]))
+                    .enumerate()
+                    .flat_map(|(i, row)| {
+                        let cols = &cols[i % cols.len()];
+                        let pad = width - cols.len();
+                        cols.iter()
+                            .map(|&c| row[c])
+                            .chain(std::iter::repeat_n(0.0, pad))
+                    })
                     .collect();
                 &picked
             }

@@ -104,9 +104,9 @@ impl ProtocolRun {
         self.env.spec()
     }
 
-    /// The `(term, dim)` layout of one agent's policy observation.
-    pub fn policy_layout(&self) -> Vec<(&'static str, usize)> {
-        self.env.observation_layout().policy
+    /// The `(term, dim)` layout of agent `a`'s policy observation.
+    pub fn policy_layout(&self, a: usize) -> Vec<(&'static str, usize)> {
+        self.env.observation_layout(a).policy
     }
 
     /// The current policy observations `[1, n_agents, policy_dim]`.

@@ -339,13 +339,15 @@ impl LoadedTask {
             task: self.info.id.to_owned(),
             source,
         };
-        let robot = &test.resolved.robot;
+        let robots = &test.resolved.robots;
         let refs = interplay_experiment::data::references(&test).map_err(exp_err)?;
         let max_clip_steps = max_steps(&test, &refs);
         let cfg = protocol_env_config(&test.experiment.env);
-        let env = InteractionEnv::new(&cfg, robot, &refs, 1).map_err(|e| BenchmarkError::Env {
-            task: self.info.id.to_owned(),
-            message: e.to_string(),
+        let env = InteractionEnv::with_robots(&cfg, robots, &refs, 1).map_err(|e| {
+            BenchmarkError::Env {
+                task: self.info.id.to_owned(),
+                message: e.to_string(),
+            }
         })?;
         ProtocolRun::new(
             self.info.id,

@@ -239,7 +239,6 @@ pub fn render_clip(
     let exp = clip_experiment(clip, config)?;
     let env = build_env(&exp, 1, true)?;
     let track = env.track(0).context("no clip")?;
-    let model = &env.robot().model;
     let o = VideoOptions {
         width,
         height,
@@ -254,7 +253,7 @@ pub fn render_clip(
                     look = look.with_highlight(l, palette::CONTACT);
                 }
             }
-            scene.add_robot(model, &track.frames[a][k].link_pose, &look)?;
+            scene.add_robot(&env.robot(a).model, &track.frames[a][k].link_pose, &look)?;
         }
         Ok(scene)
     };

@@ -30,7 +30,7 @@ impl RewardTerm for AliveBonus {
 struct RootHeight;
 
 impl ObservationTerm for RootHeight {
-    fn dim(&self, _sets: &BodySets, _n_agents: usize) -> usize {
+    fn dim(&self, _agent: usize, _sets: &[BodySets]) -> usize {
         1
     }
     fn write(&self, c: &ObsContext<'_>, out: &mut Vec<f32>) {

@@ -29,12 +29,24 @@ use crate::{ExperimentError, LoadedExperiment};
 
 /// The reference pairs an experiment trains on.
 pub fn references(exp: &LoadedExperiment) -> Result<Vec<ReferencePair>, ExperimentError> {
-    let robot = &exp.resolved.robot;
     let data = &exp.experiment.data;
+    // Human clips and the scripted library are pairs: two agents.
+    let robots = exp
+        .resolved
+        .robots_for(2)
+        .map_err(|e| invalid(exp, "robots", e))?;
     if data.source == DataSource::Scripted {
-        return interplay_envs::scripted::library(robot)
+        return interplay_envs::scripted::library_of(&robots)
             .map_err(|e| invalid(exp, "data.source", e));
     }
+    let Some(robot) = exp.resolved.shared_robot() else {
+        return Err(invalid(
+            exp,
+            "robots",
+            "retargeting human clips onto two different robots is not supported yet; use \
+             data.source: scripted",
+        ));
+    };
     let clips = load_clips(exp)?;
     let body = body_model(exp)?;
     let ctx = RetargetContext::new(robot.clone(), body);
@@ -417,8 +429,12 @@ pub fn env_on(
     if eval {
         cfg = eval_config(cfg);
     }
-    InteractionEnv::new(&cfg, &exp.resolved.robot, library, n_envs)
-        .map_err(|e| invalid(exp, "env", e))
+    InteractionEnv::with_robots(&cfg, &exp.resolved.robots, library, n_envs).map_err(|e| match e {
+        interplay_envs::EnvsError::Config { key, message } if key == "robots" => {
+            invalid(exp, "robots", message)
+        }
+        e => invalid(exp, "env", e),
+    })
 }
 
 /// The evaluation variant of an env config: every episode starts at frame 0, clips go round

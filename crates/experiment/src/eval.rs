@@ -222,9 +222,9 @@ pub fn frame_scene(
             .collect(),
         _ => vec![Vec::new(); n],
     };
-    let model = env.robot().model.clone();
     let mut scene = Scene::new();
     for (a, touching) in touching.iter().enumerate() {
+        let model = env.robot(a).model.clone();
         let sim = env.sim_frame(e, a).ok_or("no simulated frame")?;
         let mut look = RobotLook::solid(palette::robot(a));
         for (l, on) in touching.iter().enumerate() {

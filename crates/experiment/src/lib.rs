@@ -23,7 +23,8 @@ pub mod train;
 pub use grid::{Cell, Grid, GridSpec, load_grid};
 pub use run::{GridOptions, Runner, run_grid};
 pub use schema::{
-    DataSection, DataSource, Experiment, LearnerSection, RetargetSection, RobotSection, RunSection,
+    DataSection, DataSource, Experiment, LearnerSection, RetargetSection, RobotEntry, RobotSection,
+    RunSection,
 };
 
 use std::path::{Path, PathBuf};
@@ -66,9 +67,9 @@ pub struct LoadedExperiment {
 /// again (each relative path against the file that set it).
 #[derive(Debug, Clone)]
 pub struct Resolved {
-    /// The robot (`robot.name`, or `robot.urdf` + `robot.config`), `robot.joints`' changes
-    /// applied.
-    pub robot: Robot,
+    /// The robots: one for every agent (`robot`: its name, or `robot.urdf` + `robot.config`,
+    /// with `robot.joints`' changes applied), or one per agent (`robots`).
+    pub robots: Vec<Robot>,
     /// `data.path`: the clips or Inter-X folder, if set.
     pub data_path: Option<PathBuf>,
     /// `data.body` as a file; `None` for the built-in body.
@@ -83,11 +84,25 @@ pub struct Resolved {
 }
 
 impl Resolved {
+    /// One robot per agent for a scene of `n_agents` (the clips decide the count).
+    pub fn robots_for(&self, n_agents: usize) -> Result<Vec<&Robot>, interplay_envs::EnvsError> {
+        interplay_envs::env::robots_per_agent(&self.robots, n_agents)
+    }
+
+    /// The robot of every agent: `None` when the agents are different robots (`robots`).
+    pub fn shared_robot(&self) -> Option<&Robot> {
+        match self.robots.as_slice() {
+            [one] => Some(one),
+            _ => None,
+        }
+    }
+
     fn of(config: &Config, e: &Experiment, anchors: &PathAnchors) -> Result<Self, ExperimentError> {
         let path = |key: &str, p: &Path| resolve_path(config, key, p, anchors);
-        let paths = PATH_KEYS
+        let paths = path_keys(e)
             .iter()
-            .filter_map(|&key| {
+            .filter_map(|key| {
+                let key = key.as_str();
                 let pointer = format!("/{}", key.replace('.', "/"));
                 let value = config.value().pointer(&pointer)?.as_str()?;
                 if key == "data.body" && value == schema::BUILTIN_BODY {
@@ -98,7 +113,7 @@ impl Resolved {
             })
             .collect();
         Ok(Self {
-            robot: load_robot(config, &e.robot, anchors)?,
+            robots: load_robots(config, e, anchors)?,
             data_path: e.data.path.as_deref().map(|p| path("data.path", p)),
             body_file: (e.data.body != schema::BUILTIN_BODY)
                 .then(|| path("data.body", Path::new(&e.data.body))),
@@ -135,6 +150,13 @@ pub fn config_from_str(text: &str, name: impl Into<PathBuf>) -> Result<Config, C
 /// Loads, types and validates an experiment file with `--set` overrides.
 pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedExperiment, ExperimentError> {
     from_config(load_config(path, overrides)?)
+}
+
+/// Every path key of `e`: [`PATH_KEYS`], and the robot files of each `robots` entry.
+fn path_keys(e: &Experiment) -> Vec<String> {
+    let own =
+        (0..e.robots.len()).flat_map(|i| ["urdf", "config"].map(|k| format!("robots.{i}.{k}")));
+    PATH_KEYS.iter().map(|k| k.to_string()).chain(own).collect()
 }
 
 /// The keys whose values are paths, each relative to the file that set it.
@@ -205,12 +227,14 @@ fn from_config_anchored(
         experiment,
         resolved,
     };
-    loaded.experiment.env.bodies = loaded
-        .experiment
-        .env
-        .bodies
-        .filled_from(&loaded.resolved.robot)
-        .map_err(|e| loaded.env_error(e))?;
+    // Agents of different robots fill their sets from their own robots when the env is built.
+    let filled = loaded
+        .resolved
+        .shared_robot()
+        .map(|robot| loaded.experiment.env.bodies.filled_from(robot));
+    if let Some(filled) = filled {
+        loaded.experiment.env.bodies = filled.map_err(|e| loaded.env_error(e))?;
+    }
     loaded.validate()?;
     Ok(loaded)
 }
@@ -358,33 +382,60 @@ fn resolve_path(config: &Config, key_path: &str, path: &Path, anchors: &PathAnch
     }
 }
 
-/// The robot a `robot` section names (built-in, or URDF + robot config files), with
-/// `robot.joints`' changes applied.
+/// The robots of `robot` (one for every agent) or of `robots` (one per agent).
+fn load_robots(
+    config: &Config,
+    e: &Experiment,
+    anchors: &PathAnchors,
+) -> Result<Vec<Robot>, ExperimentError> {
+    if e.robots.is_empty() {
+        return Ok(vec![load_robot(config, &e.robot, "robot", anchors)?]);
+    }
+    let r = &e.robot;
+    if r.urdf.is_some() || r.config.is_some() || !r.joints.is_empty() {
+        return Err(invalid_at(
+            config,
+            "robots",
+            "gives each agent's robot, so robot.urdf, robot.config and robot.joints would be \
+             ignored: move them into the entries of `robots`"
+                .into(),
+        ));
+    }
+    e.robots
+        .iter()
+        .enumerate()
+        .map(|(i, entry)| load_robot(config, &entry.section(), &format!("robots.{i}"), anchors))
+        .collect()
+}
+
+/// The robot a robot section at `key` (`robot`, `robots.1`) names (built-in, or URDF + robot
+/// config files), with its `joints` changes applied.
 fn load_robot(
     config: &Config,
     section: &RobotSection,
+    key: &str,
     anchors: &PathAnchors,
 ) -> Result<Robot, ExperimentError> {
-    let invalid = |key: &str, message: String| invalid_at(config, key, message);
+    let invalid = |sub: &str, message: String| invalid_at(config, &format!("{key}.{sub}"), message);
     let mut robot = match (&section.urdf, &section.config) {
         (None, None) => {
-            Robot::builtin(&section.name).map_err(|e| invalid("robot.name", e.to_string()))?
+            Robot::builtin(&section.name).map_err(|e| invalid("name", e.to_string()))?
         }
         (Some(urdf), Some(cfg)) => {
-            let urdf = resolve_path(config, "robot.urdf", urdf, anchors);
-            let cfg = resolve_path(config, "robot.config", cfg, anchors);
-            Robot::load(&urdf, &cfg).map_err(|e| invalid("robot.urdf", e.to_string()))?
+            let urdf = resolve_path(config, &format!("{key}.urdf"), urdf, anchors);
+            let cfg = resolve_path(config, &format!("{key}.config"), cfg, anchors);
+            Robot::load(&urdf, &cfg).map_err(|e| invalid("urdf", e.to_string()))?
         }
         (Some(_), None) => {
             return Err(invalid(
-                "robot.urdf",
-                "robot.urdf needs robot.config too".into(),
+                "urdf",
+                format!("{key}.urdf needs {key}.config too"),
             ));
         }
         (None, Some(_)) => {
             return Err(invalid(
-                "robot.config",
-                "robot.config needs robot.urdf too".into(),
+                "config",
+                format!("{key}.config needs {key}.urdf too"),
             ));
         }
     };
@@ -394,7 +445,7 @@ fn load_robot(
                 interplay_robot::RobotError::ConfigInvalid { message, .. } => message,
                 other => other.to_string(),
             };
-            invalid(&format!("robot.joints.{name}"), message)
+            invalid(&format!("joints.{name}"), message)
         })?;
     }
     Ok(robot)

@@ -16,9 +16,13 @@ pub struct Experiment {
     /// Free text shown in reports.
     #[serde(default)]
     pub description: String,
-    /// The robot both agents use.
+    /// The robot every agent uses (unless `robots` is given).
     #[serde(default)]
     pub robot: RobotSection,
+    /// One robot per agent, in agent order (`robots: [h1, g1]`: a mixed pair); each entry is
+    /// a built-in name or a robot section. Empty (the default): every agent is `robot`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub robots: Vec<RobotEntry>,
     /// Where the reference motions come from.
     #[serde(default)]
     pub data: DataSection,
@@ -80,6 +84,29 @@ impl LearnerSection {
 
 fn default_learner() -> String {
     "ppo".into()
+}
+
+/// One agent's robot in `robots`: a built-in name (`g1`) or a whole robot section.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum RobotEntry {
+    /// A built-in robot.
+    Name(String),
+    /// A robot section (`{name: g1, joints: ...}` or `{urdf: ..., config: ...}`).
+    Section(RobotSection),
+}
+
+impl RobotEntry {
+    /// The entry as a robot section.
+    pub fn section(&self) -> RobotSection {
+        match self {
+            RobotEntry::Name(name) => RobotSection {
+                name: name.clone(),
+                ..RobotSection::default()
+            },
+            RobotEntry::Section(s) => s.clone(),
+        }
+    }
 }
 
 /// Which robot model to use.

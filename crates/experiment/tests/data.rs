@@ -46,7 +46,7 @@ fn library_clips_retarget_into_reference_pairs_and_the_cache_is_reused() {
         "data:\n  clips: [handshake_00, hug_01]\nretarget:\n  method: phc\n  cache_dir: cache\n",
     );
     let exp = load(&f, &[]).unwrap();
-    let robot = &exp.resolved.robot;
+    let robot = &exp.resolved.robots[0];
     let pairs = references(&exp).unwrap();
     assert_eq!(pairs.len(), 2);
     assert_eq!(pairs[0].name, "handshake_00");

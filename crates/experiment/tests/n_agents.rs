@@ -37,7 +37,7 @@ fn three_robot_library(exp: &LoadedExperiment) -> Vec<ReferencePair> {
         agents: 3,
         ..ScriptOptions::reach_hands()
     };
-    vec![scripted_pair(&exp.resolved.robot, &options).expect("three-robot clip")]
+    vec![scripted_pair(&exp.resolved.robots[0], &options).expect("three-robot clip")]
 }
 
 #[test]
@@ -49,7 +49,7 @@ fn ppo_trains_on_a_three_robot_scene() {
         let mut env = env_on(&exp, &lib, n_envs, false).expect("env");
         let spec = env.spec().clone();
         assert_eq!(spec.n_agents(), 3);
-        let layout = env.observation_layout();
+        let layout = env.observation_layout(0);
         let per_agent_state: usize = layout.state.iter().map(|(_, d)| d).sum();
         assert_eq!(spec.state_dim(), 3 * per_agent_state);
 

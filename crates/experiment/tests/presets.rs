@@ -23,7 +23,7 @@ fn base_yaml_is_exactly_the_rust_defaults() {
     assert_eq!(exp.data, DataSection::default());
     // The keypoint sets base.yaml leaves null are the robot's, filled in at load.
     let mut env = interplay_envs::EnvConfig::default();
-    env.bodies = env.bodies.filled_from(&loaded.resolved.robot).unwrap();
+    env.bodies = env.bodies.filled_from(&loaded.resolved.robots[0]).unwrap();
     assert!(env.bodies.tracked.as_ref().is_some_and(|t| t.len() == 23));
     assert_eq!(exp.env, env);
     assert_eq!(
@@ -68,7 +68,7 @@ fn every_preset_loads_and_builds_its_env() {
     for f in files {
         let exp = load(&f, &[]).unwrap_or_else(|e| panic!("{}: {e}", f.display()));
         exp.experiment.env.validate().unwrap();
-        let robot = &exp.resolved.robot;
+        let robot = &exp.resolved.robots[0];
         // The env checks observation terms, reward terms and body sets against the robot;
         // scripted references keep this cheap (the data section is checked by its own tests).
         let refs = interplay_envs::scripted::library(robot).unwrap();
@@ -83,7 +83,7 @@ fn every_preset_loads_and_builds_its_env() {
 fn the_env_keypoint_sets_are_the_robots_unless_one_is_given() {
     let file = experiments().join("robots/g1-handshake.yaml");
     let g1 = load(&file, &[]).unwrap();
-    let robot = &g1.resolved.robot;
+    let robot = &g1.resolved.robots[0];
     let sets = robot.config.body_sets.clone().unwrap();
     let bodies = &g1.experiment.env.bodies;
     assert_eq!(bodies.tracked.as_ref(), Some(&sets.tracked));
@@ -232,7 +232,7 @@ fn robot_joints_change_gains_and_name_the_key_and_line_when_wrong() {
         "name: gains\nrobot:\n  joints:\n    left_ankle_joint: {kp: 40.0, kd: 2.0}\n    right_knee_joint: {default_pos: 0.3}\n",
     )
     .unwrap();
-    let robot = load(&file, &[]).unwrap().resolved.robot;
+    let robot = load(&file, &[]).unwrap().resolved.robots[0].clone();
     let h1 = interplay_robot::Robot::h1();
     let ankle = &robot.config.joints["left_ankle_joint"];
     assert_eq!((ankle.kp, ankle.kd), (40.0, 2.0));

@@ -3,7 +3,6 @@
 
 use interplay_envs::InteractionEnv;
 use interplay_render::{Camera, Frame, RenderOptions, Renderer, RobotLook, Scene, palette};
-use interplay_robot::RobotModel;
 
 /// Camera azimuth (degrees; -90 looks from -y with robot 0 on the left), elevation and
 /// vertical field of view, as in the CLI's still image.
@@ -14,7 +13,6 @@ const FOV_Y: f64 = 40.0;
 /// Renders env `e` of `env` at `width × height`.
 pub fn render_scene(
     env: &InteractionEnv,
-    model: &RobotModel,
     e: usize,
     width: u32,
     height: u32,
@@ -26,7 +24,7 @@ pub fn render_scene(
             .ok_or_else(|| format!("render: no env {e} (n_envs = {})", env_count(env)))?;
         scene
             .add_robot(
-                model,
+                &env.robot(a).model,
                 &frame.link_pose,
                 &RobotLook::solid(palette::robot(a)),
             )

@@ -11,7 +11,6 @@ use interplay_core::spaces::BoxSpace;
 use interplay_envs::InteractionEnv;
 use interplay_envs::obs::{ObsGroup, ObsLayout};
 use interplay_experiment::LoadedExperiment;
-use interplay_robot::RobotModel;
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -55,9 +54,8 @@ impl Inner {
 pub struct VecEnv {
     inner: Mutex<Inner>,
     exp: LoadedExperiment,
-    model: RobotModel,
-    /// The term layout of each observation group.
-    layout: ObsLayout,
+    /// The term layout of each observation group, per agent.
+    layouts: Vec<ObsLayout>,
     control_dt: f64,
     max_episode_steps: usize,
 }
@@ -71,17 +69,18 @@ impl VecEnv {
     fn build(py: Python<'_>, exp: LoadedExperiment, n_envs: usize, eval: bool) -> PyResult<Self> {
         // Never rayon's global pool: a forked child could not use it (see `Inner::pool`).
         let pool = new_pool()?;
-        let (env, model) = py
+        let env = py
             .detach(|| {
                 pool.install(|| -> Result<_, String> {
-                    let env = interplay_experiment::data::build_env(&exp, n_envs, eval)
-                        .map_err(|e| e.to_string())?;
-                    Ok((env, exp.resolved.robot.model.clone()))
+                    interplay_experiment::data::build_env(&exp, n_envs, eval)
+                        .map_err(|e| e.to_string())
                 })
             })
             .map_err(errors::config)?;
         let out = StepOutput::new(env.spec());
-        let layout = env.observation_layout();
+        let layouts = (0..env.n_agents())
+            .map(|a| env.observation_layout(a))
+            .collect();
         let control_dt = exp.experiment.env.sim.control_dt();
         let max_episode_steps =
             ((exp.experiment.env.episode_s / control_dt).round() as usize).max(1);
@@ -92,8 +91,7 @@ impl VecEnv {
                 pool: (std::process::id(), pool),
             }),
             exp,
-            model,
-            layout,
+            layouts,
             control_dt,
             max_episode_steps,
         })
@@ -185,22 +183,59 @@ impl VecEnv {
         self.inner().env.spec().agent_names.clone()
     }
 
-    /// Action dimension per agent (one PD target offset per joint).
+    /// Action width of an agent's row (one PD target offset per joint; the widest agent's
+    /// when the agents are different robots, see `act_dims`).
     #[getter]
     fn act_dim(&mut self) -> usize {
         self.inner().env.spec().act_dim()
     }
 
-    /// Policy observation dimension per agent.
+    /// Policy observation width of an agent's row (the widest agent's).
     #[getter]
     fn policy_dim(&mut self) -> usize {
         self.inner().env.spec().policy_dim()
     }
 
-    /// Critic observation dimension per agent.
+    /// Critic observation width of an agent's row (the widest agent's).
     #[getter]
     fn critic_dim(&mut self) -> usize {
         self.inner().env.spec().critic_dim()
+    }
+
+    /// Each agent's own action dimension: its values are the first ones of its row.
+    #[getter]
+    fn act_dims(&mut self) -> Vec<usize> {
+        let spec = self.inner().env.spec();
+        spec.agents.iter().map(|a| a.action.flat_dim()).collect()
+    }
+
+    /// Each agent's own policy observation dimension.
+    #[getter]
+    fn policy_dims(&mut self) -> Vec<usize> {
+        let spec = self.inner().env.spec();
+        spec.agents
+            .iter()
+            .map(|a| a.policy_obs.flat_dim())
+            .collect()
+    }
+
+    /// Each agent's own critic observation dimension.
+    #[getter]
+    fn critic_dims(&mut self) -> Vec<usize> {
+        let spec = self.inner().env.spec();
+        spec.agents
+            .iter()
+            .map(|a| a.critic_obs.flat_dim())
+            .collect()
+    }
+
+    /// Each agent's robot (`h1`, `g1`, ...).
+    #[getter]
+    fn robots(&mut self) -> Vec<String> {
+        let env = &self.inner().env;
+        (0..env.n_agents())
+            .map(|a| env.robot(a).config.name.clone())
+            .collect()
     }
 
     /// Global state dimension per scene.
@@ -255,15 +290,34 @@ impl VecEnv {
         self.exp.config.hash()
     }
 
-    /// `(low, high)` float32 bounds of a space: `action`, `policy`, `critic` or `state`.
-    fn bounds<'py>(&mut self, py: Python<'py>, space: &str) -> PyResult<Bounds<'py>> {
+    /// `(low, high)` float32 bounds of a space: `action`, `policy`, `critic` or `state`;
+    /// with `agent`, that agent's own space (its dims only), else a row's.
+    #[pyo3(signature = (space, agent = None))]
+    fn bounds<'py>(
+        &mut self,
+        py: Python<'py>,
+        space: &str,
+        agent: Option<usize>,
+    ) -> PyResult<Bounds<'py>> {
         let spec = self.inner().env.spec();
-        let b: &BoxSpace = match space {
-            "action" => &spec.action_space,
-            "policy" => &spec.policy_obs_space,
-            "critic" => &spec.critic_obs_space,
-            "state" => &spec.state_space,
-            other => {
+        let own = match agent {
+            Some(a) => Some(spec.agents.get(a).ok_or_else(|| {
+                pyo3::exceptions::PyIndexError::new_err(format!(
+                    "agent {a}: the env has {} agents",
+                    spec.n_agents()
+                ))
+            })?),
+            None => None,
+        };
+        let b: &BoxSpace = match (space, own) {
+            ("action", None) => &spec.action_space,
+            ("policy", None) => &spec.policy_obs_space,
+            ("critic", None) => &spec.critic_obs_space,
+            ("action", Some(a)) => &a.action,
+            ("policy", Some(a)) => &a.policy_obs,
+            ("critic", Some(a)) => &a.critic_obs,
+            ("state", _) => &spec.state_space,
+            (other, _) => {
                 return Err(pyo3::exceptions::PyValueError::new_err(format!(
                     "unknown space `{other}`: expected action, policy, critic or state"
                 )));
@@ -275,12 +329,23 @@ impl VecEnv {
         ))
     }
 
-    /// `{"policy": [(term, dim), ...], "critic": [...], "state": [...]}`; the global state is
-    /// the `state` terms of agent 0 followed by those of agent 1.
-    fn observation_layout<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    /// `{"policy": [(term, dim), ...], "critic": [...], "state": [...]}` of `agent`; the
+    /// global state is the `state` terms of agent 0 followed by those of agent 1, ...
+    #[pyo3(signature = (agent = 0))]
+    fn observation_layout<'py>(
+        &self,
+        py: Python<'py>,
+        agent: usize,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let layout = self.layouts.get(agent).ok_or_else(|| {
+            pyo3::exceptions::PyIndexError::new_err(format!(
+                "agent {agent}: the env has {} agents",
+                self.layouts.len()
+            ))
+        })?;
         let d = PyDict::new(py);
         for group in ObsGroup::ALL {
-            let terms = self.layout.get(group).iter().map(|(n, k)| (*n, *k));
+            let terms = layout.get(group).iter().map(|(n, k)| (*n, *k));
             d.set_item(group.name(), PyList::new(py, terms)?)?;
         }
         Ok(d)
@@ -332,10 +397,9 @@ impl VecEnv {
         width: u32,
         height: u32,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let model = &self.model;
         let inner = self.inner.get_mut().unwrap_or_else(|p| p.into_inner());
         let frame = py
-            .detach(|| crate::render::render_scene(&inner.env, model, env, width, height))
+            .detach(|| crate::render::render_scene(&inner.env, env, width, height))
             .map_err(errors::render)?;
         let shape = [frame.height as usize, frame.width as usize, 3];
         Ok(PyArray1::from_vec(py, frame.rgb).reshape(shape)?.into_any())

@@ -76,7 +76,7 @@ impl RewardTerm for ContactExpected {
     fn compute(&self, ctx: &StepContext<'_>, out: &mut [f64]) {
         let mut total = 0.0;
         for a in ctx.agents {
-            for &b in ctx.sets.non_foot.iter().filter(|&&b| a.ref_contact[b]) {
+            for &b in a.sets.non_foot.iter().filter(|&&b| a.ref_contact[b]) {
                 total += expected_contact_reward(
                     self.source.magnitude(a, b),
                     self.f_min,
@@ -124,7 +124,7 @@ impl RewardTerm for ContactUnexpected {
     fn compute(&self, ctx: &StepContext<'_>, out: &mut [f64]) {
         let mut total = 0.0;
         for a in ctx.agents {
-            for &b in ctx.sets.non_foot.iter().filter(|&&b| !a.ref_contact[b]) {
+            for &b in a.sets.non_foot.iter().filter(|&&b| !a.ref_contact[b]) {
                 total +=
                     unexpected_contact_penalty(self.source.magnitude(a, b), self.tau, self.kappa);
             }

@@ -5,7 +5,7 @@ use nalgebra::Vector3;
 use serde::Deserialize;
 
 use super::{ParamError, RewardTerm, positive};
-use crate::context::StepContext;
+use crate::context::{AgentStep, StepContext};
 
 /// `r_int = exp(−σ_int Σ_{u,v} w(u,v) E(u,v))` over the cross-agent pairs of interaction
 /// keypoints, with softmax weights `w ∝ exp(−‖Δref‖/σ_iw)` and the symmetric relative
@@ -123,14 +123,23 @@ fn softmax_reward<'a>(pairs: impl Iterator<Item = &'a (f64, f64)> + Clone, p: &I
 
 impl RewardTerm for Interaction {
     fn compute(&self, ctx: &StepContext<'_>, out: &mut [f64]) {
-        let idx = &ctx.sets.interaction;
-        let pick = |pts: &[Vector3<f64>]| idx.iter().map(|&i| pts[i]).collect::<Vec<_>>();
-        let sim: Vec<Vec<Vector3<f64>>> =
-            ctx.agents.iter().map(|a| pick(&a.sim.keypoints)).collect();
+        // Each agent's own interaction keypoints (the robots may differ).
+        let pick = |a: &AgentStep<'_>, pts: &[Vector3<f64>]| {
+            a.sets
+                .interaction
+                .iter()
+                .map(|&i| pts[i])
+                .collect::<Vec<_>>()
+        };
+        let sim: Vec<Vec<Vector3<f64>>> = ctx
+            .agents
+            .iter()
+            .map(|a| pick(a, &a.sim.keypoints))
+            .collect();
         let reference: Vec<Vec<Vector3<f64>>> = ctx
             .agents
             .iter()
-            .map(|a| pick(&a.reference.keypoints))
+            .map(|a| pick(a, &a.reference.keypoints))
             .collect();
         let sim: Vec<&[Vector3<f64>]> = sim.iter().map(Vec::as_slice).collect();
         let reference: Vec<&[Vector3<f64>]> = reference.iter().map(Vec::as_slice).collect();

@@ -18,14 +18,11 @@ pub enum JointSubset {
     Upper,
 }
 
-fn joints<'a>(
-    ctx: &'a StepContext<'_>,
-    subset: JointSubset,
-) -> Box<dyn Iterator<Item = usize> + 'a> {
+fn joints<'a>(a: &'a AgentStep<'_>, subset: JointSubset) -> Box<dyn Iterator<Item = usize> + 'a> {
     match subset {
-        JointSubset::All => Box::new(0..ctx.sets.n_joints),
-        JointSubset::Lower => Box::new(ctx.sets.lower_joints.iter().copied()),
-        JointSubset::Upper => Box::new(ctx.sets.upper_joints.iter().copied()),
+        JointSubset::All => Box::new(0..a.sets.n_joints),
+        JointSubset::Lower => Box::new(a.sets.lower_joints.iter().copied()),
+        JointSubset::Upper => Box::new(a.sets.upper_joints.iter().copied()),
     }
 }
 
@@ -53,7 +50,7 @@ impl ActionRate {
 impl RewardTerm for ActionRate {
     fn compute(&self, ctx: &StepContext<'_>, out: &mut [f64]) {
         per_agent(ctx, out, |a| {
-            joints(ctx, self.joints)
+            joints(a, self.joints)
                 .map(|j| (a.action[j] - a.last_action[j]).powi(2))
                 .sum()
         });
@@ -77,7 +74,7 @@ impl TorquesL2 {
 impl RewardTerm for TorquesL2 {
     fn compute(&self, ctx: &StepContext<'_>, out: &mut [f64]) {
         per_agent(ctx, out, |a| {
-            joints(ctx, self.joints).map(|j| a.torques[j].powi(2)).sum()
+            joints(a, self.joints).map(|j| a.torques[j].powi(2)).sum()
         });
     }
 }
@@ -106,8 +103,8 @@ impl JointLimitsPenalty {
 
 impl RewardTerm for JointLimitsPenalty {
     fn compute(&self, ctx: &StepContext<'_>, out: &mut [f64]) {
-        let l = ctx.limits;
         per_agent(ctx, out, |a| {
+            let l = a.limits;
             a.sim
                 .q
                 .iter()
@@ -199,7 +196,7 @@ impl UndesiredContacts {
 impl RewardTerm for UndesiredContacts {
     fn compute(&self, ctx: &StepContext<'_>, out: &mut [f64]) {
         per_agent(ctx, out, |a| {
-            ctx.sets
+            a.sets
                 .non_foot
                 .iter()
                 .filter(|&&l| self.source.magnitude(a, l) > self.threshold)

@@ -64,8 +64,8 @@ impl Quantity {
     }
 
     /// The error of one agent.
-    pub fn error(self, ctx: &StepContext<'_>, a: &AgentStep<'_>) -> f64 {
-        let (s, r, sets) = (a.sim, a.reference, ctx.sets);
+    pub fn error(self, a: &AgentStep<'_>) -> f64 {
+        let (s, r, sets) = (a.sim, a.reference, a.sets);
         let comp_sq = |x: &[Vector3<f64>], y: &[Vector3<f64>], idx: &[usize]| {
             mean(idx.iter().map(|&i| (x[i] - y[i]).norm_squared() / 3.0))
         };
@@ -192,7 +192,7 @@ impl TrackingTerm {
 impl RewardTerm for TrackingTerm {
     fn compute(&self, ctx: &StepContext<'_>, out: &mut [f64]) {
         for (o, a) in out.iter_mut().zip(ctx.agents) {
-            *o = (-self.quantity.error(ctx, a) / self.divisor).exp();
+            *o = (-self.quantity.error(a) / self.divisor).exp();
         }
     }
 }
@@ -240,8 +240,8 @@ impl RewardTerm for BodyPosExtended {
                         (a.sim.keypoints[i] - a.reference.keypoints[i]).norm_squared() / 3.0
                     }))
                 };
-            *o = self.lower_weight * (-e(&ctx.sets.lower) / self.sigma_lower).exp()
-                + self.upper_weight * (-e(&ctx.sets.upper) / self.sigma_upper).exp();
+            *o = self.lower_weight * (-e(&a.sets.lower) / self.sigma_lower).exp()
+                + self.upper_weight * (-e(&a.sets.upper) / self.sigma_upper).exp();
         }
     }
 }
