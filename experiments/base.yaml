@@ -25,6 +25,12 @@ robot:
   # Per-joint changes of the robot config's default position and PD gains, by joint name:
   # `left_ankle_joint: {kp: 40.0, kd: 2.0}`; keys not given keep the robot's values.
   joints: {}
+# One robot per agent instead, in agent order: `robots: [h1, g1]` is a mixed pair (person 0
+# of every clip becomes the H1, person 1 the G1). Each entry is a built-in name or a whole
+# robot section (`{name: h1, joints: {...}}`, `{urdf: ..., config: ...}`); with `robots`
+# set, `robot.urdf`, `robot.config` and `robot.joints` are errors (they would be ignored).
+# Not set here: every agent is `robot`. See docs/robots.md.
+# robots: [h1, g1]
 
 # Where the reference motions come from.
 data:

@@ -161,3 +161,29 @@ def test_a_g1_pair_from_its_preset():
         assert env.observation_space(agent).contains(obs[agent])
     parallel_api_test(env, num_cycles=10)
     env.close()
+
+
+#: A mixed pair on the scripted clips: person 0 an H1 (19 joints), person 1 a G1 (29).
+MIXED = {**SHORT, "robot.joints": None, "robots": ["h1", "g1"]}
+
+
+def test_a_mixed_pair_gives_each_agent_its_robots_spaces():
+    env = interplay.parallel_env("scripted", overrides=MIXED)
+    vec = env.vec_env
+    assert vec.robots == ["h1", "g1"]
+    assert vec.act_dims == [19, 29] and vec.act_dim == 29
+    assert env.action_space("humanoid_0").shape == (19,)
+    assert env.action_space("humanoid_1").shape == (29,)
+    dims = [env.observation_space(a).shape[0] for a in env.possible_agents]
+    assert dims == vec.policy_dims and dims[0] < dims[1]
+    joints = [dict(vec.observation_layout(i)["policy"])["joint_pos_rel"] for i in range(2)]
+    assert joints == [19, 29]
+    obs, _ = env.reset(seed=3)
+    for agent in env.possible_agents:
+        assert env.observation_space(agent).contains(obs[agent]), agent
+    # Each agent acts with its own action size; the H1 sees no padding.
+    actions = {a: np.zeros(env.action_space(a).shape, np.float32) for a in env.agents}
+    obs, rewards, terms, truncs, _ = env.step(actions)
+    assert all(np.isfinite(r) for r in rewards.values())
+    assert [o.shape[0] for o in obs.values()] == dims
+    parallel_api_test(interplay.parallel_env("scripted", overrides=MIXED), num_cycles=20)

@@ -25,7 +25,9 @@ def _box(low: np.ndarray, high: np.ndarray) -> gymnasium.spaces.Box:
 
 
 class InteractionTrackEnv(ParallelEnv):
-    """Two H1 robots tracking a two-person interaction (one scene of :class:`interplay.VecEnv`).
+    """Two robots tracking a two-person interaction (one scene of :class:`interplay.VecEnv`):
+    two H1s by default, or a mixed pair (``robots: [h1, g1]``), whose agents then have spaces
+    of different sizes.
 
     Observations are the ``policy`` group (float32, ``observation_space(agent)``, clipped to
     ``+-obs_clip``), actions one PD target offset per joint (``action_space(agent)``,
@@ -88,10 +90,13 @@ class InteractionTrackEnv(ParallelEnv):
         self.possible_agents = list(self._vec.agent_names)
         self.agents: list = []
         self.metadata = dict(type(self).metadata, render_fps=round(1.0 / self._vec.control_dt))
-        self._obs_spaces = {a: _box(*self._vec.bounds("policy")) for a in self.possible_agents}
-        self._act_spaces = {a: _box(*self._vec.bounds("action")) for a in self.possible_agents}
-        self.state_space = _box(*self._vec.bounds("state"))
         self._index = {a: i for i, a in enumerate(self.possible_agents)}
+        # Each agent's own spaces: a mixed pair's robots have different joint counts.
+        self._obs_spaces = {a: _box(*self._vec.bounds("policy", i)) for a, i in self._index.items()}
+        self._act_spaces = {a: _box(*self._vec.bounds("action", i)) for a, i in self._index.items()}
+        self._obs_dims = list(self._vec.policy_dims)
+        self._act_dims = list(self._vec.act_dims)
+        self.state_space = _box(*self._vec.bounds("state"))
         self._actions = np.zeros((1, len(self.possible_agents), self._vec.act_dim), dtype=np.float32)
         self._state = np.zeros(self._vec.state_dim, dtype=np.float32)
         self._steps = 0
@@ -135,8 +140,12 @@ class InteractionTrackEnv(ParallelEnv):
         self._steps = 0
         self.agents = list(self.possible_agents)
         self._state = out["state"][0].copy()
-        obs = {a: out["policy_obs"][0, i].copy() for a, i in self._index.items()}
+        obs = {a: self._own_obs(out["policy_obs"], i) for a, i in self._index.items()}
         return obs, {a: {} for a in self.agents}
+
+    def _own_obs(self, rows: np.ndarray, i: int) -> np.ndarray:
+        """Agent ``i``'s observation: its own dims of its (padded) row."""
+        return rows[0, i, : self._obs_dims[i]].copy()
 
     def step(self, actions: Dict[str, Any]):
         if not self.agents:
@@ -144,7 +153,8 @@ class InteractionTrackEnv(ParallelEnv):
         self._actions.fill(0.0)
         for agent in self.agents:
             if agent in actions and actions[agent] is not None:
-                self._actions[0, self._index[agent]] = actions[agent]
+                i = self._index[agent]
+                self._actions[0, i, : self._act_dims[i]] = actions[agent]
         out = self._vec.step(self._actions)
         self._steps += 1
         cut = self.max_cycles is not None and self._steps >= self.max_cycles
@@ -157,7 +167,7 @@ class InteractionTrackEnv(ParallelEnv):
         obs, rewards, terms, truncs, infos = {}, {}, {}, {}, {}
         for agent in self.agents:
             i = self._index[agent]
-            obs[agent] = source[0, i].copy()
+            obs[agent] = self._own_obs(source, i)
             rewards[agent] = float(out["rewards"][0, i])
             terms[agent], truncs[agent] = term, trunc
             infos[agent] = {"fell": fell[i]} if (term or trunc) else {}

@@ -93,9 +93,15 @@ class VecEnv:
         self.n_envs: int = core.n_envs
         self.n_agents: int = core.n_agents
         self.agent_names: list = core.agent_names
+        # Row widths (the widest agent's) and each agent's own sizes: agents that are different
+        # robots (``robots: [h1, g1]``) fill the first ``act_dims[i]`` entries of their row.
         self.act_dim: int = core.act_dim
         self.policy_dim: int = core.policy_dim
         self.critic_dim: int = core.critic_dim
+        self.act_dims: list = list(core.act_dims)
+        self.policy_dims: list = list(core.policy_dims)
+        self.critic_dims: list = list(core.critic_dims)
+        self.robots: list = list(core.robots)
         self.state_dim: int = core.state_dim
         self.control_dt: float = core.control_dt
         self.max_episode_steps: int = core.max_episode_steps
@@ -124,10 +130,11 @@ class VecEnv:
         self.path = Path(state["source"])
         self._setup(core, state["eval"], state["action_clip"], state["obs_clip"])
 
-    def bounds(self, space: str):
+    def bounds(self, space: str, agent: Optional[int] = None):
         """``(low, high)`` float32 arrays of ``action`` (``+-action_clip``), ``policy``,
-        ``critic`` or ``state`` (``+-obs_clip``)."""
-        low, high = self._env.bounds(space)
+        ``critic`` or ``state`` (``+-obs_clip``): of a whole row, or with ``agent`` (an index)
+        of that agent's own space (its own dims only)."""
+        low, high = self._env.bounds(space, agent)
         clip = self.action_clip if space == "action" else self.obs_clip
         return np.clip(low, -clip, clip).astype(np.float32), np.clip(high, -clip, clip).astype(np.float32)
 
@@ -137,9 +144,10 @@ class VecEnv:
             np.clip(out[key], -c, c, out=out[key])
         return out
 
-    def observation_layout(self) -> Dict[str, list]:
-        """``{"policy": [(term, dim), ...], "critic": [...], "state": [...]}`` in order."""
-        return self._env.observation_layout()
+    def observation_layout(self, agent: int = 0) -> Dict[str, list]:
+        """``{"policy": [(term, dim), ...], "critic": [...], "state": [...]}`` of ``agent``, in
+        order (agents of different robots have different layouts)."""
+        return self._env.observation_layout(agent)
 
     def reset(self, seed: int = 0) -> Dict[str, Any]:
         """Resets every scene (scene ``e`` seeded from ``(seed, e)``)."""

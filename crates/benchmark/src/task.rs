@@ -130,6 +130,14 @@ pub const TASKS: &[TaskInfo] = &[
         frozen_hash: "fb887f2004eff8aa087f6e86f335996b5745df57b82ed40a233bcfadd40972b8",
     },
     TaskInfo {
+        id: "Handshake-H1G1-v0",
+        summary: "handshakes and high fives on a mixed pair, an H1 and a G1 (10 train / 4 test clips)",
+        yaml: include_str!("../../../experiments/tasks/Handshake-H1G1-v0.yaml"),
+        test: TestSplit::Clips(HANDSHAKE_TEST),
+        protocol: PROTOCOL,
+        frozen_hash: "1dfe895347a7b2c76f2c86fcf58d2b63790e2e742cd49118225cb5655c98736c",
+    },
+    TaskInfo {
         id: "InteractionTrack-H1-v1",
         summary: "all 8 categories on the main job's env (40 train / 16 test clips)",
         yaml: include_str!("../../../experiments/tasks/InteractionTrack-H1-v1.yaml"),

@@ -39,6 +39,7 @@ fn ids_are_unique_versioned_and_unknown_ids_are_named() {
         "Handshake-H1-v1",
         "InteractionTrack-H1-v1",
         "Handshake-G1-v0",
+        "Handshake-H1G1-v0",
     ] {
         assert!(ids.contains(want), "{want}");
     }
@@ -454,8 +455,8 @@ fn the_leaderboard_has_protocol_baselines_for_every_task_at_its_frozen_definitio
 
 /// The -v1 tasks are the README main job's env on their clips: everything the main job
 /// (`experiments/quickstart.yaml`) sets for the robot, the retargeting and the env, except its
-/// 4 s episodes of the first 120 frames of one clip. The G1 task is the same against the main
-/// job on a G1 pair (`experiments/robots/g1-handshake.yaml`).
+/// 4 s episodes of the first 120 frames of one clip. The G1 and H1 + G1 tasks are the same
+/// against the main job on a G1 pair and on a mixed pair (`experiments/robots/*.yaml`).
 #[test]
 fn the_v1_tasks_are_the_main_jobs_env_on_their_clips() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
@@ -464,6 +465,7 @@ fn the_v1_tasks_are_the_main_jobs_env_on_their_clips() {
         ("Hug-H1-v1", "quickstart.yaml"),
         ("InteractionTrack-H1-v1", "quickstart.yaml"),
         ("Handshake-G1-v0", "robots/g1-handshake.yaml"),
+        ("Handshake-H1G1-v0", "robots/h1g1-handshake.yaml"),
     ] {
         let main_job = interplay_experiment::load(&root.join("experiments").join(file), &[])
             .expect("main job loads");
@@ -471,6 +473,7 @@ fn the_v1_tasks_are_the_main_jobs_env_on_their_clips() {
         let t = task(id).expect("registered").load(&[]).expect("loads");
         let e = &t.train.experiment;
         assert_eq!(e.robot, main_job.robot, "{id}: robot");
+        assert_eq!(e.robots, main_job.robots, "{id}: robots");
         let mut retarget = e.retarget.clone();
         retarget.cache_dir = main_job.retarget.cache_dir.clone();
         assert_eq!(retarget, main_job.retarget, "{id}: retargeting");

@@ -39,17 +39,12 @@ pub fn references(exp: &LoadedExperiment) -> Result<Vec<ReferencePair>, Experime
         return interplay_envs::scripted::library_of(&robots)
             .map_err(|e| invalid(exp, "data.source", e));
     }
-    let Some(robot) = exp.resolved.shared_robot() else {
-        return Err(invalid(
-            exp,
-            "robots",
-            "retargeting human clips onto two different robots is not supported yet; use \
-             data.source: scripted",
-        ));
-    };
     let clips = load_clips(exp)?;
     let body = body_model(exp)?;
-    let ctx = RetargetContext::new(robot.clone(), body);
+    let ctx = match exp.resolved.shared_robot() {
+        Some(robot) => RetargetContext::new(robot.clone(), body),
+        None => RetargetContext::with_robots([robots[0].clone(), robots[1].clone()], body),
+    };
     let section = &exp.experiment.retarget;
     let cache = &exp.resolved.cache_dir;
     clips
@@ -293,12 +288,12 @@ pub fn retarget_clip(
     if let Some(dir) = &final_dir {
         let npz = dir.join(format!("{key}.npz"));
         if npz.exists() {
-            return read_reference(&npz, &name, &category, &ctx.robot);
+            return read_reference(&npz, &name, &category, &ctx.robots());
         }
     }
     let scratch = scratch_dir(cache);
     let result = compute(ctx, clip, method, params, &hash, &scratch).and_then(|npz| {
-        let pair = read_reference(&npz, &name, &category, &ctx.robot)?;
+        let pair = read_reference(&npz, &name, &category, &ctx.robots())?;
         if let Some(dir) = &final_dir {
             publish(&scratch, method, dir, &key)?;
         }
@@ -348,19 +343,85 @@ fn publish(scratch: &Path, method: Method, dir: &Path, key: &str) -> Result<(), 
     Ok(())
 }
 
-/// Reads a reference npz (`interplay_retarget::reference` schema) as the env's pair.
+/// Reads a reference npz (`interplay_retarget::reference` schema) as the env's pair, for
+/// `robots` (one per agent of the file, or one for every agent): one model's arrays stacked
+/// on an agent axis, or a mixed pair's arrays under `<agent>/<key>`.
 pub fn read_reference(
     path: &Path,
     name: &str,
     category: &str,
-    robot: &Robot,
+    robots: &[&Robot],
 ) -> Result<ReferencePair, ReferenceError> {
     let mut z = NpzIn::open(path)?;
-    let names: Vec<String> =
-        serde_json::from_str(&z.utf8("joint_names")?).map_err(|e| ReferenceError::JointNames {
+    let first = interplay_core::env::agent_names(1).remove(0);
+    let agents = if z.has(&format!("{first}/joint_pos")) {
+        let names = interplay_core::env::agent_names(robots.len());
+        let mut agents = Vec::new();
+        for (a, robot) in robots.iter().enumerate() {
+            let prefix = format!("{}/", names[a]);
+            agents.extend(read_agents(&mut z, path, &prefix, robot, false)?);
+        }
+        agents
+    } else {
+        let robot = robots
+            .first()
+            .copied()
+            .ok_or_else(|| ReferenceError::JointNames {
+                path: path.to_owned(),
+                message: "no robot to read the file for".into(),
+            })?;
+        let agents = read_agents(&mut z, path, "", robot, true)?;
+        if robots.len() > 1 && robots.len() != agents.len() {
+            return Err(ReferenceError::JointNames {
+                path: path.to_owned(),
+                message: format!(
+                    "the file has {} agents, {} robots",
+                    agents.len(),
+                    robots.len()
+                ),
+            });
+        }
+        // One model for every agent: each robot of the pair must have its joints.
+        if let Some(other) = robots
+            .iter()
+            .find(|r| r.model.dof_names() != robot.model.dof_names())
+        {
+            return Err(ReferenceError::JointNames {
+                path: path.to_owned(),
+                message: format!(
+                    "are one model's for every agent, but robot `{}` has other joints",
+                    other.config.name
+                ),
+            });
+        }
+        agents
+    };
+    let fps = z.f64_shaped("fps", &[Some(1)])?;
+    Ok(ReferencePair {
+        name: name.into(),
+        category: category.into(),
+        fps: fps.iter().next().copied().unwrap_or(30.0),
+        agents,
+    })
+}
+
+/// The motions under `prefix` (`""` or `humanoid_1/`) for `robot`, checked against the
+/// robot's joint names: `stacked` arrays have the agents on their first axis (a retargeted
+/// pair has two, a file may hold any number), the others hold one agent without that axis.
+fn read_agents(
+    z: &mut NpzIn,
+    path: &Path,
+    prefix: &str,
+    robot: &Robot,
+    stacked: bool,
+) -> Result<Vec<RobotMotion>, ReferenceError> {
+    let key = |k: &str| format!("{prefix}{k}");
+    let names: Vec<String> = serde_json::from_str(&z.utf8(&key("joint_names"))?).map_err(|e| {
+        ReferenceError::JointNames {
             path: path.to_owned(),
             message: e.to_string(),
-        })?;
+        }
+    })?;
     let expected = robot.model.dof_names();
     if names != expected {
         return Err(ReferenceError::JointNames {
@@ -369,13 +430,26 @@ pub fn read_reference(
         });
     }
     let (dof, links) = (expected.len(), robot.model.links.len());
-    let fps = z.f64_shaped("fps", &[Some(1)])?;
-    // The first axis is the agent: a retargeted pair has two, a file may hold any number.
-    let q = z.f64_shaped("joint_pos", &[None, None, Some(dof)])?;
-    let (n, t) = (q.shape()[0], q.shape()[1]);
-    let pos = z.f64_shaped("root_pos_w", &[Some(n), Some(t), Some(3)])?;
-    let rot = z.f64_shaped("root_quat_w", &[Some(n), Some(t), Some(4)])?;
-    let mask = z.f64_shaped("contact_mask", &[Some(n), Some(t), Some(links)])?;
+    let q_shape: &[Option<usize>] = if stacked {
+        &[None, None, Some(dof)]
+    } else {
+        &[None, Some(dof)]
+    };
+    let q = z.f64_shaped(&key("joint_pos"), q_shape)?;
+    let (n, t) = if stacked {
+        (q.shape()[0], q.shape()[1])
+    } else {
+        (1, q.shape()[0])
+    };
+    let at = |shape: &[usize]| -> Vec<Option<usize>> {
+        let lead = stacked.then_some(Some(n));
+        lead.into_iter()
+            .chain(shape.iter().map(|&d| Some(d)))
+            .collect()
+    };
+    let pos = z.f64_shaped(&key("root_pos_w"), &at(&[t, 3]))?;
+    let rot = z.f64_shaped(&key("root_quat_w"), &at(&[t, 4]))?;
+    let mask = z.f64_shaped(&key("contact_mask"), &at(&[t, links]))?;
     let q: Vec<f64> = q.iter().copied().collect();
     let pos: Vec<f64> = pos.iter().copied().collect();
     let rot: Vec<f64> = rot.iter().copied().collect();
@@ -395,12 +469,7 @@ pub fn read_reference(
             })
             .collect(),
     };
-    Ok(ReferencePair {
-        name: name.into(),
-        category: category.into(),
-        fps: fps.iter().next().copied().unwrap_or(30.0),
-        agents: (0..n).map(agent).collect(),
-    })
+    Ok((0..n).map(agent).collect())
 }
 
 fn wxyz(v: &[f64]) -> UnitQuaternion<f64> {

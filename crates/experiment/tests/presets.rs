@@ -68,10 +68,10 @@ fn every_preset_loads_and_builds_its_env() {
     for f in files {
         let exp = load(&f, &[]).unwrap_or_else(|e| panic!("{}: {e}", f.display()));
         exp.experiment.env.validate().unwrap();
-        let robot = &exp.resolved.robots[0];
-        // The env checks observation terms, reward terms and body sets against the robot;
+        let robots = exp.resolved.robots_for(2).unwrap();
+        // The env checks observation terms, reward terms and body sets against each robot;
         // scripted references keep this cheap (the data section is checked by its own tests).
-        let refs = interplay_envs::scripted::library(robot).unwrap();
+        let refs = interplay_envs::scripted::library_of(&robots).unwrap();
         let mut env_exp = exp.clone();
         env_exp.experiment.env.clips = interplay_envs::ClipSelection::All;
         interplay_experiment::data::env_on(&env_exp, &refs, 1, false)
@@ -277,4 +277,56 @@ fn robot_joints_change_gains_and_name_the_key_and_line_when_wrong() {
     )
     .unwrap();
     assert!(load(&file, &[]).is_err(), "unknown keys are errors");
+}
+
+#[test]
+fn a_mixed_pair_names_one_robot_per_agent() {
+    let file = experiments().join("robots/h1g1-handshake.yaml");
+    let exp = load(&file, &[]).unwrap();
+    let names: Vec<&str> = exp
+        .resolved
+        .robots
+        .iter()
+        .map(|r| r.config.name.as_str())
+        .collect();
+    assert_eq!(names, ["h1", "g1"]);
+    assert!(exp.resolved.shared_robot().is_none());
+    // The H1 entry's ankle gains apply to the H1 only.
+    let h1 = &exp.resolved.robots[0];
+    let ankle = h1.model.dof_index("left_ankle_joint").unwrap();
+    assert_eq!(h1.resolved().kp[ankle], 80.0);
+    // The agents' keypoint sets come from their own robots when the env is built.
+    assert_eq!(exp.experiment.env.bodies.tracked, None);
+    // One robot for two agents, or one per agent: three is an error at `robots`.
+    let err = exp.resolved.robots_for(3).err().unwrap().to_string();
+    assert!(err.contains("robots") && err.contains("2 robots"), "{err}");
+}
+
+#[test]
+fn robots_errors_name_the_entry_and_its_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("mixed.yaml");
+    let base = experiments().join("base.yaml");
+    let write = |body: &str| {
+        std::fs::write(
+            &file,
+            format!("extends: {}\nname: mixed\n{body}", base.display()),
+        )
+        .unwrap()
+    };
+    write("robots:\n  - h1\n  - name: nope\n");
+    let err = load(&file, &[]).err().unwrap().to_string();
+    assert!(
+        err.contains("mixed.yaml:5") && err.contains("robots.1.name"),
+        "{err}"
+    );
+    write("robot:\n  joints: {left_ankle_joint: {kp: 80.0}}\nrobots: [h1, g1]\n");
+    let err = load(&file, &[]).err().unwrap().to_string();
+    assert!(
+        err.contains("robots") && err.contains("robot.joints"),
+        "{err}"
+    );
+    write("robots:\n  - h1\n  - {name: g1, joints: {left_ankle_joint: {kp: 80.0}}}\n");
+    let err = load(&file, &[]).err().unwrap().to_string();
+    assert!(err.contains("robots.1.joints.left_ankle_joint"), "{err}");
 }

@@ -38,8 +38,8 @@ pub fn run(
         }
     }
     // Warm the shape-fit cache so it is not charged to the first clip.
-    ctx.shape(&params.shape_fit)?;
-    ctx.shape(&params.harmanoid.shape_fit)?;
+    ctx.shapes_fitted(&params.shape_fit)?;
+    ctx.shapes_fitted(&params.harmanoid.shape_fit)?;
     let mut rows = Vec::new();
     for &m in methods {
         let r = retargeter(m, params)?;

@@ -49,22 +49,20 @@ pub fn part_links(robot: &Robot) -> Result<Vec<usize>> {
     Ok(links.clone())
 }
 
-/// Per-frame multi-hot contact masks `[agent][frame][link]` from face-pair contacts.
+/// Per-frame multi-hot contact masks `[agent][frame][link]` from face-pair contacts; each
+/// agent's robot has its own part → link table and link count.
 pub fn contact_masks(
     contacts: &[Vec<(u32, u32)>],
     face_part: [&[u8]; 2],
-    part_link: &[usize],
-    num_links: usize,
+    part_link: [&[usize]; 2],
+    num_links: [usize; 2],
 ) -> [Vec<Vec<bool>>; 2] {
-    let mut masks = [
-        vec![vec![false; num_links]; contacts.len()],
-        vec![vec![false; num_links]; contacts.len()],
-    ];
+    let mut masks = num_links.map(|n| vec![vec![false; n]; contacts.len()]);
     for (t, pairs) in contacts.iter().enumerate() {
         for &(fa, fb) in pairs {
             for (agent, face) in [(0usize, fa), (1, fb)] {
                 if let Some(&part) = face_part[agent].get(face as usize) {
-                    masks[agent][t][part_link[part as usize]] = true;
+                    masks[agent][t][part_link[agent][part as usize]] = true;
                 }
             }
         }
@@ -296,14 +294,36 @@ mod tests {
         let masks = contact_masks(
             &[vec![(0, 0)], vec![], vec![(1, 1)]],
             [&face_a, &face_b],
-            &links,
-            model.links.len(),
+            [&links, &links],
+            [model.links.len(); 2],
         );
         let l = |n: &str| model.link_index(n).expect("link");
         assert!(masks[0][0][l("left_shoulder_yaw_link")] && masks[1][0][l("left_elbow_link")]);
         assert!(masks[0][1].iter().all(|m| !m));
         assert!(masks[0][2][l("torso_link")] && masks[1][2][l("left_hip_pitch_link")]);
         assert_eq!(masks[0][0].iter().filter(|m| **m).count(), 1);
+    }
+
+    #[test]
+    fn a_mixed_pair_maps_each_person_through_its_own_robot() {
+        let (h1, g1) = (Robot::h1(), Robot::builtin("g1").expect("G1"));
+        let (lh, lg) = (part_links(&h1).expect("H1"), part_links(&g1).expect("G1"));
+        // A face of each person's SMPL part 16 (L_Shoulder) touch.
+        let (face_a, face_b) = ([16u8], [16u8]);
+        let masks = contact_masks(
+            &[vec![(0, 0)]],
+            [&face_a, &face_b],
+            [&lh, &lg],
+            [h1.model.links.len(), g1.model.links.len()],
+        );
+        assert_eq!(masks[0][0].len(), h1.model.links.len());
+        assert_eq!(masks[1][0].len(), g1.model.links.len());
+        assert!(masks[0][0][lh[16]] && masks[1][0][lg[16]]);
+        // Both configs map L_Shoulder to their own `left_shoulder_yaw_link`, at different
+        // link indices.
+        assert_eq!(h1.model.links[lh[16]].name, "left_shoulder_yaw_link");
+        assert_eq!(g1.model.links[lg[16]].name, "left_shoulder_yaw_link");
+        assert_ne!(lh[16], lg[16]);
     }
 
     #[test]

@@ -64,30 +64,63 @@ impl Serialize for Method {
     }
 }
 
-/// Robot, body model and the shape fits shared by all clips.
-pub struct RetargetContext {
+/// One person's robot: its collision shapes and its shape fits, cached across clips.
+pub struct AgentRobot {
     /// The robot.
     pub robot: Robot,
-    /// The body model the clips are expressed in.
-    pub body: Arc<dyn BodyModel + Send + Sync>,
     /// The robot's collision shapes.
     pub shapes: CollisionSet,
-    /// The body mesh topology with face part labels.
-    pub topology: MeshTopology,
     shape_cache: Mutex<HashMap<String, FittedShape>>,
 }
 
-impl RetargetContext {
-    /// A context for `robot` and `body`.
-    pub fn new(robot: Robot, body: Arc<dyn BodyModel + Send + Sync>) -> Self {
-        let shapes = CollisionSet::of_model(&robot.model);
-        let topology = MeshTopology::of_body(body.as_ref());
+impl AgentRobot {
+    fn new(robot: Robot) -> Self {
         Self {
+            shapes: CollisionSet::of_model(&robot.model),
             robot,
-            body,
-            shapes,
-            topology,
             shape_cache: Mutex::new(HashMap::new()),
+        }
+    }
+}
+
+/// The two persons' robots, the body model and the shape fits shared by all clips.
+///
+/// Person `i` becomes `robot(i)`; both persons share one [`AgentRobot`] (and its shape fits)
+/// when they become the same robot.
+pub struct RetargetContext {
+    agents: [Arc<AgentRobot>; 2],
+    /// The body model the clips are expressed in.
+    pub body: Arc<dyn BodyModel + Send + Sync>,
+    /// The body mesh topology with face part labels.
+    pub topology: MeshTopology,
+}
+
+impl RetargetContext {
+    /// A context where both persons become `robot`.
+    pub fn new(robot: Robot, body: Arc<dyn BodyModel + Send + Sync>) -> Self {
+        let agent = Arc::new(AgentRobot::new(robot));
+        Self::of(
+            [agent.clone(), agent],
+            MeshTopology::of_body(body.as_ref()),
+            body,
+        )
+    }
+
+    /// A context where person 0 becomes `robots[0]` and person 1 `robots[1]` (a mixed pair).
+    pub fn with_robots(robots: [Robot; 2], body: Arc<dyn BodyModel + Send + Sync>) -> Self {
+        let topology = MeshTopology::of_body(body.as_ref());
+        Self::of(robots.map(|r| Arc::new(AgentRobot::new(r))), topology, body)
+    }
+
+    fn of(
+        agents: [Arc<AgentRobot>; 2],
+        topology: MeshTopology,
+        body: Arc<dyn BodyModel + Send + Sync>,
+    ) -> Self {
+        Self {
+            agents,
+            body,
+            topology,
         }
     }
 
@@ -99,40 +132,80 @@ impl RetargetContext {
         )
     }
 
-    /// The shape fit for `params` (computed once per distinct settings).
-    pub fn shape(&self, params: &ShapeFitParams) -> Result<FittedShape> {
+    /// The robot person `agent` (0 or 1) becomes.
+    pub fn robot(&self, agent: usize) -> &Robot {
+        &self.agents[agent].robot
+    }
+
+    /// Both robots, person 0's first.
+    pub fn robots(&self) -> [&Robot; 2] {
+        [self.robot(0), self.robot(1)]
+    }
+
+    /// Robot `agent`'s collision shapes.
+    pub fn shapes(&self, agent: usize) -> &CollisionSet {
+        &self.agents[agent].shapes
+    }
+
+    /// This context with each robot's collision shapes replaced by `f(shapes)` (studies of
+    /// shape choices; shape fits are computed again).
+    pub fn with_collision_shapes(self, f: impl Fn(&CollisionSet) -> CollisionSet) -> Self {
+        let remake = |a: &AgentRobot| {
+            Arc::new(AgentRobot {
+                robot: a.robot.clone(),
+                shapes: f(&a.shapes),
+                shape_cache: Mutex::new(HashMap::new()),
+            })
+        };
+        let first = remake(&self.agents[0]);
+        let second = if self.same_robot() {
+            first.clone()
+        } else {
+            remake(&self.agents[1])
+        };
+        Self::of([first, second], self.topology, self.body)
+    }
+
+    /// Whether both persons become one robot (then everything robot-specific is shared).
+    pub fn same_robot(&self) -> bool {
+        Arc::ptr_eq(&self.agents[0], &self.agents[1])
+    }
+
+    /// Robot `agent`'s shape fit for `params` (computed once per robot and settings).
+    pub fn shape(&self, agent: usize, params: &ShapeFitParams) -> Result<FittedShape> {
+        let a = &self.agents[agent];
         let key = format!("{params:?}");
-        if let Some(s) = self
-            .shape_cache
-            .lock()
-            .ok()
-            .and_then(|c| c.get(&key).cloned())
-        {
+        if let Some(s) = a.shape_cache.lock().ok().and_then(|c| c.get(&key).cloned()) {
             return Ok(s);
         }
-        let fitted = fit_shape(&self.robot, self.body.as_ref(), params)?;
-        if let Ok(mut c) = self.shape_cache.lock() {
+        let fitted = fit_shape(&a.robot, self.body.as_ref(), params)?;
+        if let Ok(mut c) = a.shape_cache.lock() {
             c.insert(key, fitted.clone());
         }
         Ok(fitted)
     }
 
-    /// The fitted keypoints (the robot ends of the SMPL correspondence pairs).
-    pub fn fit_keypoints(&self) -> KeypointSet {
+    /// Both robots' shape fits for `params`, person 0's first.
+    pub fn shapes_fitted(&self, params: &ShapeFitParams) -> Result<[FittedShape; 2]> {
+        Ok([self.shape(0, params)?, self.shape(1, params)?])
+    }
+
+    /// Robot `agent`'s fitted keypoints (the robot ends of its SMPL correspondence pairs).
+    pub fn fit_keypoints(&self, agent: usize) -> KeypointSet {
+        let robot = self.robot(agent);
         KeypointSet {
-            points: self
-                .robot
+            points: robot
                 .resolved()
                 .smpl_pairs
                 .iter()
-                .map(|&(k, _)| self.robot.keypoints().points[k].clone())
+                .map(|&(k, _)| robot.keypoints().points[k].clone())
                 .collect(),
         }
     }
 
-    /// Fit targets from a person's robot-shaped joints.
-    pub fn fit_targets(&self, t: &PersonTargets) -> FitTargets {
-        let pairs = &self.robot.resolved().smpl_pairs;
+    /// Fit targets of robot `agent` from its person's robot-shaped joints.
+    pub fn fit_targets(&self, agent: usize, t: &PersonTargets) -> FitTargets {
+        let pairs = &self.robot(agent).resolved().smpl_pairs;
         FitTargets {
             points: t
                 .joints

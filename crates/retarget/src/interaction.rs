@@ -57,18 +57,18 @@ impl Default for IcParams {
 pub struct IcTerm {
     weight: f64,
     d_min: f64,
-    /// Indices (into the fitted keypoints) of the upper-body points.
-    idx: Vec<usize>,
+    /// Indices (into each robot's fitted keypoints) of the upper-body points, robot 0's first.
+    idx: [Vec<usize>; 2],
     /// Per frame, `(u, v, Δʳ, w)` for every cross pair.
     frames: Vec<Vec<(usize, usize, V3, f64)>>,
 }
 
 impl IcTerm {
     /// Precomputes `Δʳ` and `w` from the two robots' targets (`T × K` each); `idx` are the
-    /// upper-body keypoint indices into the fitted keypoints.
+    /// upper-body keypoint indices into each robot's fitted keypoints (robot 0's first).
     pub fn new(
         params: &IcParams,
-        idx: Vec<usize>,
+        idx: [Vec<usize>; 2],
         targets_a: &[Vec<V3>],
         targets_b: &[Vec<V3>],
     ) -> Self {
@@ -76,9 +76,9 @@ impl IcTerm {
             .iter()
             .zip(targets_b)
             .map(|(a, b)| {
-                let mut pairs = Vec::with_capacity(idx.len() * idx.len());
-                for &u in &idx {
-                    for &v in &idx {
+                let mut pairs = Vec::with_capacity(idx[0].len() * idx[1].len());
+                for &u in &idx[0] {
+                    for &v in &idx[1] {
                         pairs.push((u, v, a[u] - b[v], 0.0));
                     }
                 }
@@ -104,8 +104,8 @@ impl IcTerm {
         }
     }
 
-    /// The upper-body keypoint indices.
-    pub fn indices(&self) -> &[usize] {
+    /// The upper-body keypoint indices of each robot.
+    pub fn indices(&self) -> &[Vec<usize>; 2] {
         &self.idx
     }
 
@@ -159,7 +159,12 @@ mod tests {
     #[test]
     fn pair_value_by_hand_and_zero_at_reference() {
         let params = IcParams::default();
-        let term = IcTerm::new(&params, vec![0], &[vec![V3::zeros()]], &[vec![V3::zeros()]]);
+        let term = IcTerm::new(
+            &params,
+            [vec![0], vec![0]],
+            &[vec![V3::zeros()]],
+            &[vec![V3::zeros()]],
+        );
         let dr = V3::new(0.4, 0.0, 0.0);
         let (e0, _) = term.pair(&dr, &dr);
         assert_eq!(e0, 0.0);
@@ -179,7 +184,7 @@ mod tests {
         };
         let a = vec![V3::zeros(), V3::new(1.0, 0.0, 0.0)];
         let b = vec![V3::new(0.5, 0.0, 0.0), V3::new(2.0, 0.0, 0.0)];
-        let term = IcTerm::new(&params, vec![0, 1], &[a], &[b]);
+        let term = IcTerm::new(&params, [vec![0, 1], vec![0, 1]], &[a], &[b]);
         let w: Vec<f64> = term.frames[0].iter().map(|p| p.3).collect();
         // distances: (0,0) 0.5, (0,1) 2.0, (1,0) 0.5, (1,1) 1.0
         let raw = [

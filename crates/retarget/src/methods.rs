@@ -213,16 +213,21 @@ fn timed<T>(acc: &mut f64, f: impl FnOnce() -> Result<T>) -> Result<T> {
     out
 }
 
-/// Robot-shaped targets of both persons for `shape`.
+/// Robot-shaped targets of both persons, person `i` shaped as its own robot (`shapes[i]`).
 fn person_targets(
     ctx: &RetargetContext,
-    shape: &FittedShape,
+    shapes: &[FittedShape; 2],
     clip: &TwoPersonClip,
 ) -> [PersonTargets; 2] {
     let body = ctx.body.as_ref();
     std::array::from_fn(|i| {
-        RobotShapedPerson::new(body, shape, &clip.persons[i]).targets(&clip.persons[i])
+        RobotShapedPerson::new(body, &shapes[i], &clip.persons[i]).targets(&clip.persons[i])
     })
+}
+
+/// Each robot's fit targets from its person's targets.
+fn fit_targets(ctx: &RetargetContext, targets: &[PersonTargets; 2]) -> [FitTargets; 2] {
+    std::array::from_fn(|i| ctx.fit_targets(i, &targets[i]))
 }
 
 /// ExBody direct copy.
@@ -240,13 +245,15 @@ impl Retargeter for DirectCopy {
             contacts: clip.contact_seconds,
             ..StageTimes::default()
         };
-        let shape = timed(&mut times.shape_fit, || ctx.shape(&self.params.shape_fit))?;
-        let targets = person_targets(ctx, &shape, &clip.clip);
+        let shapes = timed(&mut times.shape_fit, || {
+            ctx.shapes_fitted(&self.params.shape_fit)
+        })?;
+        let targets = person_targets(ctx, &shapes, &clip.clip);
         let motions = timed(&mut times.motion, || {
             let m = |i: usize| {
                 direct_copy(
-                    &ctx.robot,
-                    &ctx.shapes,
+                    ctx.robot(i),
+                    ctx.shapes(i),
                     ctx.body.as_ref(),
                     &clip.clip.persons[i],
                 )
@@ -256,7 +263,7 @@ impl Retargeter for DirectCopy {
         Ok(PairResult {
             method: self.method(),
             motions,
-            targets: targets.map(|t| ctx.fit_targets(&t).points),
+            targets: fit_targets(ctx, &targets).map(|t| t.points),
             root_offset: None,
             times,
         })
@@ -276,13 +283,13 @@ fn fit_independently(
     clip: &str,
 ) -> Result<[RobotMotion; 2]> {
     let [a, b] = targets;
-    let fit = |t: FitTargets| -> Result<RobotMotion> {
-        let p = FitProblem::new(&ctx.robot, ctx.fit_keypoints(), t)?;
+    let fit = |agent: usize, t: FitTargets| -> Result<RobotMotion> {
+        let p = FitProblem::new(ctx.robot(agent), ctx.fit_keypoints(agent), t)?;
         let (mut m, _) = fit_motions(std::slice::from_ref(&p), None, params, clip)?;
         m.pop()
             .ok_or_else(|| RetargetError::clip(clip, "motion fit returned nothing"))
     };
-    let (ra, rb) = rayon::join(|| fit(a), || fit(b));
+    let (ra, rb) = rayon::join(|| fit(0, a), || fit(1, b));
     Ok([ra?, rb?])
 }
 
@@ -295,8 +302,10 @@ impl Retargeter for Phc {
             contacts: clip.contact_seconds,
             ..StageTimes::default()
         };
-        let shape = timed(&mut times.shape_fit, || ctx.shape(&self.params.shape_fit))?;
-        let fit = person_targets(ctx, &shape, &clip.clip).map(|t| ctx.fit_targets(&t));
+        let shapes = timed(&mut times.shape_fit, || {
+            ctx.shapes_fitted(&self.params.shape_fit)
+        })?;
+        let fit = fit_targets(ctx, &person_targets(ctx, &shapes, &clip.clip));
         let points = [fit[0].points.clone(), fit[1].points.clone()];
         let motions = timed(&mut times.motion, || {
             fit_independently(ctx, fit, &self.params.motion_fit, &clip.clip.name)
@@ -326,25 +335,36 @@ impl Retargeter for PhcIc {
             contacts: clip.contact_seconds,
             ..StageTimes::default()
         };
-        let shape = timed(&mut times.shape_fit, || ctx.shape(&self.params.shape_fit))?;
-        let [a, b] = person_targets(ctx, &shape, &clip.clip).map(|t| ctx.fit_targets(&t));
-        let kps = ctx.fit_keypoints();
-        let idx = self
-            .params
-            .ic
-            .keypoints
-            .iter()
-            .map(|n| {
-                kps.index(n).ok_or_else(|| {
-                    RetargetError::param("ic.keypoints", format!("`{n}` is not a fitted keypoint"))
+        let shapes = timed(&mut times.shape_fit, || {
+            ctx.shapes_fitted(&self.params.shape_fit)
+        })?;
+        let [a, b] = fit_targets(ctx, &person_targets(ctx, &shapes, &clip.clip));
+        let kps = [ctx.fit_keypoints(0), ctx.fit_keypoints(1)];
+        // The same keypoint names on each robot: the robots may differ.
+        let idx = |agent: usize| {
+            self.params
+                .ic
+                .keypoints
+                .iter()
+                .map(|n| {
+                    kps[agent].index(n).ok_or_else(|| {
+                        RetargetError::param(
+                            "ic.keypoints",
+                            format!(
+                                "`{n}` is not a fitted keypoint of robot `{}`",
+                                ctx.robot(agent).config.name
+                            ),
+                        )
+                    })
                 })
-            })
-            .collect::<Result<Vec<_>>>()?;
-        let term = IcTerm::new(&self.params.ic, idx, &a.points, &b.points);
+                .collect::<Result<Vec<_>>>()
+        };
+        let term = IcTerm::new(&self.params.ic, [idx(0)?, idx(1)?], &a.points, &b.points);
         let points = [a.points.clone(), b.points.clone()];
+        let [ka, kb] = kps;
         let problems = [
-            FitProblem::new(&ctx.robot, kps.clone(), a)?,
-            FitProblem::new(&ctx.robot, kps, b)?,
+            FitProblem::new(ctx.robot(0), ka, a)?,
+            FitProblem::new(ctx.robot(1), kb, b)?,
         ];
         let (motions, _) = timed(&mut times.motion, || {
             fit_motions(
@@ -377,15 +397,15 @@ impl Harmanoid {
     /// Contact points on the robot-shaped meshes for every detected face pair.
     fn contact_points(
         ctx: &RetargetContext,
-        shape: &FittedShape,
+        shapes: &[FittedShape; 2],
         clip: &PreparedClip,
         max_pairs: usize,
     ) -> Vec<ContactPoint> {
         let body = ctx.body.as_ref();
         let c = &clip.clip;
         let people = [
-            RobotShapedPerson::new(body, shape, &c.persons[0]),
-            RobotShapedPerson::new(body, shape, &c.persons[1]),
+            RobotShapedPerson::new(body, &shapes[0], &c.persons[0]),
+            RobotShapedPerson::new(body, &shapes[1], &c.persons[1]),
         ];
         let faces = &ctx.topology.faces;
         let total: usize = clip.contacts.iter().map(Vec::len).sum();
@@ -434,10 +454,10 @@ impl Retargeter for Harmanoid {
             contacts: clip.contact_seconds,
             ..StageTimes::default()
         };
-        let shape = timed(&mut times.shape_fit, || ctx.shape(&hp.shape_fit))?;
-        let mut targets = person_targets(ctx, &shape, &clip.clip);
+        let shapes = timed(&mut times.shape_fit, || ctx.shapes_fitted(&hp.shape_fit))?;
+        let mut targets = person_targets(ctx, &shapes, &clip.clip);
         let offset = timed(&mut times.root_offset, || {
-            let pts = Self::contact_points(ctx, &shape, clip, hp.root_offset.max_pairs);
+            let pts = Self::contact_points(ctx, &shapes, clip, hp.root_offset.max_pairs);
             Ok(optimize_offset(&pts, &hp.root_offset))
         })?;
         let (off, _, _) = offset;
@@ -448,7 +468,7 @@ impl Retargeter for Harmanoid {
             joints.iter_mut().for_each(|j| *j = off.apply(j, &pivot));
             *root = rot * *root;
         }
-        let fit = targets.map(|t| ctx.fit_targets(&t));
+        let fit = fit_targets(ctx, &targets);
         let mut points = [fit[0].points.clone(), fit[1].points.clone()];
         let mut motions = timed(&mut times.motion, || {
             fit_independently(ctx, fit, &self.params.motion_fit, &clip.clip.name)

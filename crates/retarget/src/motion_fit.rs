@@ -673,7 +673,12 @@ pub(crate) mod tests {
             weight: 2.0,
             ..crate::interaction::IcParams::default()
         };
-        let term = IcTerm::new(&params, idx, &pa.targets.points, &pb.targets.points);
+        let term = IcTerm::new(
+            &params,
+            [idx.clone(), idx],
+            &pa.targets.points,
+            &pb.targets.points,
+        );
         let xs = vec![perturbed(&pa.initial(), 0.1), perturbed(&pb.initial(), 0.9)];
         let problems = [pa, pb];
         let mut g: Vec<Vec<f64>> = xs.iter().map(|x| vec![0.0; x.len()]).collect();

@@ -15,6 +15,7 @@ use crate::quality::{QualityReport, evaluate};
 use crate::reference::write_pair_npz;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use interplay_human::clip::TwoPersonClip;
+use interplay_robot::Robot;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
@@ -109,12 +110,20 @@ pub fn input_hash(
     h.update(env!("RETARGET_SOURCE_HASH"));
     h.update(method.name());
     h.update(serde_json::to_string(params).unwrap_or_default());
-    h.update(format!(
-        "{:?}{:?}{:?}",
-        ctx.robot.model.links,
-        ctx.robot.model.joints,
-        ctx.robot.resolved()
-    ));
+    // One robot hashes as it always did; a mixed pair hashes both, person 0's first.
+    let robots: &[&Robot] = if ctx.same_robot() {
+        &ctx.robots()[..1]
+    } else {
+        &ctx.robots()
+    };
+    for robot in robots {
+        h.update(format!(
+            "{:?}{:?}{:?}",
+            robot.model.links,
+            robot.model.joints,
+            robot.resolved()
+        ));
+    }
     h.update(format!(
         "{}:{}:{}",
         ctx.body.name(),
@@ -155,13 +164,12 @@ pub fn run_one(
 ) -> Result<ClipOutput> {
     let result = retargeter(method, params)?.retarget_pair(ctx, clip)?;
     let report = evaluate(ctx, clip, &result)?;
-    let model = &ctx.robot.model;
     let face = ctx.topology.face_joint.as_slice();
     let masks = contact_masks(
         &clip.contacts,
         [face, face],
-        &part_links(&ctx.robot)?,
-        model.links.len(),
+        [&part_links(ctx.robot(0))?, &part_links(ctx.robot(1))?],
+        ctx.robots().map(|r| r.model.links.len()),
     );
     let mut motions = result.motions.clone();
     for (motion, mask) in motions.iter_mut().zip(masks) {
@@ -173,7 +181,11 @@ pub fn run_one(
         "clip": clip.clip.name,
         "clip_source": clip.clip.source,
         "category": clip.clip.category,
-        "robot": ctx.robot.config.name,
+        "robot": if ctx.same_robot() {
+            serde_json::json!(ctx.robot(0).config.name)
+        } else {
+            serde_json::json!(ctx.robots().map(|r| &r.config.name))
+        },
         "body_model": ctx.body.name(),
         "input_hash": hash,
         "root_offset": result.root_offset.map(|(o, before, after)| serde_json::json!({"offset": o, "loss_before": before, "loss_after": after})),
@@ -184,7 +196,7 @@ pub fn run_one(
         message: e.to_string(),
     })?;
     let npz = dir.join(format!("{}.npz", method.name()));
-    write_pair_npz(&npz, &ctx.robot, clip.clip.fps, &motions, &provenance)?;
+    write_pair_npz(&npz, ctx.robots(), clip.clip.fps, &motions, &provenance)?;
     let rec = CacheRecord {
         input_hash: hash.to_string(),
         report: report.clone(),

@@ -54,8 +54,12 @@ pub struct QualityReport {
     pub foot_skating_mm_s: f64,
 }
 
-fn link_poses(ctx: &RetargetContext, m: &RobotMotion) -> Result<Vec<Vec<Isometry3<f64>>>> {
-    let model = &ctx.robot.model;
+fn link_poses(
+    ctx: &RetargetContext,
+    agent: usize,
+    m: &RobotMotion,
+) -> Result<Vec<Vec<Isometry3<f64>>>> {
+    let model = &ctx.robot(agent).model;
     (0..m.frames())
         .map(|t| Ok(model.fk(&m.root(t), m.q_at(t, model.dof()))?))
         .collect()
@@ -68,14 +72,14 @@ pub fn evaluate(
     result: &PairResult,
 ) -> Result<QualityReport> {
     let poses = [
-        link_poses(ctx, &result.motions[0])?,
-        link_poses(ctx, &result.motions[1])?,
+        link_poses(ctx, 0, &result.motions[0])?,
+        link_poses(ctx, 1, &result.motions[1])?,
     ];
     let frames = poses[0].len();
-    let kps = ctx.fit_keypoints();
     let mut kp_sum = 0.0;
     let mut kp_n = 0usize;
     for (agent, p) in poses.iter().enumerate() {
+        let kps = ctx.fit_keypoints(agent);
         for (t, pose) in p.iter().enumerate() {
             let pts = kps.positions(pose)?;
             for (a, b) in pts.iter().zip(&result.targets[agent][t]) {
@@ -86,8 +90,8 @@ pub fn evaluate(
     }
     let depths: Vec<f64> = (0..frames)
         .map(|t| {
-            ctx.shapes
-                .max_penetration(&poses[0][t], &ctx.shapes, &poses[1][t])
+            ctx.shapes(0)
+                .max_penetration(&poses[0][t], ctx.shapes(1), &poses[1][t])
         })
         .collect();
     let (contact_distance_mm, contact_frames) = contact_distance(ctx, clip, &poses)?;
@@ -113,22 +117,28 @@ pub fn evaluate(
     })
 }
 
-/// Intended-contact link pairs of one frame.
+/// Intended-contact link pairs `(link of robot 0, link of robot 1)` of one frame; each robot
+/// has its own part → link table (`part_link[agent]`).
 pub fn intended_link_pairs(
     ctx: &RetargetContext,
     pairs: &[(u32, u32)],
-    part_link: &[usize],
+    part_link: [&[usize]; 2],
 ) -> BTreeSet<(usize, usize)> {
     let part = &ctx.topology.face_joint;
     pairs
         .iter()
         .filter_map(|&(fa, fb)| {
             Some((
-                part_link[*part.get(fa as usize)? as usize],
-                part_link[*part.get(fb as usize)? as usize],
+                part_link[0][*part.get(fa as usize)? as usize],
+                part_link[1][*part.get(fb as usize)? as usize],
             ))
         })
         .collect()
+}
+
+/// Both robots' part → link tables, robot 0's first.
+pub(crate) fn both_part_links(ctx: &RetargetContext) -> Result<[Vec<usize>; 2]> {
+    Ok([part_links(ctx.robot(0))?, part_links(ctx.robot(1))?])
 }
 
 fn contact_distance(
@@ -136,15 +146,15 @@ fn contact_distance(
     clip: &PreparedClip,
     poses: &[Vec<Vec<Isometry3<f64>>>; 2],
 ) -> Result<(f64, usize)> {
-    let part_link = part_links(&ctx.robot)?;
+    let [pa, pb] = both_part_links(ctx)?;
     let (mut sum, mut n) = (0.0, 0usize);
     for (t, pairs) in clip.contacts.iter().enumerate().take(poses[0].len()) {
-        let links = intended_link_pairs(ctx, pairs, &part_link);
+        let links = intended_link_pairs(ctx, pairs, [&pa, &pb]);
         let d: Vec<f64> = links
             .iter()
             .filter_map(|&(la, lb)| {
-                ctx.shapes
-                    .link_distance(&poses[0][t], la, &ctx.shapes, &poses[1][t], lb)
+                ctx.shapes(0)
+                    .link_distance(&poses[0][t], la, ctx.shapes(1), &poses[1][t], lb)
             })
             .collect();
         if !d.is_empty() {
@@ -156,10 +166,10 @@ fn contact_distance(
 }
 
 fn limit_violations(ctx: &RetargetContext, motions: &[RobotMotion; 2]) -> (f64, f64) {
-    let (lo, hi) = ctx.robot.model.position_limits();
-    let dof = lo.len();
     let (mut bad, mut total, mut worst) = (0usize, 0usize, 0.0f64);
-    for m in motions {
+    for (agent, m) in motions.iter().enumerate() {
+        let (lo, hi) = ctx.robot(agent).model.position_limits();
+        let dof = lo.len();
         for (i, q) in m.q.iter().enumerate() {
             let j = i % dof;
             let excess = (lo[j] - q).max(q - hi[j]).max(0.0);
@@ -175,10 +185,10 @@ fn limit_violations(ctx: &RetargetContext, motions: &[RobotMotion; 2]) -> (f64, 
 
 fn foot_skating(ctx: &RetargetContext, poses: &[Vec<Vec<Isometry3<f64>>>; 2], fps: f64) -> f64 {
     let (mut sum, mut n) = (0.0, 0usize);
-    for p in poses {
-        for &foot in &ctx.robot.resolved().feet {
+    for (agent, p) in poses.iter().enumerate() {
+        for &foot in &ctx.robot(agent).resolved().feet {
             for t in 1..p.len() {
-                let low = |k: usize| ctx.shapes.lowest_z_of_link(&p[k], foot);
+                let low = |k: usize| ctx.shapes(agent).lowest_z_of_link(&p[k], foot);
                 if low(t - 1) < FOOT_CONTACT_Z && low(t) < FOOT_CONTACT_Z {
                     let d = p[t][foot].translation.vector - p[t - 1][foot].translation.vector;
                     sum += d.xy().norm() * fps;

@@ -84,40 +84,35 @@ impl Kinematics {
     }
 }
 
-/// Writes a pair's reference npz (schema in the module docs): the two motions, with their
-/// contact masks, and what forward kinematics and finite differences give.
-pub fn write_pair_npz(
-    path: &Path,
-    robot: &Robot,
-    fps: f64,
-    motions: &[RobotMotion; 2],
-    provenance: &serde_json::Value,
-) -> Result<()> {
-    let model = &robot.model;
-    let kinematics = [
-        Kinematics::of(robot, &motions[0])?,
-        Kinematics::of(robot, &motions[1])?,
-    ];
-    let (t, j, l, k) = (
-        motions[0].frames(),
-        model.dof(),
-        model.links.len(),
-        robot.keypoints().len(),
-    );
-    let mut out = NpzOut::new();
-    out.f64("fps", &[1], vec![fps])?;
-    let json = |v: Vec<&str>| serde_json::to_string(&v).unwrap_or_default();
-    out.utf8("agent_names", &json(AGENT_NAMES.to_vec()));
-    out.utf8("joint_names", &json(model.dof_names()));
-    out.utf8(
-        "body_names",
-        &json(model.links.iter().map(|x| x.name.as_str()).collect()),
-    );
-    out.utf8("keypoint_names", &json(robot.keypoints().names()));
-    out.utf8("provenance", &provenance.to_string());
-    let mut cols: [Vec<f64>; 9] = Default::default();
-    let mut mask = Vec::new();
-    for (motion, a) in motions.iter().zip(&kinematics) {
+/// One agent's arrays of the npz (schema in the module docs), without the agent axis.
+struct AgentArrays {
+    /// `(T, J)`, `(T, J)`, `(T, 3)`, `(T, 4)`, `(T, L, 3)`, `(T, L, 4)`, `(T, L, 3)`,
+    /// `(T, L, 3)`, `(T, K, 3)`, in the order of [`ARRAY_KEYS`].
+    cols: [Vec<f64>; 9],
+    /// `(T, L)`, 0 or 1 (written as float32).
+    mask: Vec<f64>,
+}
+
+/// The per-agent float64 arrays, in file order (`contact_mask` is float32).
+const ARRAY_KEYS: [&str; 9] = [
+    "joint_pos",
+    "joint_vel",
+    "root_pos_w",
+    "root_quat_w",
+    "body_pos_w",
+    "body_quat_w",
+    "body_lin_vel_w",
+    "body_ang_vel_w",
+    "keypoints_w",
+];
+
+impl AgentArrays {
+    fn of(robot: &Robot, motion: &RobotMotion, fps: f64) -> Result<Self> {
+        let a = Kinematics::of(robot, motion)?;
+        let model = &robot.model;
+        let (t, j, l) = (motion.frames(), model.dof(), model.links.len());
+        let mut cols: [Vec<f64>; 9] = Default::default();
+        let mut mask = Vec::new();
         let qs: Vec<[f64; 1]> = motion.q.iter().map(|&q| [q]).collect();
         let per_joint: Vec<Vec<[f64; 1]>> = (0..j)
             .map(|jj| (0..t).map(|tt| qs[tt * j + jj]).collect())
@@ -161,33 +156,109 @@ pub fn write_pair_npz(
             }
             cols[8].extend(a.keypoints[tt].iter().flat_map(|p| p.iter().copied()));
             mask.extend((0..l).map(|li| {
-                if motion
-                    .contact
-                    .get(tt)
-                    .and_then(|m| m.get(li))
-                    .copied()
-                    .unwrap_or(false)
-                {
-                    1.0
-                } else {
-                    0.0
-                }
+                let on = motion.contact.get(tt).and_then(|m| m.get(li)).copied();
+                if on.unwrap_or(false) { 1.0 } else { 0.0 }
             }));
         }
+        Ok(Self { cols, mask })
     }
-    let [jp, jv, rp, rq, bp, bq, bl, ba, kp] = cols;
-    out.f64("joint_pos", &[2, t, j], jp)?;
-    out.f64("joint_vel", &[2, t, j], jv)?;
-    out.f64("root_pos_w", &[2, t, 3], rp)?;
-    out.f64("root_quat_w", &[2, t, 4], rq)?;
-    out.f64("body_pos_w", &[2, t, l, 3], bp)?;
-    out.f64("body_quat_w", &[2, t, l, 4], bq)?;
-    out.f64("body_lin_vel_w", &[2, t, l, 3], bl)?;
-    out.f64("body_ang_vel_w", &[2, t, l, 3], ba)?;
-    out.f64("keypoints_w", &[2, t, k, 3], kp)?;
-    out.f32("contact_mask", &[2, t, l], &mask)?;
+}
+
+/// The shapes of one agent's arrays (no agent axis), in [`ARRAY_KEYS`] order, then the mask's.
+fn array_shapes(robot: &Robot, t: usize) -> [Vec<usize>; 10] {
+    let (j, l, k) = (
+        robot.model.dof(),
+        robot.model.links.len(),
+        robot.keypoints().len(),
+    );
+    [
+        vec![t, j],
+        vec![t, j],
+        vec![t, 3],
+        vec![t, 4],
+        vec![t, l, 3],
+        vec![t, l, 4],
+        vec![t, l, 3],
+        vec![t, l, 3],
+        vec![t, k, 3],
+        vec![t, l],
+    ]
+}
+
+/// The name lists of one robot: `(key, names)`.
+fn name_lists(robot: &Robot) -> [(&'static str, String); 3] {
+    let json = |v: Vec<&str>| serde_json::to_string(&v).unwrap_or_default();
+    let model = &robot.model;
+    [
+        ("joint_names", json(model.dof_names())),
+        (
+            "body_names",
+            json(model.links.iter().map(|x| x.name.as_str()).collect()),
+        ),
+        ("keypoint_names", json(robot.keypoints().names())),
+    ]
+}
+
+/// Writes a pair's reference npz (schema in the module docs): the two motions, with their
+/// contact masks, and what forward kinematics and finite differences give. Two robots of one
+/// model share arrays with a leading agent axis; a mixed pair (`robots[0]` and `robots[1]`
+/// differ) keeps each agent's arrays and names under `<agent>/<key>`.
+pub fn write_pair_npz(
+    path: &Path,
+    robots: [&Robot; 2],
+    fps: f64,
+    motions: &[RobotMotion; 2],
+    provenance: &serde_json::Value,
+) -> Result<()> {
+    let arrays = [
+        AgentArrays::of(robots[0], &motions[0], fps)?,
+        AgentArrays::of(robots[1], &motions[1], fps)?,
+    ];
+    let t = motions[0].frames();
+    let json = |v: Vec<&str>| serde_json::to_string(&v).unwrap_or_default();
+    let mut out = NpzOut::new();
+    out.f64("fps", &[1], vec![fps])?;
+    out.utf8("agent_names", &json(AGENT_NAMES.to_vec()));
+    let shared = names_of(robots[0]) == names_of(robots[1]);
+    if shared {
+        for (key, names) in name_lists(robots[0]) {
+            out.utf8(key, &names);
+        }
+    } else {
+        out.utf8(
+            "robot_names",
+            &json(robots.iter().map(|r| r.config.name.as_str()).collect()),
+        );
+    }
+    out.utf8("provenance", &provenance.to_string());
+    if shared {
+        let shapes = array_shapes(robots[0], t);
+        for (i, key) in ARRAY_KEYS.iter().enumerate() {
+            let both = [arrays[0].cols[i].as_slice(), &arrays[1].cols[i]].concat();
+            out.f64(key, &[&[2][..], &shapes[i]].concat(), both)?;
+        }
+        let mask = [arrays[0].mask.as_slice(), &arrays[1].mask].concat();
+        out.f32("contact_mask", &[&[2][..], &shapes[9]].concat(), &mask)?;
+    } else {
+        for (a, (robot, arr)) in robots.iter().zip(arrays).enumerate() {
+            let agent = AGENT_NAMES[a];
+            for (key, names) in name_lists(robot) {
+                out.utf8(&format!("{agent}/{key}"), &names);
+            }
+            let shapes = array_shapes(robot, t);
+            for (i, (key, col)) in ARRAY_KEYS.iter().zip(arr.cols).enumerate() {
+                out.f64(&format!("{agent}/{key}"), &shapes[i], col)?;
+            }
+            out.f32(&format!("{agent}/contact_mask"), &shapes[9], &arr.mask)?;
+        }
+    }
     out.write(path)?;
     Ok(())
+}
+
+/// What makes two robots' arrays stackable: the same joints, links and keypoints.
+fn names_of(robot: &Robot) -> [String; 3] {
+    name_lists(robot).map(|(_, names)| names)
 }
 
 /// Reads back the provenance JSON of a reference npz.

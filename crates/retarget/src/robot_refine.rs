@@ -16,11 +16,10 @@
 //! start are never considered, which bounds the cost.
 
 use crate::collide::CollisionSet;
-use crate::contact_map::part_links;
 use crate::context::{PreparedClip, RetargetContext};
 use crate::error::Result;
 use crate::motion_fit::RobotMotion;
-use crate::quality::intended_link_pairs;
+use crate::quality::{both_part_links, intended_link_pairs};
 use interplay_core::optim::Adam;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
@@ -54,7 +53,8 @@ impl Default for RefineParams {
 
 /// The precomputed refinement problem.
 pub struct Refinement<'a> {
-    shapes: &'a CollisionSet,
+    /// Robot 0's and robot 1's collision shapes.
+    shapes: [&'a CollisionSet; 2],
     /// Per frame: robot 0 and robot 1 link poses.
     poses: Vec<[Vec<Isometry3<f64>>; 2]>,
     /// Per frame: candidate `(shape of robot 0, shape of robot 1)` pairs.
@@ -80,20 +80,19 @@ impl<'a> Refinement<'a> {
         motions: &[RobotMotion; 2],
         params: &RefineParams,
     ) -> Result<Self> {
-        let model = &ctx.robot.model;
-        let dof = model.dof();
-        let part_link = part_links(&ctx.robot)?;
-        let shapes = &ctx.shapes;
+        let [ma, mb] = ctx.robots().map(|r| &r.model);
+        let [pl_a, pl_b] = both_part_links(ctx)?;
+        let shapes = [ctx.shapes(0), ctx.shapes(1)];
         let (mut poses, mut candidates, mut intended) = (Vec::new(), Vec::new(), Vec::new());
         for t in 0..motions[0].frames() {
-            let pa = model.fk(&motions[0].root(t), motions[0].q_at(t, dof))?;
-            let pb = model.fk(&motions[1].root(t), motions[1].q_at(t, dof))?;
-            let spheres_b: Vec<(V3, f64)> = (0..shapes.shapes.len())
-                .map(|i| shapes.bounding_sphere(&pb, i))
+            let pa = ma.fk(&motions[0].root(t), motions[0].q_at(t, ma.dof()))?;
+            let pb = mb.fk(&motions[1].root(t), motions[1].q_at(t, mb.dof()))?;
+            let spheres_b: Vec<(V3, f64)> = (0..shapes[1].shapes.len())
+                .map(|i| shapes[1].bounding_sphere(&pb, i))
                 .collect();
             let mut cand = Vec::new();
-            for ia in 0..shapes.shapes.len() {
-                let (ca, ra) = shapes.bounding_sphere(&pa, ia);
+            for ia in 0..shapes[0].shapes.len() {
+                let (ca, ra) = shapes[0].bounding_sphere(&pa, ia);
                 for (ib, (cb, rb)) in spheres_b.iter().enumerate() {
                     if (ca - cb).norm() - ra - rb < params.search {
                         cand.push((ia, ib));
@@ -103,7 +102,7 @@ impl<'a> Refinement<'a> {
             let links = clip
                 .contacts
                 .get(t)
-                .map(|p| intended_link_pairs(ctx, p, &part_link))
+                .map(|p| intended_link_pairs(ctx, p, [&pl_a, &pl_b]))
                 .unwrap_or_default();
             intended.push(links.into_iter().collect());
             candidates.push(cand);
@@ -142,8 +141,7 @@ impl<'a> Refinement<'a> {
             let moved: Vec<Isometry3<f64>> = pa.iter().map(|p| tf * p).collect();
             for &(ia, ib) in &self.candidates[t] {
                 if let Some((d, p1, n1)) =
-                    self.shapes
-                        .signed_contact(&moved, ia, self.shapes, pb, ib, 0.0)
+                    self.shapes[0].signed_contact(&moved, ia, self.shapes[1], pb, ib, 0.0)
                     && d < 0.0
                 {
                     add(self.w_pen / frames, d * d, &p1, &n1, &pivot, 2.0 * d);
@@ -176,13 +174,11 @@ impl<'a> Refinement<'a> {
         t: usize,
     ) -> Option<(f64, V3, V3)> {
         let _ = t;
-        let s = &self.shapes.shapes;
+        let (sa, sb) = (&self.shapes[0].shapes, &self.shapes[1].shapes);
         let mut best: Option<(f64, V3, V3)> = None;
-        for ia in (0..s.len()).filter(|&i| s[i].link == la) {
-            for ib in (0..s.len()).filter(|&i| s[i].link == lb) {
-                if let Some(c) = self
-                    .shapes
-                    .signed_contact(pa, ia, self.shapes, pb, ib, 10.0)
+        for ia in (0..sa.len()).filter(|&i| sa[i].link == la) {
+            for ib in (0..sb.len()).filter(|&i| sb[i].link == lb) {
+                if let Some(c) = self.shapes[0].signed_contact(pa, ia, self.shapes[1], pb, ib, 10.0)
                     && best.is_none_or(|b| c.0 < b.0)
                 {
                     best = Some(c);

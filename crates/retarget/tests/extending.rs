@@ -23,7 +23,7 @@ impl Retargeter for HoldFirstFrame {
     }
     fn retarget_pair(&self, ctx: &RetargetContext, clip: &PreparedClip) -> Result<PairResult> {
         let mut result = retargeter(Method::DIRECT_COPY, &self.params)?.retarget_pair(ctx, clip)?;
-        let dof = ctx.robot.model.dof();
+        let dof = ctx.robot(0).model.dof();
         for m in &mut result.motions {
             let first = m.q_at(0, dof).to_vec();
             let (pos, rot) = (m.root_pos[0], m.root_rot[0]);

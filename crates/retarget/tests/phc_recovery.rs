@@ -9,7 +9,7 @@ use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 #[test]
 fn phc_recovers_fk_keypoints_within_1cm() {
     let ctx = RetargetContext::h1_builtin();
-    let model = &ctx.robot.model;
+    let model = &ctx.robot(0).model;
     let dof = model.dof();
     let (lo, hi) = model.position_limits();
     let frames = 24;
@@ -35,7 +35,7 @@ fn phc_recovers_fk_keypoints_within_1cm() {
     let shapes = CollisionSet::of_model(model);
     let low = shapes.lowest_z(&model.fk(&roots[0], &q[..dof]).expect("fk"));
     roots.iter_mut().for_each(|r| r.translation.vector.z -= low);
-    let kps = ctx.fit_keypoints();
+    let kps = ctx.fit_keypoints(0);
     let truth: Vec<Vec<Vector3<f64>>> = (0..frames)
         .map(|t| {
             model
@@ -52,7 +52,7 @@ fn phc_recovers_fk_keypoints_within_1cm() {
             .collect(),
         root_rot: roots.iter().map(|r| r.rotation).collect(),
     };
-    let problem = FitProblem::new(&ctx.robot, kps.clone(), targets).expect("problem");
+    let problem = FitProblem::new(ctx.robot(0), kps.clone(), targets).expect("problem");
     let (motions, loss) = fit_motions(
         std::slice::from_ref(&problem),
         None,

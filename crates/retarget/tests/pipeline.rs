@@ -37,7 +37,7 @@ fn runs_caches_and_reports_bad_clips() {
         interplay_robot::H1_JOINT_NAMES.map(String::from).to_vec()
     );
     let q = npz.f64("body_quat_w").expect("quat");
-    assert_eq!(q.shape(), &[2, 20, ctx.robot.model.links.len(), 4]);
+    assert_eq!(q.shape(), &[2, 20, ctx.robot(0).model.links.len(), 4]);
     let jp = npz.f64("joint_pos").expect("jp");
     assert_eq!(jp.shape(), &[2, 20, 19]);
     for key in [

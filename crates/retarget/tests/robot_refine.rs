@@ -58,10 +58,9 @@ fn gradient_agrees_with_finite_differences() {
 /// differences to 1 %, per component.
 #[test]
 fn gradient_matches_finite_differences_on_smooth_distances() {
-    let (mut ctx, prepared, motions) = phc_pair();
-    ctx.shapes = ctx
-        .shapes
-        .with_shape(interplay_robot::Shape::Sphere { radius: 0.06 });
+    let (ctx, prepared, motions) = phc_pair();
+    let ctx = ctx
+        .with_collision_shapes(|s| s.with_shape(interplay_robot::Shape::Sphere { radius: 0.06 }));
     let problem =
         Refinement::new(&ctx, &prepared, &motions, &RefineParams::default()).expect("problem");
     let mut checked = 0;
