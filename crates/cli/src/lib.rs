@@ -174,7 +174,8 @@ enum MotionCommand {
 #[derive(Debug, Args)]
 struct RetargetArgs {
     /// The robot both people are retargeted onto: a built-in name (`interplay robot list`),
-    /// a robot config `.yaml`, or a URDF with its `.yaml` beside it.
+    /// a robot config `.yaml`, or a URDF with its `.yaml` beside it; two, comma-separated
+    /// (`h1,g1`), retarget person 0 onto the first and person 1 onto the second.
     #[arg(long, default_value = interplay_robot::DEFAULT_ROBOT)]
     robot: String,
     /// Method(s): direct_copy, phc, phc_ic, harmanoid (comma-separated) or `all`.

@@ -49,16 +49,25 @@ pub fn retarget(
     if selected.is_empty() {
         bail!("--clips `{clips}` selects no clips");
     }
-    let target = interplay_robot::RobotTarget::resolve(robot)?;
-    let Some(robot) = target.robot else {
-        bail!(
-            "{}: a URDF alone cannot be retargeted onto; give its robot config (SMPL correspondence, contact links)",
-            target.source
-        );
+    let robots = robot
+        .split(',')
+        .map(|name| {
+            let target = interplay_robot::RobotTarget::resolve(name.trim())?;
+            target.robot.ok_or_else(|| {
+                anyhow::anyhow!(
+                    "{}: a URDF alone cannot be retargeted onto; give its robot config (SMPL correspondence, contact links)",
+                    target.source
+                )
+            })
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let body = std::sync::Arc::new(interplay_human::BuiltinBody::shared().clone());
+    let ctx = match <[_; 2]>::try_from(robots) {
+        Ok(pair) => RetargetContext::with_robots(pair, body),
+        Err(mut one) if one.len() == 1 => RetargetContext::new(one.remove(0), body),
+        Err(_) => bail!("--robot `{robot}`: give one robot, or two comma-separated (h1,g1)"),
     };
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
-    let body = std::sync::Arc::new(interplay_human::BuiltinBody::shared().clone());
-    let ctx = RetargetContext::new(robot, body);
     let opts = PipelineOptions {
         methods,
         params,
@@ -173,5 +182,36 @@ mod tests {
             false,
         );
         assert!(err.is_err());
+    }
+
+    #[test]
+    fn two_robots_retarget_a_mixed_pair_and_three_are_refused() {
+        let dir = tempfile::tempdir().expect("tempdir");
+        let quick = r#"{"shape_fit": {"iterations": 100}, "motion_fit": {"iterations": 20}}"#;
+        retarget(
+            "h1,g1",
+            "phc",
+            "handshake_00",
+            dir.path(),
+            Some(quick),
+            Some(12),
+            false,
+        )
+        .expect("mixed pair");
+        let npz = dir.path().join("handshake_00").join("phc.npz");
+        let mut z = interplay_human::npz::NpzIn::open(&npz).expect("npz");
+        let robots = z.utf8("robot_names").expect("robot names");
+        assert_eq!(robots, r#"["h1","g1"]"#);
+        let err = retarget(
+            "h1,g1,h1",
+            "phc",
+            "handshake_00",
+            dir.path(),
+            None,
+            Some(12),
+            false,
+        )
+        .expect_err("three robots");
+        assert!(err.to_string().contains("two comma-separated"), "{err}");
     }
 }
