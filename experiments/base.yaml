@@ -233,6 +233,9 @@ env:
     proficiency: 0.8              # kernel value k* counted as proficient (s = 1)
     min_tracking_scale: 0.25      # lower clamp of the tracking scale
     max_interaction_scale: 4.0    # upper clamp of the interaction and contact scale
+    # Our addition: the scales move only when at most this share of the episodes finished
+    # since the last update ended in a fall (null: whatever the falls).
+    max_fall_share: null
   # Terminations (null disables one).
   terminations:
     anchor_height: 0.25           # |z_ref − z| of torso_link above this (m); BeyondMimic

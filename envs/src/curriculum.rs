@@ -7,6 +7,10 @@
 //! and scale) and `k*` the `proficiency` threshold. `α = 1` if `s < 1`, else `1/√s`. Tracking
 //! scales are multiplied by α and interaction and contact scales by 1/α, compounding across
 //! updates and clamped to `[min_tracking_scale, 1]` and `[1, max_interaction_scale]`.
+//!
+//! Our addition, off by default: with `max_fall_share` set, an update whose finished episodes
+//! ended in a fall more often than that moves nothing (`α = 1`), so the interaction and
+//! contact terms grow only while the pair stays up.
 
 use serde::{Deserialize, Serialize};
 
@@ -27,6 +31,10 @@ pub struct CurriculumConfig {
     pub min_tracking_scale: f64,
     /// Upper clamp of the interaction and contact scale.
     pub max_interaction_scale: f64,
+    /// The scales move only when at most this share of the episodes that finished since the
+    /// last update ended in a fall (`None`: whatever the falls).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_fall_share: Option<f64>,
 }
 
 impl Default for CurriculumConfig {
@@ -37,6 +45,7 @@ impl Default for CurriculumConfig {
             proficiency: 0.8,
             min_tracking_scale: 0.25,
             max_interaction_scale: 4.0,
+            max_fall_share: None,
         }
     }
 }
@@ -63,16 +72,20 @@ pub struct CurriculumStats {
     pub tracking_scale: f64,
     /// Interaction/contact scale after the update.
     pub interaction_scale: f64,
+    /// Share of the episodes finished since the last update that ended in a fall (NaN when
+    /// none finished).
+    pub fall_share: f64,
 }
 
 impl CurriculumStats {
     /// `(name, value)` pairs with stable metric names.
-    pub fn metrics(&self) -> [(&'static str, f64); 4] {
+    pub fn metrics(&self) -> [(&'static str, f64); 5] {
         [
             ("curriculum/s", self.s),
             ("curriculum/alpha", self.alpha),
             ("curriculum/tracking_scale", self.tracking_scale),
             ("curriculum/interaction_scale", self.interaction_scale),
+            ("curriculum/fall_share", self.fall_share),
         ]
     }
 }
@@ -89,6 +102,11 @@ impl CurriculumConfig {
         }
         if !(self.max_interaction_scale.is_finite() && self.max_interaction_scale >= 1.0) {
             return bad("max_interaction_scale", "must be finite and >= 1");
+        }
+        if let Some(m) = self.max_fall_share
+            && !(0.0..=1.0).contains(&m)
+        {
+            return bad("max_fall_share", "must be in [0, 1] (or null)");
         }
         Ok(())
     }
@@ -118,10 +136,16 @@ impl Curriculum {
         }
     }
 
-    /// One update from the mean velocity kernel `k̄_vel` (`None`: no data, nothing changes).
-    pub fn update(&mut self, mean_kernel: Option<f64>) -> CurriculumStats {
+    /// One update from the mean velocity kernel `k̄_vel` (`None`: no data, nothing changes)
+    /// and the fall share of the episodes finished since the last update (`None`: none
+    /// finished).
+    pub fn update(&mut self, mean_kernel: Option<f64>, fall_share: Option<f64>) -> CurriculumStats {
         let s = mean_kernel.map_or(f64::NAN, |k| k / self.config.proficiency);
-        let alpha = if self.config.enabled && s.is_finite() {
+        let falling = matches!(
+            (self.config.max_fall_share, fall_share),
+            (Some(max), Some(share)) if share > max
+        );
+        let alpha = if self.config.enabled && s.is_finite() && !falling {
             gain(s)
         } else {
             1.0
@@ -135,6 +159,7 @@ impl Curriculum {
             alpha,
             tracking_scale: self.tracking_scale,
             interaction_scale: self.interaction_scale,
+            fall_share: fall_share.unwrap_or(f64::NAN),
         }
     }
 }

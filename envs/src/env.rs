@@ -134,6 +134,8 @@ pub struct InteractionEnv {
     curriculum: Curriculum,
     bins: Vec<ClipBins>,
     vel_term: Option<usize>,
+    /// `(fell, finished)` episodes since the last curriculum update.
+    falls: (usize, usize),
     recording: bool,
     records: Vec<EpisodeRecord>,
 }
@@ -386,6 +388,7 @@ impl InteractionEnv {
             curriculum: Curriculum::new(cfg.curriculum.clone()),
             bins,
             vel_term,
+            falls: (0, 0),
             recording: false,
             records: Vec::new(),
         })
@@ -436,7 +439,10 @@ impl InteractionEnv {
             let (a, b) = std::mem::take(&mut slot.vel_kernel);
             (s + a, n + b)
         });
-        self.curriculum.update((n > 0).then(|| sum / n as f64))
+        let (fell, finished) = std::mem::take(&mut self.falls);
+        let fall_share = (finished > 0).then(|| fell as f64 / finished as f64);
+        self.curriculum
+            .update((n > 0).then(|| sum / n as f64), fall_share)
     }
 
     /// Records every episode (tracked keypoints, contacts, terminations) for evaluation.
@@ -586,7 +592,9 @@ impl InteractionEnv {
                     );
                 }
             }
+            self.falls.1 += 1;
             if let Some((clip, frame)) = f.failure {
+                self.falls.0 += 1;
                 let b = &mut self.bins[clip];
                 let bin = b.bin(frame);
                 b.current[bin] += 1.0;

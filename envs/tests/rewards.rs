@@ -449,35 +449,61 @@ fn curriculum_rule() {
         ..Default::default()
     });
     // k̄ = 0.4 → s = 0.8 < 1: nothing changes.
-    let st = c.update(Some(0.4));
+    let st = c.update(Some(0.4), None);
     assert_relative_eq!(st.s, 0.8);
     assert_eq!(
         (st.alpha, c.tracking_scale, c.interaction_scale),
         (1.0, 1.0, 1.0)
     );
     // k̄ = 1.0 → s = 2: α = 1/√2, compounding, then clamped.
-    let st = c.update(Some(1.0));
+    let st = c.update(Some(1.0), None);
     assert_relative_eq!(st.alpha, 0.5f64.sqrt());
     assert_relative_eq!(c.tracking_scale, 0.5f64.sqrt());
     assert_relative_eq!(c.interaction_scale, 2.0f64.sqrt());
-    c.update(Some(1.0));
+    c.update(Some(1.0), None);
     assert_relative_eq!(c.tracking_scale, 0.5, epsilon = 1e-12);
     assert_relative_eq!(c.interaction_scale, 2.0, epsilon = 1e-12);
     for _ in 0..10 {
-        c.update(Some(1.0));
+        c.update(Some(1.0), None);
     }
     assert_eq!((c.tracking_scale, c.interaction_scale), (0.2, 3.0));
     assert_eq!(c.scale(RewardGroup::Contact), 3.0);
     assert_eq!(c.scale(RewardGroup::Regularization), 1.0);
     let before = c.clone();
-    assert!(c.update(None).s.is_nan());
+    assert!(c.update(None, None).s.is_nan());
     assert_eq!(c, before, "no data: no change");
     let mut off = Curriculum::new(CurriculumConfig {
         enabled: false,
         ..Default::default()
     });
-    off.update(Some(1.0));
+    off.update(Some(1.0), None);
     assert_eq!(off.tracking_scale, 1.0);
+}
+
+#[test]
+fn the_fall_gate_holds_the_scales_while_the_pair_falls() {
+    let mut c = Curriculum::new(CurriculumConfig {
+        proficiency: 0.5,
+        max_fall_share: Some(0.1),
+        ..Default::default()
+    });
+    // s = 2 would move the scales by 1/√2; 3 falls in 10 episodes (0.3 > 0.1) holds them.
+    let st = c.update(Some(1.0), Some(0.3));
+    assert_eq!((st.alpha, st.fall_share), (1.0, 0.3));
+    assert_eq!((c.tracking_scale, c.interaction_scale), (1.0, 1.0));
+    // At the threshold the rule applies as without the gate; no finished episode does not hold.
+    let st = c.update(Some(1.0), Some(0.1));
+    assert_relative_eq!(st.alpha, 0.5f64.sqrt());
+    let st = c.update(Some(1.0), None);
+    assert_relative_eq!(st.alpha, 0.5f64.sqrt());
+    assert!(st.fall_share.is_nan());
+    assert_relative_eq!(c.interaction_scale, 2.0, epsilon = 1e-12);
+    let bad = CurriculumConfig {
+        max_fall_share: Some(1.5),
+        ..Default::default()
+    };
+    let err = bad.validate().expect_err("above 1");
+    assert!(err.to_string().contains("max_fall_share"), "{err}");
 }
 
 #[test]

@@ -347,3 +347,40 @@ fn fall_fraction_is_logged_per_agent_episode() {
     e.step(&zeros, &mut out).expect("step");
     assert_eq!(out.episode_info.get(INFO_FELL), [1.0, 0.0]);
 }
+
+/// The curriculum's fall share is the share of the episodes finished since the last update
+/// in which a robot fell, counted here from the step outputs.
+#[test]
+fn the_curriculum_counts_the_episodes_that_ended_in_a_fall() {
+    let mut e = env(4, &short_cfg());
+    let spec = e.spec().clone();
+    let mut out = StepOutput::new(&spec);
+    e.reset(7, &mut out).expect("reset");
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let (mut fell, mut finished) = (0, 0);
+    for _ in 0..120 {
+        // Strong random actions: some robots fall, others reach the time limit.
+        let actions: Vec<f32> = (0..spec.n_envs * 2 * spec.act_dim())
+            .map(|_| rng.random_range(-3.0..3.0))
+            .collect();
+        e.step(&actions, &mut out).expect("step");
+        for env in 0..spec.n_envs {
+            if out.episode_done[env] {
+                finished += 1;
+                fell += usize::from(out.terminated[2 * env..2 * env + 2].iter().any(|t| *t));
+            }
+        }
+    }
+    assert!(
+        fell > 0 && fell < finished,
+        "{fell} of {finished}: both kinds of ending"
+    );
+    let metrics: std::collections::BTreeMap<String, f64> = e.end_iteration().into_iter().collect();
+    assert_eq!(
+        metrics["curriculum/fall_share"],
+        fell as f64 / finished as f64
+    );
+    // Counted afresh after each update: no episode since, no share.
+    let idle: Vec<String> = e.end_iteration().into_iter().map(|(k, _)| k).collect();
+    assert!(!idle.contains(&"curriculum/fall_share".to_owned()));
+}

@@ -225,6 +225,24 @@ fn the_curriculum_ramp_grid_is_table1s_harmanoid_cell_with_only_the_ramp_changed
     }
 }
 
+#[test]
+fn the_curriculum_gate_grid_is_the_ramp_grid_with_only_the_gate_added() {
+    let ramp = load_grid(&grid_file("curriculum-ramp-small"), &[]).unwrap();
+    let gate = load_grid(&grid_file("curriculum-gate-small"), &[]).unwrap();
+    assert_eq!(ramp.cells.len(), gate.cells.len());
+    for (r, g) in ramp.cells.iter().zip(&gate.cells) {
+        assert_eq!(r.id, g.id);
+        let (r, g) = (ramp.load_cell(r).unwrap(), gate.load_cell(g).unwrap());
+        let mut changed = Vec::new();
+        diff("", r.config.value(), g.config.value(), &mut changed);
+        assert_eq!(
+            changed,
+            vec!["env.curriculum.max_fall_share", "run.output_dir"]
+        );
+        assert_eq!(g.experiment.env.curriculum.max_fall_share, Some(0.3));
+    }
+}
+
 fn diff(prefix: &str, a: &serde_json::Value, b: &serde_json::Value, out: &mut Vec<String>) {
     match (a, b) {
         (serde_json::Value::Object(x), serde_json::Value::Object(y)) => {
