@@ -23,8 +23,9 @@ impl Retargeter for HoldFirstFrame {
     }
     fn retarget_pair(&self, ctx: &RetargetContext, clip: &PreparedClip) -> Result<PairResult> {
         let mut result = retargeter(Method::DIRECT_COPY, &self.params)?.retarget_pair(ctx, clip)?;
-        let dof = ctx.robot(0).model.dof();
-        for m in &mut result.motions {
+        // Person `a` becomes `ctx.robot(a)` (a mixed pair has two robots).
+        for (a, m) in result.motions.iter_mut().enumerate() {
+            let dof = ctx.robot(a).model.dof();
             let first = m.q_at(0, dof).to_vec();
             let (pos, rot) = (m.root_pos[0], m.root_rot[0]);
             m.q.chunks_mut(dof).for_each(|q| q.copy_from_slice(&first));
