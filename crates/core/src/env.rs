@@ -242,6 +242,19 @@ impl EnvSpec {
             rows[i % rows.len()].clip_batch(row);
         }
     }
+    /// Sets the padding of narrower agents in a batch of actions `[.., n_agents, act_dim]` to
+    /// 0, leaving every agent's own values as they are (a no-op when the agents are alike).
+    pub fn zero_action_padding(&self, actions: &mut [f32]) {
+        if self.agents_alike() {
+            return;
+        }
+        let own: Vec<usize> = self.agents.iter().map(|a| a.action.flat_dim()).collect();
+        let width = self.act_dim().max(1);
+        for (i, row) in actions.chunks_mut(width).enumerate() {
+            let start = own[i % own.len()].min(row.len());
+            row[start..].fill(0.0);
+        }
+    }
 }
 
 /// The smallest box holding every one of `spaces` (all of one width).
@@ -499,7 +512,19 @@ mod tests {
         let mut a = [9.0, -9.0, 9.0, 9.0, -9.0, 9.0];
         s.clip_actions(&mut a);
         assert_eq!(a, [2.0, -0.5, 0.0, 1.0, -1.0, 1.0]);
+        // Zeroing the padding keeps every agent's own values, unclipped.
+        let mut a = [9.0, -9.0, 9.0, 9.0, -9.0, 9.0];
+        s.zero_action_padding(&mut a);
+        assert_eq!(a, [9.0, -9.0, 0.0, 9.0, -9.0, 9.0]);
         assert_eq!(StepOutput::new(&s).policy_obs.len(), 2 * 5);
+    }
+
+    #[test]
+    fn padding_of_alike_agents_is_left_alone() {
+        let s = spec();
+        let mut a = vec![5.0; 3 * 2 * 4];
+        s.zero_action_padding(&mut a);
+        assert!(a.iter().all(|v| *v == 5.0));
     }
 
     #[test]
