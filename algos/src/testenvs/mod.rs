@@ -1,6 +1,8 @@
 //! Small reference tasks implementing [`interplay_core::env::VecMultiAgentEnv`], for validating
-//! the learners: Gymnasium's Pendulum-v1 (1 agent) and a 2-agent cooperative rendezvous.
+//! the learners: Gymnasium's Pendulum-v1 (1 agent), a 2-agent cooperative rendezvous, and its
+//! variant for two agents of different spaces.
 
+pub mod hetero;
 pub mod pendulum;
 pub mod rendezvous;
 
