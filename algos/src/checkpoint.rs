@@ -16,6 +16,9 @@
 //! schedule state (curriculum scales, failure bins) rides along as exact f64 bit patterns.
 //! PPO files written before the common container (format `interplay-ppo-v1`, the same tensors
 //! and metadata) still load.
+//!
+//! When the agents' spaces differ PPO keeps one normalizer per agent (`obs_norm.{a}.*`,
+//! `critic_norm.{a}.*` for a local critic).
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -94,17 +97,20 @@ impl Ppo {
             ck.tensors
                 .insert(format!("optim.v.{name}"), self.opt.v[i].clone());
         }
-        for (prefix, n) in [
-            ("obs_norm", &self.obs_norm),
-            ("critic_norm", &self.critic_norm),
-            ("value_norm", &self.value_norm.stats),
+        for (prefix, norms) in [
+            ("obs_norm", &self.obs_norms[..]),
+            ("critic_norm", &self.critic_norms[..]),
+            ("value_norm", std::slice::from_ref(&self.value_norm.stats)),
         ] {
-            ck.f64_tensors
-                .insert(format!("{prefix}.mean"), n.mean.clone());
-            ck.f64_tensors
-                .insert(format!("{prefix}.var"), n.var.clone());
-            ck.meta
-                .insert(format!("{prefix}.count"), n.count.to_bits().to_string());
+            for (k, n) in norms.iter().enumerate() {
+                let prefix = norm_prefix(prefix, k, norms.len());
+                ck.f64_tensors
+                    .insert(format!("{prefix}.mean"), n.mean.clone());
+                ck.f64_tensors
+                    .insert(format!("{prefix}.var"), n.var.clone());
+                ck.meta
+                    .insert(format!("{prefix}.count"), n.count.to_bits().to_string());
+            }
         }
         if let Some(last) = &self.last {
             ck.tensors
@@ -188,18 +194,25 @@ impl Ppo {
             ppo.opt.m[i] = ck.tensor(path, &format!("optim.m.{name}"), n)?.to_vec();
             ppo.opt.v[i] = ck.tensor(path, &format!("optim.v.{name}"), n)?.to_vec();
         }
-        for (prefix, n) in [
-            ("obs_norm", &mut ppo.obs_norm),
-            ("critic_norm", &mut ppo.critic_norm),
-            ("value_norm", &mut ppo.value_norm.stats),
+        for (prefix, norms) in [
+            ("obs_norm", &mut ppo.obs_norms[..]),
+            ("critic_norm", &mut ppo.critic_norms[..]),
+            (
+                "value_norm",
+                std::slice::from_mut(&mut ppo.value_norm.stats),
+            ),
         ] {
-            n.mean = ck
-                .f64_tensor(path, &format!("{prefix}.mean"), n.dim())?
-                .to_vec();
-            n.var = ck
-                .f64_tensor(path, &format!("{prefix}.var"), n.dim())?
-                .to_vec();
-            n.count = f64::from_bits(ck.meta_parse(path, &format!("{prefix}.count"))?);
+            let count = norms.len();
+            for (k, n) in norms.iter_mut().enumerate() {
+                let prefix = norm_prefix(prefix, k, count);
+                n.mean = ck
+                    .f64_tensor(path, &format!("{prefix}.mean"), n.dim())?
+                    .to_vec();
+                n.var = ck
+                    .f64_tensor(path, &format!("{prefix}.var"), n.dim())?
+                    .to_vec();
+                n.count = f64::from_bits(ck.meta_parse(path, &format!("{prefix}.count"))?);
+            }
         }
         if rollout && ck.tensors.contains_key("last.policy_obs") {
             let mut out = StepOutput::new(spec);
@@ -223,6 +236,15 @@ impl Ppo {
         ppo.opt.settings.lr = f64::from_bits(ck.meta_parse(path, "lr_bits")?);
         ppo.rng = rng_of(&ck, path)?;
         Ok((ppo, ck.env_schedule))
+    }
+}
+
+/// Checkpoint name of normalizer `k` of `n`: `prefix` for a shared one, `prefix.k` per agent.
+fn norm_prefix(prefix: &str, k: usize, n: usize) -> String {
+    if n == 1 {
+        prefix.to_owned()
+    } else {
+        format!("{prefix}.{k}")
     }
 }
 

@@ -3,6 +3,10 @@
 //! Batches are **agent-major**: rows `[k·m, (k+1)·m)` belong to agent `k`. With parameter sharing
 //! one actor / one critic runs over all rows; otherwise net `k` runs on agent `k`'s block.
 //! The actor is a Gaussian MLP with a state-independent log-std parameter `[act_dim]` per actor.
+//!
+//! Per-agent nets may have different widths ([`ActorCritic::per_agent`], agents whose spaces
+//! differ). Batch rows then have the widest net's width: net `k` reads the first
+//! `input_dim` entries of its rows, and its outputs are padded with zeros to the widest output.
 
 use candle_core::{Device, Tensor, Var};
 use rand::Rng;
@@ -16,7 +20,7 @@ use crate::mlp::Mlp;
 pub struct ActorCritic {
     /// Actor MLPs (one if shared).
     pub actors: Vec<Mlp>,
-    /// Log-std parameters `[act_dim]`, one per actor.
+    /// Log-std parameters `[act_dim]` (the actor's own), one per actor.
     pub log_stds: Vec<Var>,
     /// Critic MLPs (one if shared), output `[B, 1]`.
     pub critics: Vec<Mlp>,
@@ -64,25 +68,53 @@ impl ActorCritic {
         device: &Device,
     ) -> Result<Self> {
         let n_nets = if cfg.share_parameters { 1 } else { n_agents };
-        let a_dims: Vec<usize> = [dims.actor_in]
-            .into_iter()
-            .chain(cfg.actor_hidden.iter().copied())
-            .chain([dims.act])
-            .collect();
-        let c_dims: Vec<usize> = [dims.critic_in]
-            .into_iter()
-            .chain(cfg.critic_hidden.iter().copied())
-            .chain([1])
-            .collect();
+        Self::build(
+            cfg,
+            n_agents,
+            &vec![dims; n_nets],
+            cfg.share_parameters,
+            rng,
+            device,
+        )
+    }
+
+    /// One actor and one critic per agent, net `k` with agent `k`'s widths `dims[k]`, whatever
+    /// `cfg.share_parameters` says (agents of different widths cannot share a net).
+    pub fn per_agent(
+        cfg: &NetworkConfig,
+        dims: &[NetDims],
+        rng: &mut impl Rng,
+        device: &Device,
+    ) -> Result<Self> {
+        Self::build(cfg, dims.len(), dims, false, rng, device)
+    }
+
+    fn build(
+        cfg: &NetworkConfig,
+        n_agents: usize,
+        dims: &[NetDims],
+        shared: bool,
+        rng: &mut impl Rng,
+        device: &Device,
+    ) -> Result<Self> {
+        let with_ends = |first: usize, hidden: &[usize], last: usize| -> Vec<usize> {
+            [first]
+                .into_iter()
+                .chain(hidden.iter().copied())
+                .chain([last])
+                .collect()
+        };
         let (mut actors, mut log_stds, mut critics) = (vec![], vec![], vec![]);
-        for _ in 0..n_nets {
+        for d in dims {
             let g = (cfg.hidden_gain, cfg.actor_out_gain);
+            let a_dims = with_ends(d.actor_in, &cfg.actor_hidden, d.act);
             actors.push(Mlp::new(&a_dims, cfg.activation, g.0, g.1, rng, device)?);
-            let ls = Tensor::full(cfg.init_std.ln(), dims.act, device)?;
+            let ls = Tensor::full(cfg.init_std.ln(), d.act, device)?;
             log_stds.push(Var::from_tensor(&ls)?);
         }
-        for _ in 0..n_nets {
+        for d in dims {
             let g = (cfg.hidden_gain, cfg.critic_out_gain);
+            let c_dims = with_ends(d.critic_in, &cfg.critic_hidden, 1);
             critics.push(Mlp::new(&c_dims, cfg.activation, g.0, g.1, rng, device)?);
         }
         Ok(Self {
@@ -90,7 +122,7 @@ impl ActorCritic {
             log_stds,
             critics,
             n_agents,
-            shared: cfg.share_parameters,
+            shared,
         })
     }
 
@@ -130,7 +162,8 @@ impl ActorCritic {
         a.chain(s).chain(c).collect()
     }
 
-    /// Action means `[n_agents·m, act]` for an agent-major input (inference, no graph).
+    /// Action means `[n_agents·m, act]` for an agent-major input (inference, no graph; a
+    /// narrower actor's rows are padded with zeros).
     pub fn infer_means(&self, x: &[f32], m: usize) -> Result<Vec<f32>> {
         self.infer(&self.actors, x, m)
     }
@@ -141,12 +174,37 @@ impl ActorCritic {
     }
 
     fn infer(&self, nets: &[Mlp], x: &[f32], m: usize) -> Result<Vec<f32>> {
-        let d = nets[0].layout().input_dim();
+        let (width, out_width) = row_widths(nets);
         let mut out = Vec::new();
         for (k, start, rows) in self.blocks(m) {
-            out.extend(nets[k].infer(&x[start * d..(start + rows) * d], rows)?);
+            let block = &x[start * width..(start + rows) * width];
+            let d = nets[k].layout().input_dim();
+            let y = if d == width {
+                nets[k].infer(block, rows)?
+            } else {
+                let own: Vec<f32> = block
+                    .chunks_exact(width)
+                    .flat_map(|r| &r[..d])
+                    .copied()
+                    .collect();
+                nets[k].infer(&own, rows)?
+            };
+            let o = nets[k].layout().output_dim();
+            if o == out_width {
+                out.extend(y);
+            } else {
+                for r in y.chunks_exact(o) {
+                    out.extend_from_slice(r);
+                    out.extend(std::iter::repeat_n(0.0, out_width - o));
+                }
+            }
         }
         Ok(out)
+    }
+
+    /// Action width of actor `k` (its own, not the padded row's).
+    pub fn act_dim_of(&self, k: usize) -> usize {
+        self.actors[k].layout().output_dim()
     }
 
     /// Log-std of net `k` as plain values.
@@ -154,7 +212,8 @@ impl ActorCritic {
         Ok(self.log_stds[k].to_vec1()?)
     }
 
-    /// Training forward of the actors: means `[n_agents·m, act]`.
+    /// Training forward of the actors: means `[n_agents·m, act]` (padded as
+    /// [`Self::infer_means`]).
     pub fn forward_means(&self, x: &Tensor, m: usize) -> Result<Tensor> {
         self.forward(&self.actors, x, m)
     }
@@ -165,10 +224,26 @@ impl ActorCritic {
     }
 
     fn forward(&self, nets: &[Mlp], x: &Tensor, m: usize) -> Result<Tensor> {
+        let (width, out_width) = row_widths(nets);
         let parts: Vec<Tensor> = self
             .blocks(m)
             .into_iter()
-            .map(|(k, start, rows)| nets[k].forward(&x.narrow(0, start, rows)?))
+            .map(|(k, start, rows)| {
+                let block = x.narrow(0, start, rows)?;
+                let d = nets[k].layout().input_dim();
+                let block = if d == width {
+                    block
+                } else {
+                    block.narrow(1, 0, d)?.contiguous()?
+                };
+                let y = nets[k].forward(&block)?;
+                let o = nets[k].layout().output_dim();
+                Ok(if o == out_width {
+                    y
+                } else {
+                    y.pad_with_zeros(1, 0, out_width - o)?
+                })
+            })
             .collect::<Result<_>>()?;
         Ok(if parts.len() == 1 {
             parts[0].clone()
@@ -176,4 +251,13 @@ impl ActorCritic {
             Tensor::cat(&parts, 0)?
         })
     }
+}
+
+/// `(input, output)` widths of a padded batch row for `nets`: the widest net's.
+fn row_widths(nets: &[Mlp]) -> (usize, usize) {
+    let widest = |f: fn(&Mlp) -> usize| nets.iter().map(f).max().unwrap_or(0);
+    (
+        widest(|n| n.layout().input_dim()),
+        widest(|n| n.layout().output_dim()),
+    )
 }

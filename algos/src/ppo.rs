@@ -14,6 +14,11 @@
 //! state plus the agent id, and a dead agent's state is zeros. It usually runs with
 //! `share_parameters = true`. `docs/ppo.md` lists the implementation details and every
 //! logged metric.
+//!
+//! Agents whose spaces differ ([`EnvSpec::agents_alike`] is false: two robots of different
+//! joint counts) get one actor and one critic each, of their own widths, and their own
+//! observation normalizers. The buffer keeps the env's padded rows: each net reads its agent's
+//! first dims, and log-probabilities, entropies and KLs cover the agent's own action dims.
 
 use std::collections::BTreeMap;
 
@@ -45,15 +50,57 @@ pub struct Ppo {
     pub(crate) spec: EnvSpec,
     pub(crate) ac: ActorCritic,
     pub(crate) opt: Adam,
-    pub(crate) obs_norm: RunningMeanStd,
-    pub(crate) critic_norm: RunningMeanStd,
+    /// Observation statistics: one for all agents, or one per agent when their spaces differ.
+    pub(crate) obs_norms: Vec<RunningMeanStd>,
+    /// Critic-input statistics: as `obs_norms` (one for a centralized critic's state).
+    pub(crate) critic_norms: Vec<RunningMeanStd>,
     pub(crate) value_norm: ValueNorm,
     pub(crate) rng: ChaCha8Rng,
     pub(crate) iteration: u64,
     pub(crate) env_steps: u64,
     pub(crate) last: Option<StepOutput>,
+    /// Widths of the buffer's padded rows (the widest agent's).
     dims: NetDims,
+    /// Each agent's own widths inside those rows.
+    own: Vec<OwnWidths>,
     buf: RolloutBuffer,
+}
+
+/// One agent's own widths: the first entries of its padded rows that are its values.
+#[derive(Debug, Clone, Copy)]
+struct OwnWidths {
+    /// Policy observation.
+    policy: usize,
+    /// Raw critic input: its critic observation, or the global state.
+    critic: usize,
+    /// Action.
+    act: usize,
+}
+
+/// The statistics that serve agent `a`: the shared ones, or its own.
+fn norm_of(norms: &[RunningMeanStd], a: usize) -> &RunningMeanStd {
+    &norms[if norms.len() == 1 { 0 } else { a }]
+}
+
+/// Merges the live rows of `x` (`[n, n_agents, row]`) into `norms`: all rows into a shared
+/// one, or each agent's own first dims into its own.
+fn update_rows(norms: &mut [RunningMeanStd], x: &[f32], row: usize, active: &[bool]) {
+    if let [shared] = norms {
+        return shared.update(x, Some(active));
+    }
+    let n_agents = norms.len();
+    for (a, norm) in norms.iter_mut().enumerate() {
+        let d = norm.dim();
+        let rows: Vec<f32> = x
+            .chunks_exact(row.max(1))
+            .skip(a)
+            .step_by(n_agents)
+            .flat_map(|r| &r[..d])
+            .copied()
+            .collect();
+        let keep: Vec<bool> = active.iter().skip(a).step_by(n_agents).copied().collect();
+        norm.update(&rows, Some(&keep));
+    }
 }
 
 impl Ppo {
@@ -64,9 +111,17 @@ impl Ppo {
         if n_agents == 0 || spec.n_envs == 0 {
             return Err(AlgoError::Mismatch("env has no agents or no envs".into()));
         }
-        let critic_raw = match cfg.network.critic_input {
-            CriticInput::Local => spec.critic_dim(),
-            CriticInput::Centralized => spec.state_dim(),
+        if spec.agents.len() != n_agents {
+            return Err(AlgoError::Mismatch(format!(
+                "env spec names {n_agents} agents but has spaces for {}",
+                spec.agents.len()
+            )));
+        }
+        let central = cfg.network.critic_input == CriticInput::Centralized;
+        let critic_raw = if central {
+            spec.state_dim()
+        } else {
+            spec.critic_dim()
         };
         let dims = NetDims::new(
             &cfg.network,
@@ -75,8 +130,41 @@ impl Ppo {
             critic_raw,
             spec.act_dim(),
         );
+        let own: Vec<OwnWidths> = spec
+            .agents
+            .iter()
+            .map(|s| OwnWidths {
+                policy: s.policy_obs.flat_dim(),
+                critic: if central {
+                    spec.state_dim()
+                } else {
+                    s.critic_obs.flat_dim()
+                },
+                act: s.action.flat_dim(),
+            })
+            .collect();
+        let alike = spec.agents_alike();
         let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
-        let ac = ActorCritic::new(&cfg.network, n_agents, dims, &mut rng, device)?;
+        // Agents that differ cannot share a net: each gets its own, whatever
+        // `share_parameters` says.
+        let ac = if alike {
+            ActorCritic::new(&cfg.network, n_agents, dims, &mut rng, device)?
+        } else {
+            let per_agent: Vec<NetDims> = own
+                .iter()
+                .map(|w| NetDims::new(&cfg.network, n_agents, w.policy, w.critic, w.act))
+                .collect();
+            ActorCritic::per_agent(&cfg.network, &per_agent, &mut rng, device)?
+        };
+        let norms = |shared: bool, row: usize, width: fn(&OwnWidths) -> usize| {
+            if shared {
+                vec![RunningMeanStd::new(row)]
+            } else {
+                own.iter().map(|w| RunningMeanStd::new(width(w))).collect()
+            }
+        };
+        let obs_norms = norms(alike, spec.policy_dim(), |w| w.policy);
+        let critic_norms = norms(alike || central, critic_raw, |w| w.critic);
         let opt = Adam::new(ac.vars(), cfg.learning_rate, cfg.adam_eps);
         let buf = RolloutBuffer::new(
             n_agents,
@@ -87,8 +175,8 @@ impl Ppo {
             dims.act,
         );
         Ok(Self {
-            obs_norm: RunningMeanStd::new(spec.policy_dim()),
-            critic_norm: RunningMeanStd::new(critic_raw),
+            obs_norms,
+            critic_norms,
             value_norm: ValueNorm::default(),
             cfg,
             spec: spec.clone(),
@@ -99,6 +187,7 @@ impl Ppo {
             env_steps: 0,
             last: None,
             dims,
+            own,
             buf,
         })
     }
@@ -152,12 +241,15 @@ impl Ppo {
             let (da, dc) = (self.dims.actor_in, self.dims.critic_in);
             for a in 0..n_agents {
                 let log_std = &log_stds[self.ac.net_of(a)];
+                // A narrower agent samples its own dims; its padding stays 0.
+                let own = self.own[a].act;
                 for e in 0..n_envs {
                     // Network outputs are agent-major (`a·E + e`), the env's layout is
                     // env-major (`e·A + a`).
                     let (net_row, env_row) = (a * n_envs + e, e * n_agents + a);
                     let mean = &means[net_row * act_dim..(net_row + 1) * act_dim];
-                    sample_raw(mean, log_std, &mut self.rng, &mut action);
+                    sample_raw(&mean[..own], log_std, &mut self.rng, &mut action[..own]);
+                    action[own..].fill(0.0);
                     let r = self.buf.row(a, t, e);
                     self.buf.store_policy_row(
                         r,
@@ -166,7 +258,7 @@ impl Ppo {
                             critic_in: &critic_in[net_row * dc..(net_row + 1) * dc],
                             action: &action,
                             mean,
-                            log_prob: log_prob_raw(&action, mean, log_std),
+                            log_prob: log_prob_raw(&action[..own], &mean[..own], log_std),
                             value: values[net_row],
                             active: active[env_row],
                         },
@@ -361,11 +453,15 @@ impl Ppo {
         let mut entropies = Vec::new();
         for (k, start, len) in self.ac.blocks(b.m) {
             let log_std = self.ac.log_stds[k].as_tensor();
-            log_probs.push(log_prob(
-                &actions.narrow(0, start, len)?,
-                &means.narrow(0, start, len)?,
-                log_std,
-            )?);
+            let (acts, mus) = (actions.narrow(0, start, len)?, means.narrow(0, start, len)?);
+            // A narrower agent's padding is not an action dim: it adds nothing to log π.
+            let own = self.ac.act_dim_of(k);
+            let (acts, mus) = if own == ad {
+                (acts, mus)
+            } else {
+                (acts.narrow(1, 0, own)?, mus.narrow(1, 0, own)?)
+            };
+            log_probs.push(log_prob(&acts, &mus, log_std)?);
             entropies.push(entropy(log_std)?);
         }
         let log_probs = if log_probs.len() == 1 {
@@ -449,14 +545,15 @@ impl Ppo {
             .collect::<Result<_>>()?;
         let (mut sum, mut n) = (0.0, 0.0);
         for (net, start, len) in self.ac.blocks(b.m) {
+            let own = self.ac.act_dim_of(net);
             for i in start..start + len {
                 if mask[i] == 0.0 {
                     continue;
                 }
                 sum += kl_raw(
-                    self.buf.mean(b.rows[i]),
+                    &self.buf.mean(b.rows[i])[..own],
                     &b.old_log_stds[net],
-                    &new_means[i * act_dim..(i + 1) * act_dim],
+                    &new_means[i * act_dim..i * act_dim + own],
                     &new_log_stds[net],
                 );
                 n += 1.0;
@@ -465,21 +562,25 @@ impl Ppo {
         Ok(if n > 0.0 { sum / n } else { 0.0 })
     }
 
-    /// Agent-major actor inputs from env-layout policy observations (normalized, plus ids).
+    /// Agent-major actor inputs from env-layout policy observations (normalized, plus ids;
+    /// each agent's own dims, padded with zeros to the buffer's row).
     fn actor_inputs(&self, obs: &[f32], n_envs: usize) -> Vec<f32> {
         let (n_agents, policy_dim) = (self.spec.n_agents(), self.spec.policy_dim());
-        let mut x = Vec::with_capacity(n_agents * n_envs * self.dims.actor_in);
+        let width = self.dims.actor_in;
+        let mut x = Vec::with_capacity(n_agents * n_envs * width);
         for a in 0..n_agents {
+            let (own, norm) = (self.own[a].policy, norm_of(&self.obs_norms, a));
             for e in 0..n_envs {
                 let start = (e * n_agents + a) * policy_dim;
-                let mut row = obs[start..start + policy_dim].to_vec();
+                let mut row = obs[start..start + own].to_vec();
                 if self.cfg.obs_normalization {
-                    self.obs_norm.normalize(&mut row, self.cfg.obs_clip);
+                    norm.normalize(&mut row, self.cfg.obs_clip);
                 }
                 x.extend_from_slice(&row);
                 if self.cfg.network.agent_id {
                     x.extend((0..n_agents).map(|k| if k == a { 1.0 } else { 0.0 }));
                 }
+                x.resize((a * n_envs + e + 1) * width, 0.0);
             }
         }
         x
@@ -498,9 +599,10 @@ impl Ppo {
         // A centralized critic sees the same state for every agent: the one-hot id tells
         // whose value it is.
         let with_id = central || self.cfg.network.agent_id;
-        let raw = self.critic_norm.dim();
-        let mut x = Vec::with_capacity(n_agents * n_envs * self.dims.critic_in);
+        let (width, row_width) = (self.dims.critic_in, self.spec.critic_dim());
+        let mut x = Vec::with_capacity(n_agents * n_envs * width);
         for a in 0..n_agents {
+            let (raw, norm) = (self.own[a].critic, norm_of(&self.critic_norms, a));
             for e in 0..n_envs {
                 let alive = active[e * n_agents + a];
                 let mut row = if central {
@@ -510,31 +612,47 @@ impl Ppo {
                         vec![0.0; raw]
                     }
                 } else {
-                    critic_obs[(e * n_agents + a) * raw..(e * n_agents + a + 1) * raw].to_vec()
+                    let start = (e * n_agents + a) * row_width;
+                    critic_obs[start..start + raw].to_vec()
                 };
                 let dead_central = central && !alive;
                 if self.cfg.obs_normalization && !dead_central {
-                    self.critic_norm.normalize(&mut row, self.cfg.obs_clip);
+                    norm.normalize(&mut row, self.cfg.obs_clip);
                 }
                 x.extend_from_slice(&row);
                 if with_id {
                     x.extend((0..n_agents).map(|k| if k == a { 1.0 } else { 0.0 }));
                 }
+                x.resize((a * n_envs + e + 1) * width, 0.0);
             }
         }
         x
     }
 
     /// Running observation statistics over live agents (the centralized state has no dead
-    /// rows: it is one per env).
+    /// rows: it is one per env). Agents that differ keep their own, over their own dims.
     fn update_normalizers(&mut self, out: &StepOutput) {
         if !self.cfg.obs_normalization {
             return;
         }
-        self.obs_norm.update(&out.policy_obs, Some(&out.active));
+        let policy_dim = self.spec.policy_dim();
+        update_rows(
+            &mut self.obs_norms,
+            &out.policy_obs,
+            policy_dim,
+            &out.active,
+        );
         match self.cfg.network.critic_input {
-            CriticInput::Local => self.critic_norm.update(&out.critic_obs, Some(&out.active)),
-            CriticInput::Centralized => self.critic_norm.update(&out.state, None),
+            CriticInput::Local => {
+                let critic_dim = self.spec.critic_dim();
+                update_rows(
+                    &mut self.critic_norms,
+                    &out.critic_obs,
+                    critic_dim,
+                    &out.active,
+                );
+            }
+            CriticInput::Centralized => self.critic_norms[0].update(&out.state, None),
         }
     }
 
@@ -581,13 +699,20 @@ impl Ppo {
     pub fn learning_rate(&self) -> f64 {
         self.opt.settings.lr
     }
-    /// Policy-observation normalizer statistics.
+    /// Policy-observation normalizer statistics (agent 0's when the agents' spaces differ; see
+    /// [`Ppo::obs_normalizers`]).
     pub fn obs_normalizer(&self) -> &RunningMeanStd {
-        &self.obs_norm
+        &self.obs_norms[0]
+    }
+    /// Policy-observation normalizers: one shared by all agents, or one per agent (over its
+    /// own dims) when their spaces differ.
+    pub fn obs_normalizers(&self) -> &[RunningMeanStd] {
+        &self.obs_norms
     }
 
     /// Deterministic action means for env-layout observations `[n_envs, n_agents, policy_dim]`
-    /// (evaluation; normalizers are not updated). Returns `[n_envs, n_agents, act_dim]`.
+    /// (evaluation; normalizers are not updated). Returns `[n_envs, n_agents, act_dim]`, zeros
+    /// in the padding of narrower agents.
     pub fn act_deterministic(&self, policy_obs: &[f32]) -> Result<Vec<f32>> {
         let n_envs = policy_obs.len() / (self.spec.n_agents() * self.spec.policy_dim()).max(1);
         let x = self.actor_inputs(policy_obs, n_envs);
@@ -605,14 +730,15 @@ impl Ppo {
         let (mut max_dlp, mut kl, mut n) = (0.0_f64, 0.0, 0.0);
         for a in 0..self.spec.n_agents() {
             let log_std = self.ac.log_std_values(self.ac.net_of(a))?;
+            let own = self.own[a].act;
             for r in a * per_agent..(a + 1) * per_agent {
                 if !self.buf.active[r] {
                     continue;
                 }
-                let new = &means[r * act_dim..(r + 1) * act_dim];
-                let lp = log_prob_raw(self.buf.action(r), new, &log_std);
+                let new = &means[r * act_dim..r * act_dim + own];
+                let lp = log_prob_raw(&self.buf.action(r)[..own], new, &log_std);
                 max_dlp = max_dlp.max(f64::from(lp - self.buf.log_probs[r]).abs());
-                kl += kl_raw(self.buf.mean(r), &log_std, new, &log_std);
+                kl += kl_raw(&self.buf.mean(r)[..own], &log_std, new, &log_std);
                 n += 1.0;
             }
         }
@@ -723,6 +849,68 @@ fn episode_metrics(ep: BTreeMap<String, (f64, usize)>) -> Metrics {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::distributions::HALF_LOG_2PI;
+    use crate::testenvs::hetero::VecHeteroRendezvous;
+
+    /// The rollout of agents of different widths: each net reads its agent's first dims, and a
+    /// stored log-probability is the Gaussian density over the agent's own action dims only.
+    #[test]
+    fn stored_rows_of_narrower_agents_cover_their_own_dims() -> Result<()> {
+        let cfg = PpoConfig {
+            n_steps: 4,
+            network: crate::config::NetworkConfig {
+                actor_hidden: vec![8],
+                critic_hidden: vec![8],
+                agent_id: true,
+                init_std: 0.7,
+                ..Default::default()
+            },
+            ..PpoConfig::default()
+        };
+        let mut env = VecHeteroRendezvous::new(3);
+        let mut ppo = Ppo::new(cfg, env.spec(), &Device::Cpu)?;
+        ppo.collect(&mut env)?;
+        let b = &ppo.buf;
+        // Row widths (ids included): actor 6 + 2, critic 7 + 2, action 3. Agent 0's own
+        // widths: actor 8, critic 8, action 2; agent 1's: 7, 9, 3.
+        assert_eq!((b.actor_dim, b.critic_dim, b.act_dim), (8, 9, 3));
+        for (agent, (own_in, own_critic, own_act)) in [(8, 8, 2), (7, 9, 3)].into_iter().enumerate()
+        {
+            let log_std = ppo.ac.log_std_values(agent)?;
+            assert_eq!(log_std.len(), own_act);
+            for t in 0..4 {
+                for e in 0..3 {
+                    let r = b.row(agent, t, e);
+                    let x = &b.actor_in[r * 8..(r + 1) * 8];
+                    assert!(x[own_in..].iter().all(|v| *v == 0.0), "{x:?}");
+                    assert_eq!(&x[own_in - 2..own_in], [[1.0, 0.0], [0.0, 1.0]][agent]);
+                    let c = &b.critic_in[r * 9..(r + 1) * 9];
+                    assert!(c[own_critic..].iter().all(|v| *v == 0.0), "{c:?}");
+                    let value = ppo.ac.critics[agent].infer(&c[..own_critic], 1)?[0];
+                    assert_eq!(b.values[r], ppo.denorm_values(vec![value])[0]);
+                    // The agent's actor on its own inputs gives the stored mean.
+                    let mean = ppo.ac.actors[agent].infer(&x[..own_in], 1)?;
+                    assert_eq!(&b.mean(r)[..own_act], &mean[..]);
+                    let (action, mu) = (b.action(r), b.mean(r));
+                    assert!(
+                        action[own_act..]
+                            .iter()
+                            .chain(&mu[own_act..])
+                            .all(|v| *v == 0.0)
+                    );
+                    let mut want = 0.0_f64;
+                    for i in 0..own_act {
+                        let sigma = f64::from(log_std[i]).exp();
+                        let z = (f64::from(action[i]) - f64::from(mu[i])) / sigma;
+                        want += -0.5 * z * z - f64::from(log_std[i]) - HALF_LOG_2PI;
+                    }
+                    let got = f64::from(b.log_probs[r]);
+                    assert!((got - want).abs() < 1e-5, "agent {agent}: {got} vs {want}");
+                }
+            }
+        }
+        Ok(())
+    }
 
     #[test]
     fn adaptive_rule_and_masked_stats() {

@@ -4,6 +4,7 @@ use candle_core::Device;
 use interplay_algos::config::{CriticInput, NetworkConfig, PpoConfig};
 use interplay_algos::error::AlgoError;
 use interplay_algos::ppo::Ppo;
+use interplay_algos::testenvs::hetero::VecHeteroRendezvous;
 use interplay_algos::testenvs::rendezvous::VecRendezvous;
 use interplay_core::env::VecMultiAgentEnv;
 
@@ -394,4 +395,85 @@ fn a_ppo_file_of_the_older_format_still_loads_and_resumes_the_same() {
     from_new.train_iteration(&mut env_a).expect("iter");
     from_old.train_iteration(&mut env_b).expect("iter");
     assert_eq!(params(&from_new), params(&from_old));
+}
+
+fn hetero_config(critic: CriticInput) -> PpoConfig {
+    PpoConfig {
+        network: NetworkConfig {
+            critic_input: critic,
+            agent_id: true,
+            ..config(true).network
+        },
+        ..config(true)
+    }
+}
+
+/// Agents of different spaces: per-agent nets and normalizers come back bit for bit, and an
+/// interrupted run resumes as the uninterrupted one.
+#[test]
+fn agents_of_different_spaces_round_trip_and_resume_exactly() {
+    use interplay_algos::checkpoint::LearnerCheckpoint;
+    for critic in [CriticInput::Local, CriticInput::Centralized] {
+        let dir = tempfile::tempdir().expect("tmp");
+        let path = dir.path().join("mid.safetensors");
+        let mut env_a = VecHeteroRendezvous::new(6);
+        let mut straight =
+            Ppo::new(hetero_config(critic), env_a.spec(), &Device::Cpu).expect("ppo");
+        for _ in 0..4 {
+            straight.train_iteration(&mut env_a).expect("iter");
+        }
+        let mut env_b = VecHeteroRendezvous::new(6);
+        let mut first = Ppo::new(hetero_config(critic), env_b.spec(), &Device::Cpu).expect("ppo");
+        for _ in 0..2 {
+            first.train_iteration(&mut env_b).expect("iter");
+        }
+        first.save(&path).expect("save");
+        let back = Ppo::load(&path, env_b.spec(), &Device::Cpu).expect("load");
+        assert_eq!(params(&first), params(&back), "{critic:?}");
+        assert_eq!(
+            first.obs_normalizers(),
+            back.obs_normalizers(),
+            "{critic:?}"
+        );
+        assert_eq!(back.config(), first.config());
+        let ck = LearnerCheckpoint::load(&path).expect("container");
+        assert_eq!(ck.f64_tensors["obs_norm.1.mean"].len(), 5);
+        // A local critic keeps one normalizer per agent; a centralized one reads one state.
+        let critic_norms: Vec<(&str, usize)> = ck
+            .f64_tensors
+            .iter()
+            .filter(|(k, _)| k.starts_with("critic_norm.") && k.ends_with(".mean"))
+            .map(|(k, v)| (k.as_str(), v.len()))
+            .collect();
+        let want = match critic {
+            CriticInput::Local => vec![("critic_norm.0.mean", 6), ("critic_norm.1.mean", 7)],
+            CriticInput::Centralized => vec![("critic_norm.mean", 7)],
+        };
+        assert_eq!(critic_norms, want, "{critic:?}");
+        drop((first, back));
+        let mut resumed = Ppo::load(&path, env_b.spec(), &Device::Cpu).expect("load");
+        for _ in 0..2 {
+            resumed.train_iteration(&mut env_b).expect("iter");
+        }
+        assert_eq!(
+            params(&straight),
+            params(&resumed),
+            "{critic:?}: parameters differ"
+        );
+        assert_eq!(straight.obs_normalizers(), resumed.obs_normalizers());
+        assert_eq!(
+            straight.learning_rate().to_bits(),
+            resumed.learning_rate().to_bits()
+        );
+        assert_eq!(straight.env_steps(), resumed.env_steps());
+        let obs = vec![0.3_f32; 6 * 2 * 6];
+        let acts = straight.act_deterministic(&obs).expect("act");
+        assert_eq!(acts, resumed.act_deterministic(&obs).expect("act"));
+        // For acting in another number of envs, the same actors.
+        let eval = Ppo::load_for_eval(&path, VecHeteroRendezvous::new(1).spec(), &Device::Cpu)
+            .expect("eval");
+        let one = eval.act_deterministic(&obs[..12]).expect("act");
+        assert_eq!(one.len(), 6);
+        assert_eq!(one[2], 0.0, "agent 0's padding");
+    }
 }

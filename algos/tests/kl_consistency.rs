@@ -3,6 +3,7 @@
 use candle_core::Device;
 use interplay_algos::config::{CriticInput, LrSchedule, NetworkConfig, PpoConfig};
 use interplay_algos::ppo::Ppo;
+use interplay_algos::testenvs::hetero::VecHeteroRendezvous;
 use interplay_algos::testenvs::{pendulum::VecPendulum, rendezvous::VecRendezvous};
 use interplay_core::env::VecMultiAgentEnv;
 
@@ -77,5 +78,29 @@ fn stored_log_probs_replay_exactly() {
         let (dlp, kl) = ppo.replay_rollout().expect("replay");
         eprintln!("iter {it}: max |Δ log π| {dlp:e}, KL {kl:e}");
         assert!(dlp < 1e-4 && kl < 1e-9, "iter {it}: {dlp} {kl}");
+    }
+}
+
+/// Agents of different widths: the log-probabilities and KLs over each agent's own action dims
+/// replay exactly, and the first mini-batch sees the policy that acted.
+#[test]
+fn agents_of_different_spaces_replay_exactly() {
+    for central in [CriticInput::Centralized, CriticInput::Local] {
+        let net = NetworkConfig {
+            agent_id: true,
+            critic_input: central,
+            ..NetworkConfig::default()
+        };
+        let mut env = VecHeteroRendezvous::new(8);
+        let mut ppo = Ppo::new(cfg(net.clone()), env.spec(), &Device::Cpu).expect("ppo");
+        check(&mut ppo, &mut env);
+        let mut c = cfg(net);
+        c.learning_rate = 1e-12;
+        let mut ppo = Ppo::new(c, env.spec(), &Device::Cpu).expect("ppo");
+        for it in 0..3 {
+            ppo.train_iteration(&mut env).expect("iteration");
+            let (dlp, kl) = ppo.replay_rollout().expect("replay");
+            assert!(dlp < 1e-4 && kl < 1e-9, "{central:?} iter {it}: {dlp} {kl}");
+        }
     }
 }

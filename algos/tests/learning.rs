@@ -4,6 +4,7 @@ use candle_core::Device;
 use interplay_algos::config::{CriticInput, LrSchedule, NetworkConfig, PpoConfig};
 use interplay_algos::fastmath::Activation;
 use interplay_algos::ppo::Ppo;
+use interplay_algos::testenvs::hetero::VecHeteroRendezvous;
 use interplay_algos::testenvs::{pendulum::VecPendulum, rendezvous::VecRendezvous};
 use interplay_core::env::VecMultiAgentEnv;
 
@@ -103,5 +104,29 @@ fn mappo_coordinates_on_guided_rendezvous() {
     assert!(
         ret > -17.0,
         "MAPPO reached only {ret:.1} (scripted: agent 1 idle ≈ −24.6, zero ≈ −42.7, leader + follower ≈ −7.9)"
+    );
+}
+
+/// Two agents of different spaces (a 2-D and a 3-D point, observations of 6 and 5 values): the
+/// preset's `share_parameters: true` cannot be honoured, so each gets its own nets.
+#[test]
+fn mappo_learns_with_agents_of_different_spaces() {
+    let mut env = VecHeteroRendezvous::new(32);
+    let mut ppo = Ppo::new(
+        rendezvous_config(CriticInput::Centralized),
+        env.spec(),
+        &Device::Cpu,
+    )
+    .expect("ppo");
+    let ac = ppo.actor_critic();
+    assert_eq!(ac.actors.len(), 2);
+    assert_eq!(ac.actors[0].layout().dims, [6 + 2, 64, 64, 2]);
+    assert_eq!(ac.actors[1].layout().dims, [5 + 2, 64, 64, 3]);
+    let first = run(&mut ppo, &mut env, 2, 1);
+    let ret = run(&mut ppo, &mut env, iters(80), 5);
+    eprintln!("hetero rendezvous: first {first:.1}, final {ret:.1}");
+    assert!(
+        ret > -22.0 && ret > first + 15.0,
+        "MAPPO went from {first:.1} to {ret:.1} (scripted: zero ≈ −46.1, agent 1 idle ≈ −28.2, leader + follower ≈ −8.7)"
     );
 }
