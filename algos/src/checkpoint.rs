@@ -17,8 +17,11 @@
 //! PPO files written before the common container (format `interplay-ppo-v1`, the same tensors
 //! and metadata) still load.
 //!
+//! The agents' own widths (`agent_widths`: action, policy and critic observation per agent)
+//! are saved too, so loading into an env whose agents differ names the agent and the widths.
 //! When the agents' spaces differ PPO keeps one normalizer per agent (`obs_norm.{a}.*`,
-//! `critic_norm.{a}.*` for a local critic).
+//! `critic_norm.{a}.*` for a local critic); files without `agent_widths` were written for
+//! agents that share their spaces, and load into such envs as before.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -29,8 +32,9 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use safetensors::tensor::TensorView;
 use safetensors::{Dtype, SafeTensors};
+use serde::{Deserialize, Serialize};
 
-use crate::config::PpoConfig;
+use crate::config::{CriticInput, PpoConfig};
 use crate::error::{AlgoError, Result};
 use crate::ppo::Ppo;
 
@@ -112,6 +116,7 @@ impl Ppo {
                     .insert(format!("{prefix}.count"), n.count.to_bits().to_string());
             }
         }
+        ck.set_agent_widths(&self.spec);
         if let Some(last) = &self.last {
             ck.tensors
                 .insert("last.policy_obs".into(), last.policy_obs.clone());
@@ -185,6 +190,13 @@ impl Ppo {
         }
         let cfg: PpoConfig = serde_json::from_str(ck.meta_str(path, "config")?)
             .map_err(|e| err(format!("metadata `config`: {e}")))?;
+        // The nets read the action and policy widths, and the critic observation's unless the
+        // critic is centralized (its state width is checked with its tensors).
+        let mut widths = vec![Width::Action, Width::Policy];
+        if cfg.network.critic_input == CriticInput::Local {
+            widths.push(Width::Critic);
+        }
+        ck.check_agent_widths(path, spec, &widths)?;
         let mut ppo = Ppo::new(cfg, spec, device)?;
         let names = ppo.ac.var_names();
         for (i, (name, var)) in names.iter().zip(ppo.ac.vars()).enumerate() {
@@ -245,6 +257,72 @@ fn norm_prefix(prefix: &str, k: usize, n: usize) -> String {
         prefix.to_owned()
     } else {
         format!("{prefix}.{k}")
+    }
+}
+
+/// Metadata key of the agents' own widths a checkpoint was saved for (JSON, one entry per
+/// agent).
+pub const AGENT_WIDTHS: &str = "agent_widths";
+
+/// One agent's own widths (its values in the env's padded rows).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct AgentWidths {
+    /// Action values.
+    pub action: usize,
+    /// Policy observation values.
+    pub policy: usize,
+    /// Critic observation values.
+    pub critic: usize,
+}
+
+impl AgentWidths {
+    /// Each agent's widths in `spec`.
+    pub fn of(spec: &EnvSpec) -> Vec<Self> {
+        spec.agents
+            .iter()
+            .map(|a| Self {
+                action: a.action.flat_dim(),
+                policy: a.policy_obs.flat_dim(),
+                critic: a.critic_obs.flat_dim(),
+            })
+            .collect()
+    }
+
+    fn get(&self, w: Width) -> usize {
+        match w {
+            Width::Action => self.action,
+            Width::Policy => self.policy,
+            Width::Critic => self.critic,
+        }
+    }
+
+    fn describe(&self, widths: &[Width]) -> String {
+        widths
+            .iter()
+            .map(|w| format!("{} {}", w.name(), self.get(*w)))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+}
+
+/// A width a learner's saved state depends on (see [`LearnerCheckpoint::check_agent_widths`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Width {
+    /// The action's.
+    Action,
+    /// The policy observation's.
+    Policy,
+    /// The critic observation's.
+    Critic,
+}
+
+impl Width {
+    fn name(self) -> &'static str {
+        match self {
+            Width::Action => "action",
+            Width::Policy => "policy obs",
+            Width::Critic => "critic obs",
+        }
     }
 }
 
@@ -391,6 +469,58 @@ impl LearnerCheckpoint {
             .map(|(k, v)| (k.clone(), v.clone()))
             .collect();
         Ok(out)
+    }
+
+    /// Records the widths of `spec`'s agents (see [`LearnerCheckpoint::check_agent_widths`]).
+    pub fn set_agent_widths(&mut self, spec: &EnvSpec) {
+        let text = serde_json::to_string(&AgentWidths::of(spec)).unwrap_or_default();
+        self.meta.insert(AGENT_WIDTHS.into(), text);
+    }
+
+    /// Checks that `spec`'s agents have the saved widths named in `widths`; the error names
+    /// the agent and both widths. A file without saved widths (written before they were
+    /// saved) was for agents that share their spaces: it fits only an env whose agents do.
+    pub fn check_agent_widths(&self, path: &Path, spec: &EnvSpec, widths: &[Width]) -> Result<()> {
+        let err = |msg: String| AlgoError::Checkpoint {
+            path: path.to_owned(),
+            msg,
+        };
+        let env = AgentWidths::of(spec);
+        let Some(text) = self.meta.get(AGENT_WIDTHS) else {
+            if spec.agents_alike() {
+                return Ok(());
+            }
+            let agents: Vec<String> = env
+                .iter()
+                .zip(&spec.agent_names)
+                .map(|(w, name)| format!("{name}: {}", w.describe(widths)))
+                .collect();
+            return Err(err(format!(
+                "saved for agents that share their spaces (no `{AGENT_WIDTHS}`), but this \
+                 env's agents differ ({})",
+                agents.join("; ")
+            )));
+        };
+        let saved: Vec<AgentWidths> = serde_json::from_str(text)
+            .map_err(|e| err(format!("metadata `{AGENT_WIDTHS}`: {e}")))?;
+        if saved.len() != env.len() {
+            return Err(err(format!(
+                "saved for {} agents, the env has {}",
+                saved.len(),
+                env.len()
+            )));
+        }
+        for (a, (s, e)) in saved.iter().zip(&env).enumerate() {
+            if widths.iter().any(|w| s.get(*w) != e.get(*w)) {
+                return Err(err(format!(
+                    "agent {a} ({}) has {} in this env, the checkpoint was saved for {}",
+                    spec.agent_names[a],
+                    e.describe(widths),
+                    s.describe(widths)
+                )));
+            }
+        }
+        Ok(())
     }
 
     /// A metadata entry parsed as a number, or an error naming the file and key.

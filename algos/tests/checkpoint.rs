@@ -477,3 +477,57 @@ fn agents_of_different_spaces_round_trip_and_resume_exactly() {
         assert_eq!(one[2], 0.0, "agent 0's padding");
     }
 }
+
+/// A checkpoint of agents with other spaces is an error naming the agent and the widths.
+#[test]
+fn a_checkpoint_of_agents_with_other_spaces_is_refused_naming_the_agent() {
+    use interplay_algos::checkpoint::{AGENT_WIDTHS, LearnerCheckpoint};
+    let dir = tempfile::tempdir().expect("tmp");
+    let (hetero_env, alike_env) = (VecHeteroRendezvous::new(2), VecRendezvous::new(2));
+    let hetero = dir.path().join("hetero.safetensors");
+    let cfg = hetero_config(CriticInput::Local);
+    Ppo::new(cfg.clone(), hetero_env.spec(), &Device::Cpu)
+        .expect("ppo")
+        .save(&hetero)
+        .expect("save");
+    let alike = dir.path().join("alike.safetensors");
+    Ppo::new(cfg, alike_env.spec(), &Device::Cpu)
+        .expect("ppo")
+        .save(&alike)
+        .expect("save");
+    // Agent 0 is the same in both envs (action 2, policy 6, critic 6); agent 1 differs.
+    let e = Ppo::load(&hetero, alike_env.spec(), &Device::Cpu)
+        .err()
+        .expect("error");
+    let msg = e.to_string();
+    assert!(matches!(e, AlgoError::Checkpoint { .. }), "{msg}");
+    assert!(
+        msg.contains("hetero.safetensors")
+            && msg.contains("agent 1 (humanoid_1) has action 2, policy obs 6, critic obs 6")
+            && msg.contains("saved for action 3, policy obs 5, critic obs 7"),
+        "{msg}"
+    );
+    let e = Ppo::load_for_eval(&alike, hetero_env.spec(), &Device::Cpu)
+        .err()
+        .expect("error");
+    assert!(
+        e.to_string()
+            .contains("agent 1 (humanoid_1) has action 3, policy obs 5, critic obs 7"),
+        "{e}"
+    );
+    // A file from before the widths were saved was for agents alike: it loads into such an
+    // env, and is refused by one whose agents differ.
+    let mut old = LearnerCheckpoint::load(&alike).expect("container");
+    assert!(old.meta.remove(AGENT_WIDTHS).is_some());
+    let old_path = dir.path().join("old.safetensors");
+    old.save(&old_path).expect("save");
+    Ppo::load(&old_path, alike_env.spec(), &Device::Cpu).expect("an alike env loads it");
+    let e = Ppo::load(&old_path, hetero_env.spec(), &Device::Cpu)
+        .err()
+        .expect("error");
+    assert!(
+        e.to_string().contains("share their spaces")
+            && e.to_string().contains("humanoid_1: action 3"),
+        "{e}"
+    );
+}
