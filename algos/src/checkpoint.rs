@@ -116,7 +116,7 @@ impl Ppo {
                     .insert(format!("{prefix}.count"), n.count.to_bits().to_string());
             }
         }
-        ck.set_agent_widths(&self.spec);
+        ck.set_agent_widths(&AgentWidths::of(&self.spec));
         if let Some(last) = &self.last {
             ck.tensors
                 .insert("last.policy_obs".into(), last.policy_obs.clone());
@@ -471,9 +471,9 @@ impl LearnerCheckpoint {
         Ok(out)
     }
 
-    /// Records the widths of `spec`'s agents (see [`LearnerCheckpoint::check_agent_widths`]).
-    pub fn set_agent_widths(&mut self, spec: &EnvSpec) {
-        let text = serde_json::to_string(&AgentWidths::of(spec)).unwrap_or_default();
+    /// Records the agents' widths (see [`LearnerCheckpoint::check_agent_widths`]).
+    pub fn set_agent_widths(&mut self, widths: &[AgentWidths]) {
+        let text = serde_json::to_string(widths).unwrap_or_default();
         self.meta.insert(AGENT_WIDTHS.into(), text);
     }
 

@@ -5,10 +5,11 @@
 //! the candidate out for `steps` env steps from a fresh reset and keeps it if its mean reward
 //! per agent-step is higher. It is a baseline of "how much does a posture alone buy", not a
 //! serious learner. Select it with `learner: {name: constant_search, constant_search: {sigma, steps}}`.
+//! With agents of different action widths the padding of a narrower agent's vector stays 0.
 
 use std::path::Path;
 
-use interplay_algos::checkpoint::LearnerCheckpoint;
+use interplay_algos::checkpoint::{AgentWidths, LearnerCheckpoint, Width};
 use interplay_algos::error::AlgoError;
 use interplay_algos::ppo::Metrics;
 use interplay_algos::trainer::{Algorithm, restart_seed};
@@ -78,8 +79,10 @@ pub struct ConstantSearch {
     pub n_agents: usize,
     /// Policy observation size per agent (to count the envs of an observation batch).
     pub policy_dim: usize,
-    /// The best action vector `[n_agents, act_dim]`.
+    /// The best action vector `[n_agents, act_dim]` (0 in the padding of narrower agents).
     pub best: Vec<f32>,
+    /// The agents' widths (saved, so a checkpoint is checked against the env it loads into).
+    pub agent_widths: Vec<AgentWidths>,
     /// Its mean reward per agent-step (−∞ before the first evaluation).
     pub best_score: f64,
     /// Completed iterations.
@@ -123,6 +126,7 @@ impl ConstantSearch {
             n_agents: spec.n_agents(),
             policy_dim: spec.policy_dim(),
             best: vec![0.0; spec.n_agents() * spec.act_dim()],
+            agent_widths: AgentWidths::of(spec),
             best_score: f64::NEG_INFINITY,
             iteration: 0,
             env_steps: 0,
@@ -146,6 +150,7 @@ impl ConstantSearch {
             sigma: f32::from_bits(num("sigma_bits")? as u32),
             steps: num("steps")? as usize,
         };
+        ck.check_agent_widths(path, spec, &[Width::Action])?;
         let best = ck
             .tensor(path, "best", spec.n_agents() * spec.act_dim())?
             .to_vec();
@@ -155,6 +160,7 @@ impl ConstantSearch {
             n_agents: spec.n_agents(),
             policy_dim: spec.policy_dim(),
             best,
+            agent_widths: AgentWidths::of(spec),
             best_score: f64::from_bits(num("best_score_bits")?),
             iteration: ck.iteration,
             env_steps: num("env_steps")?,
@@ -185,7 +191,7 @@ impl ConstantSearch {
 impl Algorithm for ConstantSearch {
     fn train_iteration(&mut self, env: &mut dyn VecMultiAgentEnv) -> Result<Metrics, AlgoError> {
         let mut rng = ChaCha8Rng::seed_from_u64(restart_seed(self.seed ^ 0x5eed, self.iteration));
-        let candidate: Vec<f32> = if self.best_score.is_finite() {
+        let mut candidate: Vec<f32> = if self.best_score.is_finite() {
             let sigma = self.params.sigma;
             self.best
                 .iter()
@@ -197,6 +203,8 @@ impl Algorithm for ConstantSearch {
         } else {
             self.best.clone()
         };
+        // Every value is drawn (the same draws as for agents alike); the padding is no action.
+        env.spec().zero_action_padding(&mut candidate);
         let score = self.score(&candidate, env)?;
         if score > self.best_score {
             self.best = candidate;
@@ -221,15 +229,16 @@ impl Algorithm for ConstantSearch {
             ("best_score_bits", self.best_score.to_bits().to_string()),
             ("env_steps", self.env_steps.to_string()),
         ];
-        LearnerCheckpoint {
+        let mut ck = LearnerCheckpoint {
             learner: "constant_search".into(),
             iteration: self.iteration,
             env_schedule: env_schedule.to_vec(),
             tensors: [("best".to_owned(), self.best.clone())].into(),
             meta: meta.into_iter().map(|(k, v)| (k.to_owned(), v)).collect(),
             ..LearnerCheckpoint::default()
-        }
-        .save(path)
+        };
+        ck.set_agent_widths(&self.agent_widths);
+        ck.save(path)
     }
 
     fn restart_episodes(&mut self, _env: &mut dyn VecMultiAgentEnv) -> Result<(), AlgoError> {
@@ -245,5 +254,51 @@ impl Learner for ConstantSearch {
     }
     fn env_steps(&self) -> u64 {
         self.env_steps
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use interplay_algos::testenvs::{hetero::VecHeteroRendezvous, rendezvous::VecRendezvous};
+
+    use super::*;
+
+    #[test]
+    fn narrower_agents_keep_zero_padding_and_checkpoints_name_other_agents() {
+        let mut env = VecHeteroRendezvous::new(2);
+        let params = ConstantSearchParams {
+            sigma: 0.5,
+            steps: 5,
+        };
+        let mut learner = ConstantSearch::new(env.spec(), 3, params);
+        let mut improved = 0;
+        for _ in 0..6 {
+            let before = learner.best_score;
+            learner.train_iteration(&mut env).expect("iteration");
+            improved += usize::from(learner.best_score > before);
+        }
+        assert!(improved >= 2, "{improved}");
+        // Agent 0 acts in 2 of the 3 values of its row, agent 1 in all 3.
+        let b = &learner.best;
+        assert_eq!(b.len(), 6);
+        assert!(
+            b[2] == 0.0 && b[..2].iter().chain(&b[3..]).all(|v| *v != 0.0),
+            "{b:?}"
+        );
+        let acts = learner.act_deterministic(&[0.0; 2 * 2 * 6]).expect("act");
+        assert_eq!(acts, b.repeat(2));
+
+        let dir = tempfile::tempdir().expect("tmp");
+        let path = dir.path().join("cs.safetensors");
+        learner.save_checkpoint(&path, &[]).expect("save");
+        let (back, _) = ConstantSearch::load(&path, env.spec()).expect("load");
+        assert_eq!(back, learner);
+        let e =
+            ConstantSearch::load(&path, VecRendezvous::new(2).spec()).expect_err("other agents");
+        assert!(
+            e.to_string()
+                .contains("agent 1 (humanoid_1) has action 2 in this env, the checkpoint was saved for action 3"),
+            "{e}"
+        );
     }
 }
