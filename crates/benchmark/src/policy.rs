@@ -35,7 +35,8 @@ impl Policy for ZeroPolicy {
     }
 }
 
-/// Uniform random actions in `[-1, 1]` from a seeded generator (reproducible per seed).
+/// Uniform random actions in `[-1, 1]` from a seeded generator (reproducible per seed); 0 in
+/// the padding of narrower agents.
 #[derive(Debug, Clone)]
 pub struct RandomPolicy {
     rng: ChaCha8Rng,
@@ -56,7 +57,10 @@ impl Policy for RandomPolicy {
     }
     fn act(&mut self, spec: &EnvSpec, _obs: &[f32]) -> Result<Vec<f32>> {
         let n = spec.n_envs * spec.n_agents() * spec.act_dim();
-        Ok((0..n).map(|_| self.rng.random_range(-1.0..=1.0)).collect())
+        let mut actions: Vec<f32> = (0..n).map(|_| self.rng.random_range(-1.0..=1.0)).collect();
+        // The same draws as for agents alike; a narrower agent's padding is no action.
+        spec.zero_action_padding(&mut actions);
+        Ok(actions)
     }
 }
 
@@ -214,7 +218,21 @@ impl Policy for TrainedPolicy {
 
 #[cfg(test)]
 mod tests {
-    use super::subset_columns;
+    use super::{Policy, RandomPolicy, subset_columns};
+    use interplay_algos::testenvs::hetero::VecHeteroRendezvous;
+    use interplay_core::env::VecMultiAgentEnv;
+
+    #[test]
+    fn random_actions_leave_a_narrower_agents_padding_at_zero() {
+        let env = VecHeteroRendezvous::new(3);
+        let acts = RandomPolicy::new(1).act(env.spec(), &[]).expect("act");
+        assert_eq!(acts.len(), 3 * 2 * 3);
+        for (i, row) in acts.chunks(3).enumerate() {
+            // Agent 0 acts in 2 dims, agent 1 in 3.
+            let own = [2, 3][i % 2];
+            assert!(row[..own].iter().all(|v| *v != 0.0) && row[own..].iter().all(|v| *v == 0.0));
+        }
+    }
 
     #[test]
     fn subset_columns_follow_the_policys_order() {
