@@ -326,7 +326,7 @@ learner:
       hidden_gain: 1.4142135      # orthogonal-init gain of hidden layers (√2)
       actor_out_gain: 0.01
       critic_out_gain: 1.0
-      share_parameters: true      # one actor and critic for both agents
+      share_parameters: true      # one actor and critic for both agents (one each if their spaces differ)
       agent_id: false             # append the one-hot agent id to the actor input
       critic_input: local         # local (shared PPO) | centralized (MAPPO global state)
 

@@ -50,6 +50,11 @@ pub struct NetworkConfig {
     /// Gain of the critic's value head. Default 1.0.
     pub critic_out_gain: f32,
     /// One actor and one critic for all agents (`true`) or one per agent. Default `true`.
+    /// Sharing needs agents alike ([`EnvSpec::agents_alike`]): when the agents' spaces differ
+    /// (two robots of different joint counts) PPO builds one net pair per agent, of its own
+    /// widths, whatever this says.
+    ///
+    /// [`EnvSpec::agents_alike`]: interplay_core::env::EnvSpec::agents_alike
     pub share_parameters: bool,
     /// Append the agent's one-hot id to the actor input. Default `false`.
     pub agent_id: bool,
