@@ -16,6 +16,12 @@
 //! schedule state (curriculum scales, failure bins) rides along as exact f64 bit patterns.
 //! PPO files written before the common container (format `interplay-ppo-v1`, the same tensors
 //! and metadata) still load.
+//!
+//! The agents' own widths (`agent_widths`: action, policy and critic observation per agent)
+//! are saved too, so loading into an env whose agents differ names the agent and the widths.
+//! When the agents' spaces differ PPO keeps one normalizer per agent (`obs_norm.{a}.*`,
+//! `critic_norm.{a}.*` for a local critic); files without `agent_widths` were written for
+//! agents that share their spaces, and load into such envs as before.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -26,8 +32,9 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use safetensors::tensor::TensorView;
 use safetensors::{Dtype, SafeTensors};
+use serde::{Deserialize, Serialize};
 
-use crate::config::PpoConfig;
+use crate::config::{CriticInput, PpoConfig};
 use crate::error::{AlgoError, Result};
 use crate::ppo::Ppo;
 
@@ -94,18 +101,22 @@ impl Ppo {
             ck.tensors
                 .insert(format!("optim.v.{name}"), self.opt.v[i].clone());
         }
-        for (prefix, n) in [
-            ("obs_norm", &self.obs_norm),
-            ("critic_norm", &self.critic_norm),
-            ("value_norm", &self.value_norm.stats),
+        for (prefix, norms) in [
+            ("obs_norm", &self.obs_norms[..]),
+            ("critic_norm", &self.critic_norms[..]),
+            ("value_norm", std::slice::from_ref(&self.value_norm.stats)),
         ] {
-            ck.f64_tensors
-                .insert(format!("{prefix}.mean"), n.mean.clone());
-            ck.f64_tensors
-                .insert(format!("{prefix}.var"), n.var.clone());
-            ck.meta
-                .insert(format!("{prefix}.count"), n.count.to_bits().to_string());
+            for (k, n) in norms.iter().enumerate() {
+                let prefix = norm_prefix(prefix, k, norms.len());
+                ck.f64_tensors
+                    .insert(format!("{prefix}.mean"), n.mean.clone());
+                ck.f64_tensors
+                    .insert(format!("{prefix}.var"), n.var.clone());
+                ck.meta
+                    .insert(format!("{prefix}.count"), n.count.to_bits().to_string());
+            }
         }
+        ck.set_agent_widths(&AgentWidths::of(&self.spec));
         if let Some(last) = &self.last {
             ck.tensors
                 .insert("last.policy_obs".into(), last.policy_obs.clone());
@@ -179,6 +190,13 @@ impl Ppo {
         }
         let cfg: PpoConfig = serde_json::from_str(ck.meta_str(path, "config")?)
             .map_err(|e| err(format!("metadata `config`: {e}")))?;
+        // The nets read the action and policy widths, and the critic observation's unless the
+        // critic is centralized (its state width is checked with its tensors).
+        let mut widths = vec![Width::Action, Width::Policy];
+        if cfg.network.critic_input == CriticInput::Local {
+            widths.push(Width::Critic);
+        }
+        ck.check_agent_widths(path, spec, &widths)?;
         let mut ppo = Ppo::new(cfg, spec, device)?;
         let names = ppo.ac.var_names();
         for (i, (name, var)) in names.iter().zip(ppo.ac.vars()).enumerate() {
@@ -188,18 +206,25 @@ impl Ppo {
             ppo.opt.m[i] = ck.tensor(path, &format!("optim.m.{name}"), n)?.to_vec();
             ppo.opt.v[i] = ck.tensor(path, &format!("optim.v.{name}"), n)?.to_vec();
         }
-        for (prefix, n) in [
-            ("obs_norm", &mut ppo.obs_norm),
-            ("critic_norm", &mut ppo.critic_norm),
-            ("value_norm", &mut ppo.value_norm.stats),
+        for (prefix, norms) in [
+            ("obs_norm", &mut ppo.obs_norms[..]),
+            ("critic_norm", &mut ppo.critic_norms[..]),
+            (
+                "value_norm",
+                std::slice::from_mut(&mut ppo.value_norm.stats),
+            ),
         ] {
-            n.mean = ck
-                .f64_tensor(path, &format!("{prefix}.mean"), n.dim())?
-                .to_vec();
-            n.var = ck
-                .f64_tensor(path, &format!("{prefix}.var"), n.dim())?
-                .to_vec();
-            n.count = f64::from_bits(ck.meta_parse(path, &format!("{prefix}.count"))?);
+            let count = norms.len();
+            for (k, n) in norms.iter_mut().enumerate() {
+                let prefix = norm_prefix(prefix, k, count);
+                n.mean = ck
+                    .f64_tensor(path, &format!("{prefix}.mean"), n.dim())?
+                    .to_vec();
+                n.var = ck
+                    .f64_tensor(path, &format!("{prefix}.var"), n.dim())?
+                    .to_vec();
+                n.count = f64::from_bits(ck.meta_parse(path, &format!("{prefix}.count"))?);
+            }
         }
         if rollout && ck.tensors.contains_key("last.policy_obs") {
             let mut out = StepOutput::new(spec);
@@ -223,6 +248,81 @@ impl Ppo {
         ppo.opt.settings.lr = f64::from_bits(ck.meta_parse(path, "lr_bits")?);
         ppo.rng = rng_of(&ck, path)?;
         Ok((ppo, ck.env_schedule))
+    }
+}
+
+/// Checkpoint name of normalizer `k` of `n`: `prefix` for a shared one, `prefix.k` per agent.
+fn norm_prefix(prefix: &str, k: usize, n: usize) -> String {
+    if n == 1 {
+        prefix.to_owned()
+    } else {
+        format!("{prefix}.{k}")
+    }
+}
+
+/// Metadata key of the agents' own widths a checkpoint was saved for (JSON, one entry per
+/// agent).
+pub const AGENT_WIDTHS: &str = "agent_widths";
+
+/// One agent's own widths (its values in the env's padded rows).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct AgentWidths {
+    /// Action values.
+    pub action: usize,
+    /// Policy observation values.
+    pub policy: usize,
+    /// Critic observation values.
+    pub critic: usize,
+}
+
+impl AgentWidths {
+    /// Each agent's widths in `spec`.
+    pub fn of(spec: &EnvSpec) -> Vec<Self> {
+        spec.agents
+            .iter()
+            .map(|a| Self {
+                action: a.action.flat_dim(),
+                policy: a.policy_obs.flat_dim(),
+                critic: a.critic_obs.flat_dim(),
+            })
+            .collect()
+    }
+
+    fn get(&self, w: Width) -> usize {
+        match w {
+            Width::Action => self.action,
+            Width::Policy => self.policy,
+            Width::Critic => self.critic,
+        }
+    }
+
+    fn describe(&self, widths: &[Width]) -> String {
+        widths
+            .iter()
+            .map(|w| format!("{} {}", w.name(), self.get(*w)))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+}
+
+/// A width a learner's saved state depends on (see [`LearnerCheckpoint::check_agent_widths`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Width {
+    /// The action's.
+    Action,
+    /// The policy observation's.
+    Policy,
+    /// The critic observation's.
+    Critic,
+}
+
+impl Width {
+    fn name(self) -> &'static str {
+        match self {
+            Width::Action => "action",
+            Width::Policy => "policy obs",
+            Width::Critic => "critic obs",
+        }
     }
 }
 
@@ -369,6 +469,58 @@ impl LearnerCheckpoint {
             .map(|(k, v)| (k.clone(), v.clone()))
             .collect();
         Ok(out)
+    }
+
+    /// Records the agents' widths (see [`LearnerCheckpoint::check_agent_widths`]).
+    pub fn set_agent_widths(&mut self, widths: &[AgentWidths]) {
+        let text = serde_json::to_string(widths).unwrap_or_default();
+        self.meta.insert(AGENT_WIDTHS.into(), text);
+    }
+
+    /// Checks that `spec`'s agents have the saved widths named in `widths`; the error names
+    /// the agent and both widths. A file without saved widths (written before they were
+    /// saved) was for agents that share their spaces: it fits only an env whose agents do.
+    pub fn check_agent_widths(&self, path: &Path, spec: &EnvSpec, widths: &[Width]) -> Result<()> {
+        let err = |msg: String| AlgoError::Checkpoint {
+            path: path.to_owned(),
+            msg,
+        };
+        let env = AgentWidths::of(spec);
+        let Some(text) = self.meta.get(AGENT_WIDTHS) else {
+            if spec.agents_alike() {
+                return Ok(());
+            }
+            let agents: Vec<String> = env
+                .iter()
+                .zip(&spec.agent_names)
+                .map(|(w, name)| format!("{name}: {}", w.describe(widths)))
+                .collect();
+            return Err(err(format!(
+                "saved for agents that share their spaces (no `{AGENT_WIDTHS}`), but this \
+                 env's agents differ ({})",
+                agents.join("; ")
+            )));
+        };
+        let saved: Vec<AgentWidths> = serde_json::from_str(text)
+            .map_err(|e| err(format!("metadata `{AGENT_WIDTHS}`: {e}")))?;
+        if saved.len() != env.len() {
+            return Err(err(format!(
+                "saved for {} agents, the env has {}",
+                saved.len(),
+                env.len()
+            )));
+        }
+        for (a, (s, e)) in saved.iter().zip(&env).enumerate() {
+            if widths.iter().any(|w| s.get(*w) != e.get(*w)) {
+                return Err(err(format!(
+                    "agent {a} ({}) has {} in this env, the checkpoint was saved for {}",
+                    spec.agent_names[a],
+                    e.describe(widths),
+                    s.describe(widths)
+                )));
+            }
+        }
+        Ok(())
     }
 
     /// A metadata entry parsed as a number, or an error naming the file and key.
