@@ -27,8 +27,9 @@ robot:
   joints: {}
 # One robot per agent instead, in agent order: `robots: [h1, g1]` is a mixed pair (person 0
 # of every clip becomes the H1, person 1 the G1). Each entry is a built-in name or a whole
-# robot section (`{name: h1, joints: {...}}`, `{urdf: ..., config: ...}`); with `robots`
-# set, `robot.urdf`, `robot.config` and `robot.joints` are errors (they would be ignored).
+# robot section (`{name: h1, joints: {...}}`, `{urdf: ..., config: ...}`), and one entry on its
+# own (`robots: g1`) is every agent's; with `robots` set, `robot.urdf`, `robot.config` and
+# `robot.joints` are errors (they would be ignored).
 # Not set here: every agent is `robot`. See docs/robots.md.
 # robots: [h1, g1]
 

@@ -2,6 +2,9 @@
 //! own spaces, rows are padded to the wider robot, partner terms read the partner's own body
 //! sets, and each robot is simulated with its own model, gains and actions.
 
+mod common;
+use common::{dim_of, offset_of};
+
 use approx::assert_relative_eq;
 use interplay_core::env::{StepOutput, VecMultiAgentEnv};
 use interplay_envs::config::ClipSelection;
@@ -31,22 +34,6 @@ fn env(clip: &str, n_envs: usize) -> InteractionEnv {
     let robots = robots();
     let lib = library_of(&[&robots[0], &robots[1]]).expect("scripted library");
     InteractionEnv::with_robots(&cfg(clip), &robots, &lib, n_envs).expect("mixed env")
-}
-
-fn dim_of(layout: &[(&str, usize)], term: &str) -> usize {
-    layout
-        .iter()
-        .find(|(n, _)| *n == term)
-        .map(|(_, d)| *d)
-        .unwrap_or_else(|| panic!("no term `{term}`"))
-}
-
-fn offset_of(layout: &[(&str, usize)], term: &str) -> usize {
-    layout
-        .iter()
-        .take_while(|(n, _)| *n != term)
-        .map(|(_, d)| d)
-        .sum()
 }
 
 #[test]

@@ -2,6 +2,9 @@
 //! one entry per robot, partner terms have one block per other agent, and each robot is
 //! simulated on its own (the third one falls under gravity, takes its own actions).
 
+mod common;
+use common::{dim_of, offset_of};
+
 use approx::assert_relative_eq;
 use interplay_core::env::{StepOutput, VecMultiAgentEnv};
 use interplay_envs::bodies::BodySets;
@@ -41,22 +44,6 @@ fn cfg(clip: &str) -> EnvConfig {
     cfg.reset.sampling = PhaseSampling::Start;
     cfg.reset.joint_pos_noise = 0.0;
     cfg
-}
-
-fn dim_of(layout: &[(&str, usize)], term: &str) -> usize {
-    layout
-        .iter()
-        .find(|(n, _)| *n == term)
-        .map(|(_, d)| *d)
-        .unwrap_or_else(|| panic!("no term `{term}`"))
-}
-
-fn offset_of(layout: &[(&str, usize)], term: &str) -> usize {
-    layout
-        .iter()
-        .take_while(|(n, _)| *n != term)
-        .map(|(_, d)| d)
-        .sum()
 }
 
 #[test]

@@ -20,8 +20,13 @@ pub struct Experiment {
     #[serde(default)]
     pub robot: RobotSection,
     /// One robot per agent, in agent order (`robots: [h1, g1]`: a mixed pair); each entry is
-    /// a built-in name or a robot section. Empty (the default): every agent is `robot`.
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    /// a built-in name or a robot section, and a single entry (`robots: g1`) is every agent's.
+    /// Empty (the default): every agent is `robot`.
+    #[serde(
+        default,
+        deserialize_with = "one_or_many",
+        skip_serializing_if = "Vec::is_empty"
+    )]
     pub robots: Vec<RobotEntry>,
     /// Where the reference motions come from.
     #[serde(default)]
@@ -84,6 +89,20 @@ impl LearnerSection {
 
 fn default_learner() -> String {
     "ppo".into()
+}
+
+/// `robots` as a list, or one entry on its own (every agent's robot).
+fn one_or_many<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<RobotEntry>, D::Error> {
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum OneOrMany {
+        Many(Vec<RobotEntry>),
+        One(RobotEntry),
+    }
+    Ok(match OneOrMany::deserialize(d)? {
+        OneOrMany::Many(list) => list,
+        OneOrMany::One(entry) => vec![entry],
+    })
 }
 
 /// One agent's robot in `robots`: a built-in name (`g1`) or a whole robot section.

@@ -329,4 +329,10 @@ fn robots_errors_name_the_entry_and_its_line() {
     write("robots:\n  - h1\n  - {name: g1, joints: {left_ankle_joint: {kp: 80.0}}}\n");
     let err = load(&file, &[]).err().unwrap().to_string();
     assert!(err.contains("robots.1.joints.left_ankle_joint"), "{err}");
+    // A single name is every agent's robot, like `robot.name`.
+    write("robots: g1\n");
+    let one = load(&file, &[]).unwrap();
+    assert_eq!(one.resolved.robots.len(), 1);
+    assert_eq!(one.resolved.shared_robot().unwrap().config.name, "g1");
+    assert_eq!(one.resolved.robots_for(2).unwrap().len(), 2);
 }
