@@ -31,7 +31,7 @@ set:
   # The gate.
   - env.curriculum.max_fall_share=0.3
 report:
-  title: "Harmanoid with the contact terms ramped in while the pair stays up (small scale)"
+  title: "Harmanoid, contact ramp held by falls (small scale)"
   columns:
     eval.success_rate: Succ ↑
     eval.mpjpe_mm: E_MPJPE ↓
