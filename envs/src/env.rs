@@ -41,6 +41,9 @@ struct AgentModel {
     sets: BodySets,
     limits: JointLimits,
     observations: PerGroup<Vec<ObsEntry>>,
+    /// The robot's sim model and actuation, built once and shared by every scene (and by the
+    /// agents that play the same robot).
+    sim: (Arc<ArticulationSpec>, Arc<Actuation>),
 }
 
 impl AgentModel {
@@ -306,18 +309,26 @@ impl InteractionEnv {
             .map(|r| BodySets::resolve(&cfg.bodies, r))
             .collect::<Result<Vec<_>>>()?;
         let terms = build_terms(cfg.rewards.iter())?;
-        let agents = robots
-            .iter()
-            .enumerate()
-            .map(|(a, robot)| {
-                Ok(AgentModel {
-                    robot: (*robot).clone(),
-                    sets: sets[a].clone(),
-                    limits: joint_limits(robot),
-                    observations: resolve_observations(cfg, a, &sets)?,
-                })
-            })
-            .collect::<Result<Vec<_>>>()?;
+        let mut models: Vec<(Arc<ArticulationSpec>, Arc<Actuation>)> = Vec::new();
+        let mut agents = Vec::with_capacity(n_agents);
+        for (a, robot) in robots.iter().enumerate() {
+            let model = ArticulationSpec::from_robot(robot)?;
+            let act = Actuation::from_tables(&model, &ActuationTables::from_robot(robot))?;
+            let sim = match models.iter().find(|(m, c)| **m == model && **c == act) {
+                Some(shared) => shared.clone(),
+                None => {
+                    models.push((Arc::new(model), Arc::new(act)));
+                    models[models.len() - 1].clone()
+                }
+            };
+            agents.push(AgentModel {
+                robot: (*robot).clone(),
+                sets: sets[a].clone(),
+                limits: joint_limits(robot),
+                observations: resolve_observations(cfg, a, &sets)?,
+                sim,
+            });
+        }
         // Per agent; the global state is every agent's `state` terms.
         let dims: Vec<PerGroup<usize>> = agents
             .iter()
@@ -732,28 +743,21 @@ impl Slot {
     fn new(index: usize, sh: &Shared) -> Result<Self> {
         let first = &sh.tracks[0].frames;
         let n = sh.n_agents;
-        // One model per distinct robot, shared by the agents that play it.
-        let mut models: Vec<(Arc<ArticulationSpec>, Arc<Actuation>)> = Vec::new();
-        let mut robots = Vec::with_capacity(n);
-        for (a, m) in sh.agents.iter().enumerate() {
-            let model = ArticulationSpec::from_robot(&m.robot)?;
-            let act = Actuation::from_tables(&model, &ActuationTables::from_robot(&m.robot))?;
-            let (model, act) = match models.iter().find(|(k, c)| **k == model && **c == act) {
-                Some((model, act)) => (model.clone(), act.clone()),
-                None => {
-                    models.push((Arc::new(model), Arc::new(act)));
-                    models[models.len() - 1].clone()
+        let robots = sh
+            .agents
+            .iter()
+            .enumerate()
+            .map(|(a, m)| {
+                let f = &first[a][0];
+                RobotSpawn {
+                    model: m.sim.0.clone(),
+                    actuation: m.sim.1.clone(),
+                    feet: m.robot.config.feet.clone(),
+                    initial: RobotState::at_rest(*f.root(), f.q.clone()),
+                    fixed_base: false,
                 }
-            };
-            let f = &first[a][0];
-            robots.push(RobotSpawn {
-                model,
-                actuation: act,
-                feet: m.robot.config.feet.clone(),
-                initial: RobotState::at_rest(*f.root(), f.q.clone()),
-                fixed_base: false,
-            });
-        }
+            })
+            .collect();
         let scene = Scene::new(&SceneSpec {
             config: sh.cfg.sim.clone(),
             robots,

@@ -237,10 +237,7 @@ impl EnvSpec {
         let rows: Vec<BoxSpace> = (0..self.n_agents())
             .map(|a| self.agent_row(a).action)
             .collect();
-        let width = self.act_dim().max(1);
-        for (i, row) in actions.chunks_mut(width).enumerate() {
-            rows[i % rows.len()].clip_batch(row);
-        }
+        self.for_each_action_row(actions, |a, row| rows[a].clip_batch(row));
     }
     /// Sets the padding of narrower agents in a batch of actions `[.., n_agents, act_dim]` to
     /// 0, leaving every agent's own values as they are (a no-op when the agents are alike).
@@ -248,11 +245,16 @@ impl EnvSpec {
         if self.agents_alike() {
             return;
         }
-        let own: Vec<usize> = self.agents.iter().map(|a| a.action.flat_dim()).collect();
-        let width = self.act_dim().max(1);
+        self.for_each_action_row(actions, |a, row| {
+            let own = self.agents[a].action.flat_dim().min(row.len());
+            row[own..].fill(0.0);
+        });
+    }
+    /// Calls `f(agent, row)` on every agent's row of a batch `[.., n_agents, act_dim]`.
+    fn for_each_action_row(&self, actions: &mut [f32], mut f: impl FnMut(usize, &mut [f32])) {
+        let (n, width) = (self.n_agents().max(1), self.act_dim().max(1));
         for (i, row) in actions.chunks_mut(width).enumerate() {
-            let start = own[i % own.len()].min(row.len());
-            row[start..].fill(0.0);
+            f(i % n, row);
         }
     }
 }

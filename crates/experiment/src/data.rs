@@ -262,6 +262,14 @@ pub enum ReferenceError {
         /// What is wrong.
         message: String,
     },
+    /// The file's agents do not fit the robots given for them.
+    #[error("{}: {message}", path.display())]
+    Agents {
+        /// The reference file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
     /// The retarget cache could not be written.
     #[error("{}: {source}", path.display())]
     Io {
@@ -353,33 +361,34 @@ pub fn read_reference(
     robots: &[&Robot],
 ) -> Result<ReferencePair, ReferenceError> {
     let mut z = NpzIn::open(path)?;
-    let first = interplay_core::env::agent_names(1).remove(0);
-    let agents = if z.has(&format!("{first}/joint_pos")) {
-        let names = interplay_core::env::agent_names(robots.len());
+    let agents_error = |message: String| ReferenceError::Agents {
+        path: path.to_owned(),
+        message,
+    };
+    let Some(&robot) = robots.first() else {
+        return Err(agents_error("no robot to read the file for".into()));
+    };
+    let names = interplay_core::env::agent_names(robots.len());
+    let agents = if z.has(&format!("{}/joint_pos", names[0])) {
         let mut agents = Vec::new();
-        for (a, robot) in robots.iter().enumerate() {
-            let prefix = format!("{}/", names[a]);
-            agents.extend(read_agents(&mut z, path, &prefix, robot, false)?);
+        for (name, robot) in names.iter().zip(robots) {
+            agents.extend(read_agents(
+                &mut z,
+                path,
+                &format!("{name}/"),
+                robot,
+                false,
+            )?);
         }
         agents
     } else {
-        let robot = robots
-            .first()
-            .copied()
-            .ok_or_else(|| ReferenceError::JointNames {
-                path: path.to_owned(),
-                message: "no robot to read the file for".into(),
-            })?;
         let agents = read_agents(&mut z, path, "", robot, true)?;
         if robots.len() > 1 && robots.len() != agents.len() {
-            return Err(ReferenceError::JointNames {
-                path: path.to_owned(),
-                message: format!(
-                    "the file has {} agents, {} robots",
-                    agents.len(),
-                    robots.len()
-                ),
-            });
+            return Err(agents_error(format!(
+                "the file has {} agents, but {} robots were given",
+                agents.len(),
+                robots.len()
+            )));
         }
         // One model for every agent: each robot of the pair must have its joints.
         if let Some(other) = robots
