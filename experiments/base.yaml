@@ -237,6 +237,10 @@ env:
     # Our addition: the scales move only when at most this share of the episodes finished
     # since the last update ended in a fall (null: whatever the falls).
     max_fall_share: null
+    # Our addition: the first this many training iterations run with robot–robot collisions
+    # off (each robot as if alone), so each learns to balance before it can lean on its
+    # partner; evaluation always has them (null: none). Independent of `enabled`.
+    solo_iterations: null
   # Terminations (null disables one).
   terminations:
     anchor_height: 0.25           # |z_ref − z| of torso_link above this (m); BeyondMimic

@@ -11,6 +11,9 @@
 //! Our addition, off by default: with `max_fall_share` set, an update whose finished episodes
 //! ended in a fall more often than that moves nothing (`α = 1`), so the interaction and
 //! contact terms grow only while the pair stays up.
+//!
+//! Also ours, off by default: `solo_iterations` trains the first updates with robot–robot
+//! collisions off (each robot as if alone, like the single-robot baselines), then with them.
 
 use serde::{Deserialize, Serialize};
 
@@ -35,6 +38,12 @@ pub struct CurriculumConfig {
     /// last update ended in a fall (`None`: whatever the falls).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_fall_share: Option<f64>,
+    /// The first this many updates (training iterations) run with robot–robot collisions off,
+    /// so that each robot learns to balance on its own before it can lean on its partner
+    /// (`None`: collisions as `sim.robot_collision` says from the start). Independent of
+    /// `enabled`, which concerns the scales only.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub solo_iterations: Option<u64>,
 }
 
 impl Default for CurriculumConfig {
@@ -46,6 +55,7 @@ impl Default for CurriculumConfig {
             min_tracking_scale: 0.25,
             max_interaction_scale: 4.0,
             max_fall_share: None,
+            solo_iterations: None,
         }
     }
 }
@@ -59,6 +69,8 @@ pub struct Curriculum {
     pub tracking_scale: f64,
     /// Current scale of `interaction` and `contact` terms.
     pub interaction_scale: f64,
+    /// Updates so far (training iterations).
+    pub updates: u64,
 }
 
 /// What one update did (logged as `curriculum/<field>`).
@@ -75,17 +87,21 @@ pub struct CurriculumStats {
     /// Share of the episodes finished since the last update that ended in a fall (NaN when
     /// none finished).
     pub fall_share: f64,
+    /// 1 if the iteration this update closes ran in the solo phase (no robot–robot
+    /// collisions), else 0.
+    pub solo: f64,
 }
 
 impl CurriculumStats {
     /// `(name, value)` pairs with stable metric names.
-    pub fn metrics(&self) -> [(&'static str, f64); 5] {
+    pub fn metrics(&self) -> [(&'static str, f64); 6] {
         [
             ("curriculum/s", self.s),
             ("curriculum/alpha", self.alpha),
             ("curriculum/tracking_scale", self.tracking_scale),
             ("curriculum/interaction_scale", self.interaction_scale),
             ("curriculum/fall_share", self.fall_share),
+            ("curriculum/solo", self.solo),
         ]
     }
 }
@@ -124,7 +140,16 @@ impl Curriculum {
             config,
             tracking_scale: 1.0,
             interaction_scale: 1.0,
+            updates: 0,
         }
+    }
+
+    /// Whether the robots are still in the solo phase (`solo_iterations`), where they do not
+    /// collide with each other.
+    pub fn solo(&self) -> bool {
+        self.config
+            .solo_iterations
+            .is_some_and(|n| self.updates < n)
     }
 
     /// The scale of a reward group.
@@ -154,12 +179,15 @@ impl Curriculum {
             (self.tracking_scale * alpha).clamp(self.config.min_tracking_scale, 1.0);
         self.interaction_scale =
             (self.interaction_scale / alpha).clamp(1.0, self.config.max_interaction_scale);
+        let solo = self.solo();
+        self.updates += 1;
         CurriculumStats {
             s,
             alpha,
             tracking_scale: self.tracking_scale,
             interaction_scale: self.interaction_scale,
             fall_share: fall_share.unwrap_or(f64::NAN),
+            solo: if solo { 1.0 } else { 0.0 },
         }
     }
 }

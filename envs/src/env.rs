@@ -392,7 +392,7 @@ impl InteractionEnv {
         let slots = (0..n_envs)
             .map(|e| Slot::new(e, &shared))
             .collect::<Result<Vec<_>>>()?;
-        Ok(InteractionEnv {
+        let mut env = InteractionEnv {
             spec,
             shared,
             slots,
@@ -402,7 +402,20 @@ impl InteractionEnv {
             falls: (0, 0),
             recording: false,
             records: Vec::new(),
-        })
+        };
+        env.apply_solo_phase();
+        Ok(env)
+    }
+
+    /// Robot–robot collisions as the config says, except off during the curriculum's solo
+    /// phase (`curriculum.solo_iterations`).
+    fn apply_solo_phase(&mut self) {
+        let on = self.shared.cfg.sim.robot_collision && !self.curriculum.solo();
+        for slot in &mut self.slots {
+            if slot.scene.config().robot_collision != on {
+                slot.scene.set_robot_collision(on);
+            }
+        }
     }
 
     /// The active reward terms `(instance, function, weight, group)` (the start-up table).
@@ -452,8 +465,11 @@ impl InteractionEnv {
         });
         let (fell, finished) = std::mem::take(&mut self.falls);
         let fall_share = (finished > 0).then(|| fell as f64 / finished as f64);
-        self.curriculum
-            .update((n > 0).then(|| sum / n as f64), fall_share)
+        let stats = self
+            .curriculum
+            .update((n > 0).then(|| sum / n as f64), fall_share);
+        self.apply_solo_phase();
+        stats
     }
 
     /// Records every episode (tracked keypoints, contacts, terminations) for evaluation.
@@ -659,6 +675,7 @@ impl VecMultiAgentEnv for InteractionEnv {
 
     /// The two curriculum scales, then every clip's failure bins (smoothed, then current):
     /// adaptive sampling draws start frames from them, so an exact resume needs them too.
+    /// Last, the curriculum's update count (the solo phase ends on it).
     fn schedule_state(&self) -> Vec<f64> {
         let mut v = vec![
             self.curriculum.tracking_scale,
@@ -667,16 +684,28 @@ impl VecMultiAgentEnv for InteractionEnv {
         for b in &self.bins {
             v.extend(b.failed.iter().chain(&b.current));
         }
+        v.push(self.curriculum.updates as f64);
         v
     }
 
     fn set_schedule_state(&mut self, state: &[f64]) -> std::result::Result<(), EnvError> {
         let bins: usize = self.bins.iter().map(|b| 2 * b.failed.len()).sum();
-        if state.len() != 2 && state.len() != 2 + bins {
+        // Checkpoints written before the update count was saved end after the bins.
+        let updates = match state.len() {
+            n if n == 2 || n == 2 + bins => None,
+            n if n == 3 + bins => state.last().copied(),
+            n => {
+                return Err(EnvError::Schedule(format!(
+                    "expected the 2 curriculum scales (tracking, interaction), {bins} \
+                     failure-bin values and the update count, got {n} values"
+                )));
+            }
+        };
+        if let Some(u) = updates
+            && !(u.is_finite() && u >= 0.0 && u.fract() == 0.0)
+        {
             return Err(EnvError::Schedule(format!(
-                "expected the 2 curriculum scales (tracking, interaction) and optionally \
-                 {bins} failure-bin values, got {} values",
-                state.len()
+                "the curriculum's update count must be a whole number >= 0, got {u}"
             )));
         }
         self.set_curriculum_scales(state[0], state[1]);
@@ -688,6 +717,8 @@ impl VecMultiAgentEnv for InteractionEnv {
                 }
             }
         }
+        self.curriculum.updates = updates.map_or(0, |u| u as u64);
+        self.apply_solo_phase();
         Ok(())
     }
 

@@ -516,12 +516,13 @@ pub fn env_on(
 }
 
 /// The evaluation variant of an env config: every episode starts at frame 0, clips go round
-/// robin, the robots always collide with each other, and the policy observes without noise
+/// robin, the robots always collide with each other (no solo phase), and the policy observes without noise
 /// (the noise is a training-time robustness device; the evaluated policy acts on its means).
 pub fn eval_config(mut cfg: EnvConfig) -> EnvConfig {
     cfg.reset.sampling = PhaseSampling::Start;
     cfg.reset.clip_order = ClipOrder::RoundRobin;
     cfg.sim.robot_collision = true;
+    cfg.curriculum.solo_iterations = None;
     for spec in &mut cfg.observations.policy {
         if let ObsTermSpec::WithNoise { term, .. } = spec {
             *spec = ObsTermSpec::Name(std::mem::take(term));

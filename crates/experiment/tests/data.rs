@@ -145,8 +145,10 @@ fn evaluation_starts_at_frame_zero_collides_and_observes_without_noise() {
     use interplay_envs::obs::ObsTermSpec;
     use interplay_envs::sampling::{ClipOrder, PhaseSampling};
     let exp = load(&root().join("experiments/baselines/hover.yaml"), &[]).unwrap();
-    let train = exp.experiment.env.clone();
+    let mut train = exp.experiment.env.clone();
     assert!(!train.sim.robot_collision);
+    // A training-time solo phase never reaches the evaluation.
+    train.curriculum.solo_iterations = Some(100);
     let noisy = |c: &interplay_envs::EnvConfig| {
         c.observations
             .policy
@@ -168,6 +170,7 @@ fn evaluation_starts_at_frame_zero_collides_and_observes_without_noise() {
     assert_eq!(eval.reset.sampling, PhaseSampling::Start);
     assert_eq!(eval.reset.clip_order, ClipOrder::RoundRobin);
     assert!(eval.sim.robot_collision);
+    assert_eq!(eval.curriculum.solo_iterations, None);
     assert_eq!(eval.rewards, train.rewards);
 }
 

@@ -243,6 +243,29 @@ fn the_curriculum_gate_grid_is_the_ramp_grid_with_only_the_gate_added() {
     }
 }
 
+#[test]
+fn the_solo_start_grid_is_table1s_harmanoid_cell_with_only_the_solo_phase_added() {
+    let table1 = load_grid(&grid_file("table1-small"), &[]).unwrap();
+    let solo = load_grid(&grid_file("solo-start-small"), &[]).unwrap();
+    assert_eq!(solo.cells.len(), 5);
+    let harmanoid = table1
+        .cells
+        .iter()
+        .filter(|c| c.id.starts_with("harmanoid/"));
+    for (t, s) in harmanoid.zip(&solo.cells) {
+        assert_eq!(t.id, s.id);
+        let (t, s) = (table1.load_cell(t).unwrap(), solo.load_cell(s).unwrap());
+        let mut changed = Vec::new();
+        diff("", t.config.value(), s.config.value(), &mut changed);
+        assert_eq!(
+            changed,
+            vec!["env.curriculum.solo_iterations", "run.output_dir"]
+        );
+        assert_eq!(s.experiment.env.curriculum.solo_iterations, Some(150));
+        assert_eq!(s.experiment.run.iterations, 400);
+    }
+}
+
 fn diff(prefix: &str, a: &serde_json::Value, b: &serde_json::Value, out: &mut Vec<String>) {
     match (a, b) {
         (serde_json::Value::Object(x), serde_json::Value::Object(y)) => {

@@ -69,8 +69,11 @@ pub trait Backend: Send {
     fn new(spec: &SceneSpec) -> Result<Self, SimError>
     where
         Self: Sized;
-    /// The settings the scene was built with.
+    /// The settings the scene was built with (`robot_collision` as last set).
     fn config(&self) -> &SimConfig;
+    /// Switches collisions between the robots on or off from the next physics step.
+    /// The switch is a setting, not state: snapshots, `restore` and `reset` keep it.
+    fn set_robot_collision(&mut self, on: bool);
     /// Number of robots.
     fn num_robots(&self) -> usize;
     /// The model of robot `robot`.

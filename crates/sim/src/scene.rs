@@ -61,6 +61,10 @@ impl Backend for Scene {
         dispatch!(self, s => s.config())
     }
 
+    fn set_robot_collision(&mut self, on: bool) {
+        dispatch!(self, s => s.set_robot_collision(on))
+    }
+
     fn num_robots(&self) -> usize {
         dispatch!(self, s => s.num_robots())
     }

@@ -350,3 +350,54 @@ fn robots_pass_through_each_other_without_robot_collision() {
         );
     }
 }
+
+#[test]
+fn robot_collision_switches_during_a_run_and_survives_reset() {
+    let touches = |scene: &mut Scene, steps: usize| {
+        (0..steps)
+            .map(|_| {
+                scene.step().unwrap();
+                scene.contacts().touches_of(0).len()
+            })
+            .sum::<usize>()
+    };
+    for backend in BACKENDS {
+        let built = |robot_collision: bool| {
+            let config = SimConfig {
+                backend,
+                robot_collision,
+                ..SimConfig::default()
+            };
+            Scene::new(&scenes::h1_scene(Layout::TwoTouching, config).unwrap()).unwrap()
+        };
+        let mut scene = built(false);
+        assert_eq!(touches(&mut scene, 10), 0, "{backend:?}: built off");
+        scene.set_robot_collision(true);
+        assert!(scene.config().robot_collision);
+        assert!(touches(&mut scene, 10) > 0, "{backend:?}: switched on");
+        // The switch is a setting: a reset returns the state, not the setting.
+        scene.reset();
+        assert!(touches(&mut scene, 10) > 0, "{backend:?}: on after reset");
+        scene.set_robot_collision(false);
+        scene.reset();
+        assert_eq!(touches(&mut scene, 10), 0, "{backend:?}: off after reset");
+
+        // Switched on before the first step, a scene built without robot collision runs
+        // exactly like one built with it.
+        let mut on = built(true);
+        let mut switched = built(false);
+        switched.set_robot_collision(true);
+        for _ in 0..30 {
+            on.step().unwrap();
+            switched.step().unwrap();
+        }
+        for r in 0..2 {
+            let (a, b) = (on.robot_state(r).unwrap(), switched.robot_state(r).unwrap());
+            assert_eq!(
+                format!("{:?}", a),
+                format!("{:?}", b),
+                "{backend:?}: robot {r}"
+            );
+        }
+    }
+}

@@ -15,6 +15,7 @@ use rapier3d::prelude::*;
 
 use super::tree::Kinematics;
 use crate::backend::SceneSpec;
+use crate::config::SimConfig;
 use crate::rapier::ColliderTag;
 use crate::rapier::ExcludeHooks;
 use crate::rapier::build::{robot_groups, shape_builder};
@@ -61,6 +62,8 @@ struct Collider {
 struct Pair {
     a: usize,
     b: usize,
+    /// Between two robots: tested only while robot–robot collision is on.
+    cross: bool,
     manifolds: Vec<ContactManifold<(), ()>>,
 }
 
@@ -80,7 +83,12 @@ pub(crate) struct CollisionWorld {
 impl CollisionWorld {
     /// Colliders of the ground and of every robot's link shapes, and the pairs that may touch.
     pub(crate) fn new(spec: &SceneSpec) -> CollisionWorld {
-        let cfg = &spec.config;
+        // The robot–robot pairs exist whatever `robot_collision` says, so that it can be
+        // switched during a run (`detect` skips them while it is off).
+        let cfg = &SimConfig {
+            robot_collision: true,
+            ..spec.config.clone()
+        };
         let ground_groups =
             InteractionGroups::new(Group::GROUP_32, Group::ALL, InteractionTestMode::And);
         let mut colliders = Vec::new();
@@ -136,12 +144,17 @@ impl CollisionWorld {
         for a in 0..colliders.len() {
             for b in a + 1..colliders.len() {
                 let (ta, tb) = (colliders[a].tag, colliders[b].tag);
-                let same_robot = matches!((ta, tb),
-                    (ColliderTag::Link { robot: r1, .. }, ColliderTag::Link { robot: r2, .. }) if r1 == r2);
+                let (same_robot, cross) = match (ta, tb) {
+                    (ColliderTag::Link { robot: r1, .. }, ColliderTag::Link { robot: r2, .. }) => {
+                        (r1 == r2, r1 != r2)
+                    }
+                    _ => (false, false),
+                };
                 if groups[a].test(groups[b]) && !(same_robot && excludes.is_excluded(ta, tb)) {
                     pairs.push(Pair {
                         a,
                         b,
+                        cross,
                         manifolds: Vec::new(),
                     });
                 }
@@ -182,14 +195,15 @@ impl CollisionWorld {
     }
 
     /// Updates the manifolds of the near pairs and returns the contact points, sorted by their
-    /// key so that the solver's order never depends on storage order.
-    pub(crate) fn detect(&mut self, out: &mut Vec<ContactPoint>) -> f64 {
+    /// key so that the solver's order never depends on storage order. Pairs between two
+    /// robots count only with `robot_collision`.
+    pub(crate) fn detect(&mut self, out: &mut Vec<ContactPoint>, robot_collision: bool) -> f64 {
         out.clear();
         let mut deepest = 0.0f64;
         let dispatcher = DefaultQueryDispatcher;
         let mut pairs = std::mem::take(&mut self.pairs);
         for pair in &mut pairs {
-            if !self.near(pair) {
+            if (pair.cross && !robot_collision) || !self.near(pair) {
                 pair.manifolds.clear();
                 continue;
             }

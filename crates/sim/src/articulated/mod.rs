@@ -207,7 +207,9 @@ impl ArticulatedScene {
                 return Err(HealthIssue::NonFinite { robot: r, link: 0 });
             }
         }
-        let deepest = st.collision.detect(&mut self.points);
+        let deepest = st
+            .collision
+            .detect(&mut self.points, self.config.robot_collision);
         let warm: Vec<(f64, Vector3<f64>)> = self
             .points
             .iter()
@@ -411,6 +413,10 @@ impl Backend for ArticulatedScene {
 
     fn config(&self) -> &SimConfig {
         &self.config
+    }
+
+    fn set_robot_collision(&mut self, on: bool) {
+        self.config.robot_collision = on;
     }
 
     fn num_robots(&self) -> usize {

@@ -306,6 +306,28 @@ impl RapierScene {
         self.contacts = s.contacts.clone();
         self.health = s.health.clone();
         self.steps = s.steps;
+        // A snapshot's colliders carry the groups of its time; the switch is a setting.
+        self.apply_robot_groups();
+    }
+
+    /// Gives every link collider its robot's groups under the current config. Only the
+    /// colliders whose groups differ are touched: rapier counts every mutable access as a
+    /// modification, and a modified collider changes the next step's narrow phase.
+    fn apply_robot_groups(&mut self) {
+        let stale: Vec<(ColliderHandle, InteractionGroups)> = (self.world.colliders.iter())
+            .filter_map(|(h, c)| match ColliderTag::decode(c.user_data) {
+                ColliderTag::Link { robot, .. } => {
+                    let groups = build::robot_groups(robot, &self.config);
+                    (c.collision_groups() != groups).then_some((h, groups))
+                }
+                ColliderTag::Ground => None,
+            })
+            .collect();
+        for (h, groups) in stale {
+            if let Some(c) = self.world.colliders.get_mut(h) {
+                c.set_collision_groups(groups);
+            }
+        }
     }
 }
 
@@ -349,6 +371,11 @@ impl Backend for RapierScene {
 
     fn config(&self) -> &SimConfig {
         &self.config
+    }
+
+    fn set_robot_collision(&mut self, on: bool) {
+        self.config.robot_collision = on;
+        self.apply_robot_groups();
     }
 
     fn num_robots(&self) -> usize {
