@@ -266,6 +266,26 @@ fn the_solo_start_grid_is_table1s_harmanoid_cell_with_only_the_solo_phase_added(
     }
 }
 
+#[test]
+fn the_phc_references_grid_is_table1s_harmanoid_cell_on_hovers_references() {
+    let table1 = load_grid(&grid_file("table1-small"), &[]).unwrap();
+    let phc = load_grid(&grid_file("harmanoid-phc-refs-small"), &[]).unwrap();
+    assert_eq!(phc.cells.len(), 5);
+    let cells = |m: &str| -> Vec<_> {
+        let cells = table1.cells.iter().filter(|c| c.id.starts_with(m));
+        cells.map(|c| table1.load_cell(c).unwrap()).collect()
+    };
+    let (harmanoid, hover) = (cells("harmanoid/"), cells("hover/"));
+    for ((t, h), p) in harmanoid.iter().zip(&hover).zip(&phc.cells) {
+        let p = phc.load_cell(p).unwrap();
+        let mut changed = Vec::new();
+        diff("", t.config.value(), p.config.value(), &mut changed);
+        assert_eq!(changed, vec!["retarget.method", "run.output_dir"]);
+        // The references are HOVER's: the same retargeting section, so the same cache entry.
+        assert_eq!(p.config.value()["retarget"], h.config.value()["retarget"]);
+    }
+}
+
 fn diff(prefix: &str, a: &serde_json::Value, b: &serde_json::Value, out: &mut Vec<String>) {
     match (a, b) {
         (serde_json::Value::Object(x), serde_json::Value::Object(y)) => {
