@@ -164,8 +164,7 @@ fn the_medium_table1_grid_differs_from_the_small_one_only_in_resume_free_keys() 
     for (s, m) in small.cells.iter().zip(&medium.cells) {
         assert_eq!(s.id, m.id);
         let (s, m) = (small.load_cell(s).unwrap(), medium.load_cell(m).unwrap());
-        let mut changed = Vec::new();
-        diff("", s.config.value(), m.config.value(), &mut changed);
+        let changed = changed_keys(s.config.value(), m.config.value());
         assert_eq!(changed, vec!["run.iterations", "run.output_dir"]);
         assert!(
             changed
@@ -200,8 +199,7 @@ fn the_curriculum_ramp_grid_is_table1s_harmanoid_cell_with_only_the_ramp_changed
     for (t, r) in harmanoid.into_iter().zip(&ramp.cells) {
         assert_eq!(t.id, r.id);
         let (t, r) = (table1.load_cell(t).unwrap(), ramp.load_cell(r).unwrap());
-        let mut changed = Vec::new();
-        diff("", t.config.value(), r.config.value(), &mut changed);
+        let changed = changed_keys(t.config.value(), r.config.value());
         assert_eq!(
             changed,
             vec![
@@ -233,8 +231,7 @@ fn the_curriculum_gate_grid_is_the_ramp_grid_with_only_the_gate_added() {
     for (r, g) in ramp.cells.iter().zip(&gate.cells) {
         assert_eq!(r.id, g.id);
         let (r, g) = (ramp.load_cell(r).unwrap(), gate.load_cell(g).unwrap());
-        let mut changed = Vec::new();
-        diff("", r.config.value(), g.config.value(), &mut changed);
+        let changed = changed_keys(r.config.value(), g.config.value());
         assert_eq!(
             changed,
             vec!["env.curriculum.max_fall_share", "run.output_dir"]
@@ -255,8 +252,7 @@ fn the_solo_start_grid_is_table1s_harmanoid_cell_with_only_the_solo_phase_added(
     for (t, s) in harmanoid.zip(&solo.cells) {
         assert_eq!(t.id, s.id);
         let (t, s) = (table1.load_cell(t).unwrap(), solo.load_cell(s).unwrap());
-        let mut changed = Vec::new();
-        diff("", t.config.value(), s.config.value(), &mut changed);
+        let changed = changed_keys(t.config.value(), s.config.value());
         assert_eq!(
             changed,
             vec!["env.curriculum.solo_iterations", "run.output_dir"]
@@ -278,12 +274,18 @@ fn the_phc_references_grid_is_table1s_harmanoid_cell_on_hovers_references() {
     let (harmanoid, hover) = (cells("harmanoid/"), cells("hover/"));
     for ((t, h), p) in harmanoid.iter().zip(&hover).zip(&phc.cells) {
         let p = phc.load_cell(p).unwrap();
-        let mut changed = Vec::new();
-        diff("", t.config.value(), p.config.value(), &mut changed);
+        let changed = changed_keys(t.config.value(), p.config.value());
         assert_eq!(changed, vec!["retarget.method", "run.output_dir"]);
         // The references are HOVER's: the same retargeting section, so the same cache entry.
         assert_eq!(p.config.value()["retarget"], h.config.value()["retarget"]);
     }
+}
+
+/// The key paths whose values differ between two resolved configs, sorted.
+fn changed_keys(a: &serde_json::Value, b: &serde_json::Value) -> Vec<String> {
+    let mut changed = Vec::new();
+    diff("", a, b, &mut changed);
+    changed
 }
 
 fn diff(prefix: &str, a: &serde_json::Value, b: &serde_json::Value, out: &mut Vec<String>) {
