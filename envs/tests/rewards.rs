@@ -471,7 +471,14 @@ fn curriculum_rule() {
     assert_eq!(c.scale(RewardGroup::Regularization), 1.0);
     let before = c.clone();
     assert!(c.update(None, None).s.is_nan());
-    assert_eq!(c, before, "no data: no change");
+    assert_eq!(
+        (c.tracking_scale, c.interaction_scale),
+        (before.tracking_scale, before.interaction_scale),
+        "no data: the scales stay"
+    );
+    // The update still counts: it closed an iteration (the solo phase ends on the count).
+    assert_eq!(c.updates, before.updates + 1);
+    assert_eq!(c.updates, 14);
     let mut off = Curriculum::new(CurriculumConfig {
         enabled: false,
         ..Default::default()
