@@ -516,8 +516,9 @@ pub fn env_on(
 }
 
 /// The evaluation variant of an env config: every episode starts at frame 0, clips go round
-/// robin, the robots always collide with each other (no solo phase), and the policy observes without noise
-/// (the noise is a training-time robustness device; the evaluated policy acts on its means).
+/// robin, the robots always collide with each other (no solo phase), and the policy observes
+/// without noise (the noise is a training-time robustness device; the evaluated policy acts
+/// on its means).
 pub fn eval_config(mut cfg: EnvConfig) -> EnvConfig {
     cfg.reset.sampling = PhaseSampling::Start;
     cfg.reset.clip_order = ClipOrder::RoundRobin;
