@@ -281,6 +281,22 @@ fn the_phc_references_grid_is_table1s_harmanoid_cell_on_hovers_references() {
     }
 }
 
+#[test]
+fn the_hover_collisions_grid_is_table1s_hover_cell_with_the_robots_colliding() {
+    let table1 = load_grid(&grid_file("table1-small"), &[]).unwrap();
+    let collide = load_grid(&grid_file("hover-collisions-small"), &[]).unwrap();
+    assert_eq!(collide.cells.len(), 5);
+    let hover = table1.cells.iter().filter(|c| c.id.starts_with("hover/"));
+    for (t, c) in hover.zip(&collide.cells) {
+        assert_eq!(t.id, c.id);
+        let (t, c) = (table1.load_cell(t).unwrap(), collide.load_cell(c).unwrap());
+        let changed = changed_keys(t.config.value(), c.config.value());
+        assert_eq!(changed, vec!["env.sim.robot_collision", "run.output_dir"]);
+        assert!(!t.experiment.env.sim.robot_collision);
+        assert!(c.experiment.env.sim.robot_collision);
+    }
+}
+
 /// The key paths whose values differ between two resolved configs, sorted.
 fn changed_keys(a: &serde_json::Value, b: &serde_json::Value) -> Vec<String> {
     let mut changed = Vec::new();
