@@ -225,12 +225,11 @@ fn the_curriculum_ramp_grid_is_table1s_harmanoid_cell_with_only_the_ramp_changed
 
 #[test]
 fn the_curriculum_gate_grid_is_the_ramp_grid_with_only_the_gate_added() {
-    let ramp = load_grid(&grid_file("curriculum-ramp-small"), &[]).unwrap();
-    let gate = load_grid(&grid_file("curriculum-gate-small"), &[]).unwrap();
-    assert_eq!(ramp.cells.len(), gate.cells.len());
-    for (r, g) in ramp.cells.iter().zip(&gate.cells) {
-        assert_eq!(r.id, g.id);
-        let (r, g) = (ramp.load_cell(r).unwrap(), gate.load_cell(g).unwrap());
+    for (r, g) in twins(
+        "curriculum-ramp-small",
+        "harmanoid/",
+        "curriculum-gate-small",
+    ) {
         let changed = changed_keys(r.config.value(), g.config.value());
         assert_eq!(
             changed,
@@ -242,16 +241,7 @@ fn the_curriculum_gate_grid_is_the_ramp_grid_with_only_the_gate_added() {
 
 #[test]
 fn the_solo_start_grid_is_table1s_harmanoid_cell_with_only_the_solo_phase_added() {
-    let table1 = load_grid(&grid_file("table1-small"), &[]).unwrap();
-    let solo = load_grid(&grid_file("solo-start-small"), &[]).unwrap();
-    assert_eq!(solo.cells.len(), 5);
-    let harmanoid = table1
-        .cells
-        .iter()
-        .filter(|c| c.id.starts_with("harmanoid/"));
-    for (t, s) in harmanoid.zip(&solo.cells) {
-        assert_eq!(t.id, s.id);
-        let (t, s) = (table1.load_cell(t).unwrap(), solo.load_cell(s).unwrap());
+    for (t, s) in twins("table1-small", "harmanoid/", "solo-start-small") {
         let changed = changed_keys(t.config.value(), s.config.value());
         assert_eq!(
             changed,
@@ -264,16 +254,9 @@ fn the_solo_start_grid_is_table1s_harmanoid_cell_with_only_the_solo_phase_added(
 
 #[test]
 fn the_phc_references_grid_is_table1s_harmanoid_cell_on_hovers_references() {
-    let table1 = load_grid(&grid_file("table1-small"), &[]).unwrap();
-    let phc = load_grid(&grid_file("harmanoid-phc-refs-small"), &[]).unwrap();
-    assert_eq!(phc.cells.len(), 5);
-    let cells = |m: &str| -> Vec<_> {
-        let cells = table1.cells.iter().filter(|c| c.id.starts_with(m));
-        cells.map(|c| table1.load_cell(c).unwrap()).collect()
-    };
-    let (harmanoid, hover) = (cells("harmanoid/"), cells("hover/"));
-    for ((t, h), p) in harmanoid.iter().zip(&hover).zip(&phc.cells) {
-        let p = phc.load_cell(p).unwrap();
+    let harmanoid = twins("table1-small", "harmanoid/", "harmanoid-phc-refs-small");
+    let hover = five_seeds_of("table1-small", "hover/");
+    for ((t, p), (_, h)) in harmanoid.iter().zip(&hover) {
         let changed = changed_keys(t.config.value(), p.config.value());
         assert_eq!(changed, vec!["retarget.method", "run.output_dir"]);
         // The references are HOVER's: the same retargeting section, so the same cache entry.
@@ -283,18 +266,40 @@ fn the_phc_references_grid_is_table1s_harmanoid_cell_on_hovers_references() {
 
 #[test]
 fn the_hover_collisions_grid_is_table1s_hover_cell_with_the_robots_colliding() {
-    let table1 = load_grid(&grid_file("table1-small"), &[]).unwrap();
-    let collide = load_grid(&grid_file("hover-collisions-small"), &[]).unwrap();
-    assert_eq!(collide.cells.len(), 5);
-    let hover = table1.cells.iter().filter(|c| c.id.starts_with("hover/"));
-    for (t, c) in hover.zip(&collide.cells) {
-        assert_eq!(t.id, c.id);
-        let (t, c) = (table1.load_cell(t).unwrap(), collide.load_cell(c).unwrap());
+    for (t, c) in twins("table1-small", "hover/", "hover-collisions-small") {
         let changed = changed_keys(t.config.value(), c.config.value());
         assert_eq!(changed, vec!["env.sim.robot_collision", "run.output_dir"]);
         assert!(!t.experiment.env.sim.robot_collision);
         assert!(c.experiment.env.sim.robot_collision);
     }
+}
+
+type Loaded = interplay_experiment::LoadedExperiment;
+
+/// Every cell of grid `other` (5 seeds) beside its twin in grid `base`: the cell of the same
+/// id among `base`'s cells of method `prefix`, with `other`'s seeds.
+fn twins(base: &str, prefix: &str, other: &str) -> Vec<(Loaded, Loaded)> {
+    let other = load_grid(&grid_file(other), &[]).unwrap();
+    let base = five_seeds_of(base, prefix);
+    assert_eq!(other.cells.len(), base.len());
+    (base.into_iter().zip(&other.cells))
+        .map(|((id, b), o)| {
+            assert_eq!(id, o.id);
+            (b, other.load_cell(o).unwrap())
+        })
+        .collect()
+}
+
+/// The cells of grid `grid` whose id starts with `prefix`, with seeds 0-4, loaded in order
+/// with their ids.
+fn five_seeds_of(grid: &str, prefix: &str) -> Vec<(String, Loaded)> {
+    let grid = load_grid(&grid_file(grid), &["seeds=[0, 1, 2, 3, 4]".to_owned()]).unwrap();
+    let cells: Vec<_> = (grid.cells.iter())
+        .filter(|c| c.id.starts_with(prefix))
+        .map(|c| (c.id.clone(), grid.load_cell(c).unwrap()))
+        .collect();
+    assert_eq!(cells.len(), 5, "{prefix}");
+    cells
 }
 
 /// The key paths whose values differ between two resolved configs, sorted.
