@@ -331,6 +331,10 @@ learner:
     value_normalization: true     # regress normalized returns (MAPPO ValueNorm)
     obs_normalization: true       # running mean/std of policy and critic inputs
     obs_clip: 10.0                # clip of normalized observations
+    # Features whose term has fixed bounds (the 0/1 contact masks): `running` statistics like
+    # the rest (null: the default), or `bounds`, mapped from their bounds onto [-1, 1] (running
+    # statistics blow a mask entry that is rarely 1 up to the clip).
+    bounded_obs: null
     seed: 0                       # replaced by the run's seed
     network:
       actor_hidden: [512, 256, 128]

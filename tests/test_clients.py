@@ -114,6 +114,14 @@ def test_spaces_are_finite_and_hold_every_observation():
     act = env.action_space("humanoid_0")
     assert act.high.max() == interplay.vec_env.DEFAULT_ACTION_CLIP
     assert env.observation_space("humanoid_0").high.max() == interplay.vec_env.DEFAULT_OBS_CLIP
+    # The 0/1 contact masks report their own bounds, every other term the clip.
+    space, start = env.observation_space("humanoid_0"), 0
+    for term, dim in env.unwrapped._vec.observation_layout(0)["policy"]:
+        want = (0.0, 1.0) if term in ("contact_state", "ref_contact_self", "ref_contact_partner") else (-100.0, 100.0)
+        assert (space.low[start : start + dim] == want[0]).all(), term
+        assert (space.high[start : start + dim] == want[1]).all(), term
+        start += dim
+    assert start == space.shape[0]
     obs, _ = env.reset(seed=0)
     rng = np.random.default_rng(2)
     while env.agents:

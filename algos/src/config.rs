@@ -31,6 +31,20 @@ pub enum CriticInput {
     Centralized,
 }
 
+/// How PPO scales the observation features whose space declares finite bounds (the env's
+/// 0/1 contact masks, say).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BoundedObs {
+    /// Running statistics, like every other feature (the default).
+    Running,
+    /// By their bounds: `[low, high]` maps onto `[−1, 1]`. Running statistics blow a mask
+    /// entry that is rarely 1 up to the clip (a link touched in 0.1 % of the steps becomes
+    /// `(1 − 0.001) / 0.03 ≈ 32`, clipped to 10) and one never seen in training up to it at
+    /// once.
+    Bounds,
+}
+
 /// Network architecture.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -121,6 +135,9 @@ pub struct PpoConfig {
     pub obs_normalization: bool,
     /// Clip of normalized observations. Default 10.
     pub obs_clip: f32,
+    /// Scaling of the bounded observation features when `obs_normalization` is on; `None`
+    /// (the default) is [`BoundedObs::Running`].
+    pub bounded_obs: Option<BoundedObs>,
     /// Seed of the learner's generator (init, sampling, shuffling). Default 0.
     pub seed: u64,
     /// Networks.
@@ -149,6 +166,7 @@ impl Default for PpoConfig {
             value_normalization: true,
             obs_normalization: true,
             obs_clip: 10.0,
+            bounded_obs: None,
             seed: 0,
             network: NetworkConfig::default(),
         }

@@ -68,14 +68,42 @@ impl RunningMeanStd {
 
     /// `(x − mean) / sqrt(var + 1e-8)`, clipped to `±clip`, in place on `[n, dim]` rows.
     pub fn normalize(&self, x: &mut [f32], clip: f32) {
+        self.normalize_with(x, clip, &[]);
+    }
+
+    /// [`RunningMeanStd::normalize`], except that feature `j` with `fixed[j] = Some((centre,
+    /// half_width))` becomes `(x − centre) / half_width` whatever the statistics say
+    /// (`fixed` may be shorter than a row: the rest use the statistics).
+    pub fn normalize_with(&self, x: &mut [f32], clip: f32, fixed: &[Option<(f64, f64)>]) {
         let d = self.dim().max(1);
-        let inv: Vec<f64> = self.var.iter().map(|v| 1.0 / (v + 1e-8).sqrt()).collect();
+        let (shift, inv): (Vec<f64>, Vec<f64>) = (0..self.dim())
+            .map(|j| match fixed.get(j).copied().flatten() {
+                Some((centre, half)) => (centre, 1.0 / half),
+                None => (self.mean[j], 1.0 / (self.var[j] + 1e-8).sqrt()),
+            })
+            .unzip();
         for row in x.chunks_exact_mut(d) {
-            for ((v, m), s) in row.iter_mut().zip(&self.mean).zip(&inv) {
+            for ((v, m), s) in row.iter_mut().zip(&shift).zip(&inv) {
                 *v = (((f64::from(*v) - m) * s) as f32).clamp(-clip, clip);
             }
         }
     }
+}
+
+/// The fixed scaling of a space's bounded features for [`RunningMeanStd::normalize_with`]:
+/// `(centre, half_width)` of each feature whose bounds are both finite, so `[low, high]` maps
+/// onto `[−1, 1]` (a zero-width feature, a padding slot, maps to 0); `None` for the others.
+pub fn bounds_scaling(low: &[f32], high: &[f32]) -> Vec<Option<(f64, f64)>> {
+    low.iter()
+        .zip(high)
+        .map(|(&l, &h)| {
+            let (l, h) = (f64::from(l), f64::from(h));
+            (l.is_finite() && h.is_finite()).then(|| {
+                let half = (h - l) / 2.0;
+                (l + half, if half > 0.0 { half } else { 1.0 })
+            })
+        })
+        .collect()
 }
 
 /// Scalar return normalization for the critic (MAPPO's `ValueNorm`, count-weighted).
@@ -112,6 +140,32 @@ impl ValueNorm {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn bounds_scaling_maps_finite_bounds_onto_plus_minus_one() {
+        let inf = f32::INFINITY;
+        let scaling = bounds_scaling(&[0.0, -inf, -2.0, 0.0, 0.0], &[1.0, inf, 6.0, 0.0, inf]);
+        assert_eq!(
+            scaling,
+            [
+                Some((0.5, 0.5)),
+                None,
+                Some((2.0, 4.0)),
+                Some((0.0, 1.0)),
+                None
+            ]
+        );
+        let mut s = RunningMeanStd::new(5);
+        s.update(&[0.0, 3.0, 1.0, 0.0, 5.0, 0.0, 5.0, 3.0, 0.0, 7.0], None);
+        let mut x = vec![1.0, 5.0, 6.0, 0.0, 7.0];
+        let mut plain = x.clone();
+        s.normalize_with(&mut x, 10.0, &scaling);
+        s.normalize(&mut plain, 10.0);
+        // Bounded: (1 − 0.5)/0.5, (6 − 2)/4, padding 0; unbounded: the statistics (mean 4,
+        // variance 1 for feature 1; mean 6, variance 1 for feature 4), as `normalize` gives.
+        assert_eq!(x, [1.0, plain[1], 1.0, 0.0, plain[4]]);
+        assert!((plain[1] - 1.0).abs() < 1e-6 && (plain[4] - 1.0).abs() < 1e-6);
+    }
 
     #[test]
     fn batched_updates_equal_the_concatenation() {

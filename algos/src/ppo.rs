@@ -24,19 +24,21 @@ use std::collections::BTreeMap;
 
 use candle_core::{Device, Tensor};
 use interplay_core::env::{
-    EnvSpec, INFO_LENGTH, INFO_RETURN, INFO_RETURN_UNSCALED, StepOutput, VecMultiAgentEnv,
+    AgentSpaces, EnvSpec, INFO_LENGTH, INFO_RETURN, INFO_RETURN_UNSCALED, StepOutput,
+    VecMultiAgentEnv,
 };
+use interplay_core::spaces::BoxSpace;
 use rand::SeedableRng;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 
 use crate::buffer::{PolicyRow, RolloutBuffer, gather};
-use crate::config::{CriticInput, LrSchedule, PpoConfig};
+use crate::config::{BoundedObs, CriticInput, LrSchedule, PpoConfig};
 use crate::distributions::{entropy, kl_raw, log_prob, log_prob_raw, sample_raw};
 use crate::error::{AlgoError, Result};
 use crate::gae::{GaeInputs, gae};
 use crate::loss::{LossCoefs, LossInputs, ppo_loss};
-use crate::normalizer::{RunningMeanStd, ValueNorm};
+use crate::normalizer::{RunningMeanStd, ValueNorm, bounds_scaling};
 use crate::optim::{Adam, clip_grad_norm, collect_grads};
 use crate::policy::{ActorCritic, NetDims};
 
@@ -54,6 +56,11 @@ pub struct Ppo {
     pub(crate) obs_norms: Vec<RunningMeanStd>,
     /// Critic-input statistics: as `obs_norms` (one for a centralized critic's state).
     pub(crate) critic_norms: Vec<RunningMeanStd>,
+    /// Per `obs_norms` entry, the features scaled by their bounds (`learner.ppo.bounded_obs`;
+    /// empty: none).
+    obs_fixed: Vec<Vec<Option<(f64, f64)>>>,
+    /// The same for `critic_norms`.
+    critic_fixed: Vec<Vec<Option<(f64, f64)>>>,
     pub(crate) value_norm: ValueNorm,
     pub(crate) rng: ChaCha8Rng,
     pub(crate) iteration: u64,
@@ -78,7 +85,7 @@ struct OwnWidths {
 }
 
 /// The statistics that serve agent `a`: the shared ones, or its own.
-fn norm_of(norms: &[RunningMeanStd], a: usize) -> &RunningMeanStd {
+fn norm_of<T>(norms: &[T], a: usize) -> &T {
     &norms[if norms.len() == 1 { 0 } else { a }]
 }
 
@@ -165,6 +172,29 @@ impl Ppo {
         };
         let obs_norms = norms(alike, spec.policy_dim(), |w| w.policy);
         let critic_norms = norms(alike || central, critic_raw, |w| w.critic);
+        // Each normalizer's space: the row's when shared, the agent's own otherwise.
+        let by_bounds = cfg.bounded_obs == Some(BoundedObs::Bounds);
+        let fixed = |shared: &BoxSpace, own: &dyn Fn(&AgentSpaces) -> &BoxSpace, n: usize| {
+            let scaling = |b: &BoxSpace| {
+                if by_bounds {
+                    bounds_scaling(b.low(), b.high())
+                } else {
+                    Vec::new()
+                }
+            };
+            if n == 1 {
+                vec![scaling(shared)]
+            } else {
+                spec.agents.iter().map(|a| scaling(own(a))).collect()
+            }
+        };
+        let obs_fixed = fixed(&spec.policy_obs_space, &|a| &a.policy_obs, obs_norms.len());
+        let critic_shared = if central {
+            &spec.state_space
+        } else {
+            &spec.critic_obs_space
+        };
+        let critic_fixed = fixed(critic_shared, &|a| &a.critic_obs, critic_norms.len());
         let opt = Adam::new(ac.vars(), cfg.learning_rate, cfg.adam_eps);
         let buf = RolloutBuffer::new(
             n_agents,
@@ -177,6 +207,8 @@ impl Ppo {
         Ok(Self {
             obs_norms,
             critic_norms,
+            obs_fixed,
+            critic_fixed,
             value_norm: ValueNorm::default(),
             cfg,
             spec: spec.clone(),
@@ -570,11 +602,12 @@ impl Ppo {
         let mut x = Vec::with_capacity(n_agents * n_envs * width);
         for a in 0..n_agents {
             let (own, norm) = (self.own[a].policy, norm_of(&self.obs_norms, a));
+            let fixed = norm_of(&self.obs_fixed, a);
             for e in 0..n_envs {
                 let start = (e * n_agents + a) * policy_dim;
                 let mut row = obs[start..start + own].to_vec();
                 if self.cfg.obs_normalization {
-                    norm.normalize(&mut row, self.cfg.obs_clip);
+                    norm.normalize_with(&mut row, self.cfg.obs_clip, fixed);
                 }
                 x.extend_from_slice(&row);
                 if self.cfg.network.agent_id {
@@ -603,6 +636,7 @@ impl Ppo {
         let mut x = Vec::with_capacity(n_agents * n_envs * width);
         for a in 0..n_agents {
             let (raw, norm) = (self.own[a].critic, norm_of(&self.critic_norms, a));
+            let fixed = norm_of(&self.critic_fixed, a);
             for e in 0..n_envs {
                 let alive = active[e * n_agents + a];
                 let mut row = if central {
@@ -617,7 +651,7 @@ impl Ppo {
                 };
                 let dead_central = central && !alive;
                 if self.cfg.obs_normalization && !dead_central {
-                    norm.normalize(&mut row, self.cfg.obs_clip);
+                    norm.normalize_with(&mut row, self.cfg.obs_clip, fixed);
                 }
                 x.extend_from_slice(&row);
                 if with_id {
@@ -908,6 +942,64 @@ mod tests {
                     assert!((got - want).abs() < 1e-5, "agent {agent}: {got} vs {want}");
                 }
             }
+        }
+        Ok(())
+    }
+
+    /// With `bounded_obs: bounds` a feature with finite bounds reaches the nets as its
+    /// position in them, `[low, high]` → `[−1, 1]`, whatever its running statistics; the
+    /// unbounded one keeps them. With the default both use the statistics (and a rare 0/1
+    /// feature hits the clip). Numbers by hand.
+    #[test]
+    fn bounded_features_are_scaled_by_their_bounds() -> Result<()> {
+        let space = BoxSpace::new(
+            vec![0.0, f32::NEG_INFINITY],
+            vec![1.0, f32::INFINITY],
+            vec![2],
+        )
+        .expect("box");
+        let agent = AgentSpaces {
+            action: BoxSpace::unbounded(1),
+            policy_obs: space.clone(),
+            critic_obs: space.clone(),
+        };
+        let spec = EnvSpec::new(1, vec![agent; 2], BoxSpace::unbounded(0), vec![]);
+        let inputs = |bounded_obs| -> Result<(Vec<f32>, Vec<f32>)> {
+            let cfg = PpoConfig {
+                bounded_obs,
+                network: crate::config::NetworkConfig {
+                    actor_hidden: vec![4],
+                    critic_hidden: vec![4],
+                    ..Default::default()
+                },
+                ..PpoConfig::default()
+            };
+            let mut ppo = Ppo::new(cfg, &spec, &Device::Cpu)?;
+            // A mask set in 1 % of the steps (mean 0.01, variance 0.0099) and a feature of
+            // mean 2 and variance 4.
+            for norm in ppo.obs_norms.iter_mut().chain(ppo.critic_norms.iter_mut()) {
+                norm.mean = vec![0.01, 2.0];
+                norm.var = vec![0.0099, 4.0];
+                norm.count = 100.0;
+            }
+            let obs = [1.0, 4.0, 0.0, 4.0];
+            Ok((
+                ppo.actor_inputs(&obs, 1),
+                ppo.critic_inputs(&obs, &[], &[true, true], 1),
+            ))
+        };
+        let (actor, critic) = inputs(Some(BoundedObs::Bounds))?;
+        assert_eq!(actor, [1.0, 1.0, -1.0, 1.0]);
+        assert_eq!(critic, actor);
+        for running in [None, Some(BoundedObs::Running)] {
+            let (actor, critic) = inputs(running)?;
+            // (1 − 0.01) / √0.0099 = 9.95; (0 − 0.01) / √0.0099 = −0.1005.
+            let want = [9.9499, 1.0, -0.1005, 1.0];
+            assert!(
+                actor.iter().zip(want).all(|(a, w)| (a - w).abs() < 1e-3),
+                "{actor:?}"
+            );
+            assert_eq!(critic, actor);
         }
         Ok(())
     }

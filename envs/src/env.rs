@@ -29,7 +29,7 @@ use crate::context::{AgentStep, JointLimits, StepContext};
 use crate::curriculum::{Curriculum, CurriculumStats};
 use crate::error::{EnvsError, Result};
 use crate::metrics::EpisodeRecord;
-use crate::obs::{ObsContext, ObsEntry, ObsGroup, ObsLayout, PerGroup, resolve_group};
+use crate::obs::{ObsContext, ObsEntry, ObsGroup, ObsLayout, PerGroup, group_space, resolve_group};
 use crate::reference::{BodyFrame, ReferencePair, ReferenceTrack};
 use crate::rewards::{ActiveTerm, RewardGroup, build_terms};
 use crate::sampling::{ClipBins, ClipOrder, sample_frame};
@@ -352,17 +352,22 @@ impl InteractionEnv {
         }
         let spaces = agents
             .iter()
-            .zip(&dims)
-            .map(|(m, d)| AgentSpaces {
+            .map(|m| AgentSpaces {
                 action: BoxSpace::unbounded(m.dof()),
-                policy_obs: BoxSpace::unbounded(d.policy),
-                critic_obs: BoxSpace::unbounded(d.critic),
+                policy_obs: group_space(&m.observations.policy),
+                critic_obs: group_space(&m.observations.critic),
             })
             .collect();
+        let state: Vec<ObsEntry> = agents
+            .iter()
+            .flat_map(|m| m.observations.state.iter().cloned())
+            .collect();
+        let state_space = group_space(&state);
+        debug_assert_eq!(state_space.flat_dim(), state_dim);
         let spec = EnvSpec::new(
             n_envs,
             spaces,
-            BoxSpace::unbounded(state_dim),
+            state_space,
             terms.iter().map(|t| t.name.clone()).collect(),
         );
         let act_row = spec.act_dim();

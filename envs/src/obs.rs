@@ -14,6 +14,7 @@
 
 use std::sync::{Arc, LazyLock, PoisonError, RwLock};
 
+use interplay_core::spaces::BoxSpace;
 use nalgebra::{UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -89,6 +90,12 @@ pub trait ObservationTerm: Send + Sync + std::fmt::Debug {
     fn dim(&self, agent: usize, sets: &[BodySets]) -> usize;
     /// Appends exactly [`ObservationTerm::dim`] values for `c` to `out`.
     fn write(&self, c: &ObsContext<'_>, out: &mut Vec<f32>);
+    /// `(low, high)` that every value of the term lies in, before noise; `None` (the default):
+    /// unbounded. The env's observation spaces report them, and a learner may scale such
+    /// features by their bounds instead of by running statistics (`learner.ppo.bounded_obs`).
+    fn bounds(&self) -> Option<(f32, f32)> {
+        None
+    }
 }
 
 /// One registered observation term.
@@ -280,6 +287,30 @@ pub struct ObsEntry {
     pub dim: usize,
 }
 
+impl ObsEntry {
+    /// The term's bounds widened by its noise (`±∞` for an unbounded term), one per value.
+    fn bounds(&self) -> (f32, f32) {
+        match self.term.bounds() {
+            Some((lo, hi)) => (lo - self.noise as f32, hi + self.noise as f32),
+            None => (f32::NEG_INFINITY, f32::INFINITY),
+        }
+    }
+}
+
+/// The observation space of a group's entries: each term's bounds on each of its values.
+pub fn group_space(entries: &[ObsEntry]) -> BoxSpace {
+    let per_value = || {
+        entries
+            .iter()
+            .flat_map(|e| std::iter::repeat_n(e.bounds(), e.dim))
+    };
+    let low: Vec<f32> = per_value().map(|b| b.0).collect();
+    let high: Vec<f32> = per_value().map(|b| b.1).collect();
+    let dim = low.len();
+    // `resolve_group` checked every term's low <= high; noise is finite and >= 0.
+    BoxSpace::new(low, high, vec![dim]).expect("bounds checked in resolve_group")
+}
+
 /// Checks a group's term list against the registry without a robot (`key` is e.g.
 /// `observations.policy`): every name registered, every noise finite and ≥ 0.
 pub fn check_group(key: &str, specs: &[ObsTermSpec]) -> Result<()> {
@@ -294,15 +325,27 @@ pub fn resolve_group(
     agent: usize,
     sets: &[BodySets],
 ) -> Result<Vec<ObsEntry>> {
-    Ok(registered(key, specs)?
+    registered(key, specs)?
         .into_iter()
-        .map(|(ObsRegistration { name, term }, noise)| ObsEntry {
-            name,
-            dim: term.dim(agent, sets),
-            term,
-            noise,
+        .enumerate()
+        .map(|(i, (ObsRegistration { name, term }, noise))| {
+            // `partial_cmp` is None for a NaN bound: an error too.
+            if let Some((lo, hi)) = term.bounds()
+                && lo.partial_cmp(&hi).is_none_or(|o| o.is_gt())
+            {
+                return Err(EnvsError::config(
+                    format!("{key}[{i}]"),
+                    format!("term `{name}` reports bounds ({lo}, {hi}): low must be <= high"),
+                ));
+            }
+            Ok(ObsEntry {
+                name,
+                dim: term.dim(agent, sets),
+                term,
+                noise,
+            })
         })
-        .collect())
+        .collect()
 }
 
 fn registered(key: &str, specs: &[ObsTermSpec]) -> Result<Vec<(ObsRegistration, f64)>> {
@@ -378,6 +421,15 @@ impl ObservationTerm for ObsTerm {
             RefContactPartner => partners().map(|(_, p)| p.n_links).sum(),
             JointPosRel | JointVel | LastAction | RefJointPos | RefJointVel => s.n_joints,
             PartnerSummary => partners().map(|(_, p)| 6 * p.interaction.len()).sum(),
+        }
+    }
+
+    fn bounds(&self) -> Option<(f32, f32)> {
+        use ObsTerm::*;
+        match self {
+            // 0/1 masks: running statistics would blow a rarely set link up to the clip.
+            ContactState | RefContactSelf | RefContactPartner => Some((0.0, 1.0)),
+            _ => None,
         }
     }
 

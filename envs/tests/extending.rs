@@ -139,3 +139,44 @@ fn an_outside_term_checks_its_parameters_like_a_built_in_one() {
         "the known list names the registered function: {text}"
     );
 }
+
+/// A term that declares bounds: `(low, high)` as given, checked when the env builds.
+#[derive(Debug)]
+struct Flag(f32, f32);
+
+impl ObservationTerm for Flag {
+    fn dim(&self, _agent: usize, _sets: &[BodySets]) -> usize {
+        2
+    }
+    fn write(&self, _c: &ObsContext<'_>, out: &mut Vec<f32>) {
+        out.extend([self.0, self.1]);
+    }
+    fn bounds(&self) -> Option<(f32, f32)> {
+        Some((self.0, self.1))
+    }
+}
+
+#[test]
+fn an_outside_term_reports_its_bounds_and_inverted_ones_are_errors() {
+    register_observation_term("test_flag", Flag(0.0, 1.0));
+    register_observation_term("test_inverted_flag", Flag(1.0, 0.0));
+    let mut cfg = config(BTreeMap::new());
+    cfg.observations.policy = vec![
+        ObsTermSpec::Name("test_partner_distance".into()),
+        ObsTermSpec::WithNoise {
+            term: "test_flag".into(),
+            noise: 0.5,
+        },
+    ];
+    let env = build(&cfg).expect("env builds");
+    let space = &env.spec().policy_obs_space;
+    assert_eq!(space.low(), [f32::NEG_INFINITY, -0.5, -0.5]);
+    assert_eq!(space.high(), [f32::INFINITY, 1.5, 1.5]);
+
+    cfg.observations.policy[1] = ObsTermSpec::Name("test_inverted_flag".into());
+    let text = build_error(&cfg);
+    assert!(
+        text.contains("observations.policy[1]") && text.contains("test_inverted_flag"),
+        "{text}"
+    );
+}

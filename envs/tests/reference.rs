@@ -2,6 +2,7 @@
 //! contact masks, and the observation layout.
 
 use approx::assert_relative_eq;
+use interplay_envs::obs::ObsTermSpec;
 use interplay_envs::reference::ReferenceTrack;
 use interplay_envs::scripted::{ScriptOptions, library, scripted_pair};
 use interplay_envs::{EnvConfig, InteractionEnv};
@@ -90,4 +91,61 @@ fn observation_layout_sums_to_the_spaces() {
         "8 interaction keypoints, position and velocity"
     );
     assert_eq!(env.reward_table().len(), spec.reward_terms.len());
+}
+
+/// The spaces report the 0/1 contact masks as `[0, 1]` (widened by a term's noise) and every
+/// other term as unbounded, per value, in the layout's order; the global state is every
+/// agent's `state` terms.
+#[test]
+fn spaces_bound_the_contact_masks_and_nothing_else() {
+    let robot = Robot::h1();
+    let lib = library(&robot).expect("lib");
+    let mut cfg = EnvConfig::default();
+    // Noise on a mask widens its bounds by the noise.
+    let noisy = ObsTermSpec::WithNoise {
+        term: "contact_state".into(),
+        noise: 0.1,
+    };
+    let at = cfg
+        .observations
+        .policy
+        .iter()
+        .position(|t| *t == ObsTermSpec::Name("contact_state".into()))
+        .expect("the default policy observes contact_state");
+    cfg.observations.policy[at] = noisy;
+    let env = InteractionEnv::new(&cfg, &robot, &lib, 1).expect("env");
+    let spec = interplay_core::env::VecMultiAgentEnv::spec(&env);
+    let layout = env.observation_layout(0);
+    let want = |group: &[(&str, usize)], noisy: &str| -> Vec<(f32, f32)> {
+        group
+            .iter()
+            .flat_map(|&(term, dim)| {
+                let b = match term {
+                    t if t == noisy => (-0.1, 1.1),
+                    "contact_state" | "ref_contact_self" | "ref_contact_partner" => (0.0, 1.0),
+                    _ => (f32::NEG_INFINITY, f32::INFINITY),
+                };
+                std::iter::repeat_n(b, dim)
+            })
+            .collect()
+    };
+    let got = |b: &interplay_core::spaces::BoxSpace| -> Vec<(f32, f32)> {
+        b.low()
+            .iter()
+            .copied()
+            .zip(b.high().iter().copied())
+            .collect()
+    };
+    let policy = want(&layout.policy, "contact_state");
+    assert_eq!(got(&spec.policy_obs_space), policy);
+    assert_eq!(got(&spec.agents[1].policy_obs), policy);
+    let masks = policy.iter().filter(|b| b.0.is_finite()).count();
+    assert_eq!(
+        masks,
+        3 * robot.model.links.len(),
+        "three masks of one value per link"
+    );
+    assert_eq!(got(&spec.critic_obs_space), want(&layout.critic, ""));
+    let state = want(&layout.state, "");
+    assert_eq!(got(&spec.state_space), [state.clone(), state].concat());
 }

@@ -274,6 +274,15 @@ fn the_hover_collisions_grid_is_table1s_hover_cell_with_the_robots_colliding() {
     }
 }
 
+#[test]
+fn the_bounded_obs_grid_is_table1s_harmanoid_cell_with_the_masks_scaled_by_their_bounds() {
+    for (t, b) in twins("table1-small", "harmanoid/", "bounded-obs-small") {
+        let changed = changed_keys(t.config.value(), b.config.value());
+        assert_eq!(changed, vec!["learner.ppo.bounded_obs", "run.output_dir"]);
+        assert_eq!(b.config.value()["learner"]["ppo"]["bounded_obs"], "bounds");
+    }
+}
+
 type Loaded = interplay_experiment::LoadedExperiment;
 
 /// Every cell of grid `other` (5 seeds) beside its twin in grid `base`: the cell of the same
