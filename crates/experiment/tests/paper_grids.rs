@@ -283,6 +283,32 @@ fn the_bounded_obs_grid_is_table1s_harmanoid_cell_with_the_masks_scaled_by_their
     }
 }
 
+#[test]
+fn the_vanilla_proprio_grid_is_table3s_vanilla_row_with_hovers_observations() {
+    let vanilla = five_seeds_of("table3-small", "vanilla/");
+    let hover = five_seeds_of("table1-small", "hover/");
+    let grid = load_grid(&grid_file("vanilla-proprio-small"), &[]).unwrap();
+    assert_eq!(grid.cells.len(), vanilla.len());
+    for (((_, v), (_, h)), cell) in vanilla.iter().zip(&hover).zip(&grid.cells) {
+        let p = grid.load_cell(cell).unwrap();
+        assert_eq!(p.experiment.run.seeds, v.experiment.run.seeds);
+        let changed = changed_keys(v.config.value(), p.config.value());
+        assert_eq!(
+            changed,
+            vec![
+                "description",
+                "env.observations.critic",
+                "env.observations.policy",
+                "name",
+                "run.output_dir"
+            ]
+        );
+        // The observations are HOVER's.
+        let obs = |l: &Loaded| l.config.value()["env"]["observations"].clone();
+        assert_eq!(obs(&p), obs(h));
+    }
+}
+
 type Loaded = interplay_experiment::LoadedExperiment;
 
 /// Every cell of grid `other` (5 seeds) beside its twin in grid `base`: the cell of the same
