@@ -174,27 +174,25 @@ impl Ppo {
         let critic_norms = norms(alike || central, critic_raw, |w| w.critic);
         // Each normalizer's space: the row's when shared, the agent's own otherwise.
         let by_bounds = cfg.bounded_obs == Some(BoundedObs::Bounds);
-        let fixed = |shared: &BoxSpace, own: &dyn Fn(&AgentSpaces) -> &BoxSpace, n: usize| {
-            let scaling = |b: &BoxSpace| {
-                if by_bounds {
-                    bounds_scaling(b.low(), b.high())
-                } else {
-                    Vec::new()
-                }
-            };
-            if n == 1 {
-                vec![scaling(shared)]
+        let fixed = |shared: &BoxSpace, own: fn(&AgentSpaces) -> &BoxSpace, n: usize| {
+            let spaces: Vec<&BoxSpace> = if n == 1 {
+                vec![shared]
             } else {
-                spec.agents.iter().map(|a| scaling(own(a))).collect()
-            }
+                spec.agents.iter().map(own).collect()
+            };
+            (spaces.into_iter())
+                .map(|b| match by_bounds {
+                    true => bounds_scaling(b.low(), b.high()),
+                    false => Vec::new(),
+                })
+                .collect::<Vec<_>>()
         };
-        let obs_fixed = fixed(&spec.policy_obs_space, &|a| &a.policy_obs, obs_norms.len());
-        let critic_shared = if central {
-            &spec.state_space
-        } else {
-            &spec.critic_obs_space
+        let obs_fixed = fixed(&spec.policy_obs_space, |a| &a.policy_obs, obs_norms.len());
+        let critic_shared = match central {
+            true => &spec.state_space,
+            false => &spec.critic_obs_space,
         };
-        let critic_fixed = fixed(critic_shared, &|a| &a.critic_obs, critic_norms.len());
+        let critic_fixed = fixed(critic_shared, |a| &a.critic_obs, critic_norms.len());
         let opt = Adam::new(ac.vars(), cfg.learning_rate, cfg.adam_eps);
         let buf = RolloutBuffer::new(
             n_agents,
