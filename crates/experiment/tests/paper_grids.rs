@@ -309,6 +309,33 @@ fn the_vanilla_proprio_grid_is_table3s_vanilla_row_with_hovers_observations() {
     }
 }
 
+#[test]
+fn the_no_masks_grid_is_table3s_vanilla_row_without_the_three_masks() {
+    let vanilla = five_seeds_of("table3-small", "vanilla/");
+    let grid = load_grid(&grid_file("vanilla-no-masks-small"), &[]).unwrap();
+    assert_eq!(grid.cells.len(), vanilla.len());
+    let masks = ["ref_contact_self", "ref_contact_partner", "contact_state"];
+    for ((_, v), cell) in vanilla.iter().zip(&grid.cells) {
+        let n = grid.load_cell(cell).unwrap();
+        let changed = changed_keys(v.config.value(), n.config.value());
+        let want = [
+            "env.observations.critic",
+            "env.observations.policy",
+            "run.output_dir",
+        ];
+        assert_eq!(changed, want);
+        // Each list is the vanilla row's with the masks taken out, order kept.
+        for group in ["policy", "critic"] {
+            let terms = |l: &Loaded| l.config.value()["env"]["observations"][group].clone();
+            let kept: Vec<_> = (terms(v).as_array().unwrap().iter())
+                .filter(|t| !masks.iter().any(|m| t.as_str() == Some(m)))
+                .cloned()
+                .collect();
+            assert_eq!(terms(&n).as_array().unwrap(), &kept, "{group}");
+        }
+    }
+}
+
 type Loaded = interplay_experiment::LoadedExperiment;
 
 /// Every cell of grid `other` (5 seeds) beside its twin in grid `base`: the cell of the same
