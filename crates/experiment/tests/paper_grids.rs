@@ -336,6 +336,23 @@ fn the_no_masks_grid_is_table3s_vanilla_row_without_the_three_masks() {
     }
 }
 
+#[test]
+fn the_harmanoid_no_masks_grid_has_the_vanilla_no_masks_observations() {
+    let no_masks = load_grid(&grid_file("vanilla-no-masks-small"), &[]).unwrap();
+    let pairs = twins("table1-small", "harmanoid/", "harmanoid-no-masks-small");
+    for ((t, h), cell) in pairs.iter().zip(&no_masks.cells) {
+        let changed = changed_keys(t.config.value(), h.config.value());
+        let want = [
+            "env.observations.critic",
+            "env.observations.policy",
+            "run.output_dir",
+        ];
+        assert_eq!(changed, want);
+        let obs = |l: &Loaded| l.config.value()["env"]["observations"].clone();
+        assert_eq!(obs(h), obs(&no_masks.load_cell(cell).unwrap()));
+    }
+}
+
 type Loaded = interplay_experiment::LoadedExperiment;
 
 /// Every cell of grid `other` (5 seeds) beside its twin in grid `base`: the cell of the same
