@@ -285,85 +285,77 @@ fn the_bounded_obs_grid_is_table1s_harmanoid_cell_with_the_masks_scaled_by_their
 
 #[test]
 fn the_vanilla_proprio_grid_is_table3s_vanilla_row_with_hovers_observations() {
-    let vanilla = five_seeds_of("table3-small", "vanilla/");
+    let pairs = twins("table3-small", "vanilla/", "vanilla-proprio-small");
     let hover = five_seeds_of("table1-small", "hover/");
-    let grid = load_grid(&grid_file("vanilla-proprio-small"), &[]).unwrap();
-    assert_eq!(grid.cells.len(), vanilla.len());
-    for (((_, v), (_, h)), cell) in vanilla.iter().zip(&hover).zip(&grid.cells) {
-        let p = grid.load_cell(cell).unwrap();
+    for ((v, p), (_, h)) in pairs.iter().zip(&hover) {
         assert_eq!(p.experiment.run.seeds, v.experiment.run.seeds);
         let changed = changed_keys(v.config.value(), p.config.value());
-        assert_eq!(
-            changed,
-            vec![
-                "description",
-                "env.observations.critic",
-                "env.observations.policy",
-                "name",
-                "run.output_dir"
-            ]
-        );
+        let mut want = vec!["description", "name"];
+        want.extend(OBSERVATION_LISTS_AND_OUTPUT);
+        want.sort();
+        assert_eq!(changed, want);
         // The observations are HOVER's.
-        let obs = |l: &Loaded| l.config.value()["env"]["observations"].clone();
-        assert_eq!(obs(&p), obs(h));
+        assert_eq!(observations(p), observations(h));
     }
 }
 
 #[test]
 fn the_no_masks_grid_is_table3s_vanilla_row_without_the_three_masks() {
-    let vanilla = five_seeds_of("table3-small", "vanilla/");
-    let grid = load_grid(&grid_file("vanilla-no-masks-small"), &[]).unwrap();
-    assert_eq!(grid.cells.len(), vanilla.len());
     let masks = ["ref_contact_self", "ref_contact_partner", "contact_state"];
-    for ((_, v), cell) in vanilla.iter().zip(&grid.cells) {
-        let n = grid.load_cell(cell).unwrap();
+    for (v, n) in twins("table3-small", "vanilla/", "vanilla-no-masks-small") {
         let changed = changed_keys(v.config.value(), n.config.value());
-        let want = [
-            "env.observations.critic",
-            "env.observations.policy",
-            "run.output_dir",
-        ];
-        assert_eq!(changed, want);
+        assert_eq!(changed, OBSERVATION_LISTS_AND_OUTPUT);
         // Each list is the vanilla row's with the masks taken out, order kept.
         for group in ["policy", "critic"] {
-            let terms = |l: &Loaded| l.config.value()["env"]["observations"][group].clone();
-            let kept: Vec<_> = (terms(v).as_array().unwrap().iter())
+            let kept: Vec<_> = (observations(&v)[group].as_array().unwrap().iter())
                 .filter(|t| !masks.iter().any(|m| t.as_str() == Some(m)))
                 .cloned()
                 .collect();
-            assert_eq!(terms(&n).as_array().unwrap(), &kept, "{group}");
+            assert_eq!(
+                observations(&n)[group].as_array().unwrap(),
+                &kept,
+                "{group}"
+            );
         }
     }
 }
 
 #[test]
 fn the_harmanoid_no_masks_grid_has_the_vanilla_no_masks_observations() {
-    let no_masks = load_grid(&grid_file("vanilla-no-masks-small"), &[]).unwrap();
+    let no_masks = twins("table3-small", "vanilla/", "vanilla-no-masks-small");
     let pairs = twins("table1-small", "harmanoid/", "harmanoid-no-masks-small");
-    for ((t, h), cell) in pairs.iter().zip(&no_masks.cells) {
+    for ((t, h), (_, n)) in pairs.iter().zip(&no_masks) {
         let changed = changed_keys(t.config.value(), h.config.value());
-        let want = [
-            "env.observations.critic",
-            "env.observations.policy",
-            "run.output_dir",
-        ];
-        assert_eq!(changed, want);
-        let obs = |l: &Loaded| l.config.value()["env"]["observations"].clone();
-        assert_eq!(obs(h), obs(&no_masks.load_cell(cell).unwrap()));
+        assert_eq!(changed, OBSERVATION_LISTS_AND_OUTPUT);
+        assert_eq!(observations(h), observations(n));
     }
+}
+
+/// What the observation grids change in their twin's config, sorted.
+const OBSERVATION_LISTS_AND_OUTPUT: [&str; 3] = [
+    "env.observations.critic",
+    "env.observations.policy",
+    "run.output_dir",
+];
+
+/// A resolved config's `env.observations` section.
+fn observations(l: &Loaded) -> serde_json::Value {
+    l.config.value()["env"]["observations"].clone()
 }
 
 type Loaded = interplay_experiment::LoadedExperiment;
 
 /// Every cell of grid `other` (5 seeds) beside its twin in grid `base`: the cell of the same
-/// id among `base`'s cells of method `prefix`, with `other`'s seeds.
+/// seed among `base`'s cells of method `prefix` (`other`'s method may have another name),
+/// with `other`'s seeds.
 fn twins(base: &str, prefix: &str, other: &str) -> Vec<(Loaded, Loaded)> {
     let other = load_grid(&grid_file(other), &[]).unwrap();
     let base = five_seeds_of(base, prefix);
     assert_eq!(other.cells.len(), base.len());
+    let seed = |id: &str| id.rsplit_once('/').map(|(_, s)| s.to_owned());
     (base.into_iter().zip(&other.cells))
         .map(|((id, b), o)| {
-            assert_eq!(id, o.id);
+            assert_eq!(seed(&id), seed(&o.id), "{id} beside {}", o.id);
             (b, other.load_cell(o).unwrap())
         })
         .collect()
