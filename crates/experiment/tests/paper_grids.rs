@@ -331,6 +331,32 @@ fn the_harmanoid_no_masks_grid_has_the_vanilla_no_masks_observations() {
     }
 }
 
+#[test]
+fn the_contact_split_grids_are_table1s_harmanoid_cell_without_one_contact_term() {
+    for (grid, dropped, kept) in [
+        ("harmanoid-no-penalty-small", "contact_penalty", "contact"),
+        (
+            "harmanoid-no-contact-reward-small",
+            "contact",
+            "contact_penalty",
+        ),
+    ] {
+        for (t, g) in twins("table1-small", "harmanoid/", grid) {
+            let changed = changed_keys(t.config.value(), g.config.value());
+            assert_eq!(
+                changed,
+                [format!("env.rewards.{dropped}"), "run.output_dir".into()]
+            );
+            let rewards = &g.experiment.env.rewards;
+            assert!(rewards[dropped].is_none(), "{grid}: {dropped}");
+            assert_eq!(
+                rewards[kept], t.experiment.env.rewards[kept],
+                "{grid}: {kept}"
+            );
+        }
+    }
+}
+
 /// What the observation grids change in their twin's config, sorted.
 const OBSERVATION_LISTS_AND_OUTPUT: [&str; 3] = [
     "env.observations.critic",

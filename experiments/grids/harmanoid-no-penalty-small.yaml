@@ -1,0 +1,33 @@
+# An experiment beyond the paper's text (docs/reproduction.md, "The contact reward or the
+# penalty"): Table 1's Harmanoid cell without the unexpected-contact penalty; the expected-
+# contact reward, the interaction reward, the observations and the curriculum stay. The rows
+# with both contact terms are the ones with seeds that get stuck, and the stuck seeds carry
+# twice the others' penalty; harmanoid-no-contact-reward-small.yaml drops the other term.
+#
+#   interplay grid experiments/grids/harmanoid-no-penalty-small.yaml --workers 2
+#   interplay report experiments/grids/harmanoid-no-penalty-small.yaml
+name: harmanoid-no-penalty-small
+description: Harmanoid (Table 1, small scale) without the unexpected-contact penalty
+experiments:
+  - ../presets/harmanoid.yaml
+seeds: [0, 1, 2, 3, 4]
+set:
+  # Table 1's small scale (table1-small.yaml), line for line.
+  - data.clips=[hug_00, handshake_00, high_five_00, linked_arms_00, shoulder_to_shoulder_00, dance_holding_hands_00, push_00, pat_on_back_00]
+  - data.test_clips=[hug_05, handshake_05, high_five_05, linked_arms_05, shoulder_to_shoulder_05, dance_holding_hands_05, push_05, pat_on_back_05]
+  - run.iterations=400
+  - run.threads=1
+  - run.checkpoint_every=100
+  - run.eval_episodes=16
+  - run.output_dir=runs/harmanoid-no-penalty-small
+  # The penalty's weight is -0.5 in base.yaml; the paper gives none (paper.md §3.3).
+  - env.rewards.contact_penalty=null
+report:
+  title: "Harmanoid without the contact penalty (small scale)"
+  columns:
+    eval.success_rate: Succ ↑
+    eval.mpjpe_mm: E_MPJPE ↓
+    test.success_rate: test Succ ↑
+    test.mpjpe_mm: test E_MPJPE ↓
+  rows:
+    harmanoid: Harmanoid without the contact penalty
