@@ -347,8 +347,10 @@ fn the_contact_split_grids_are_table1s_harmanoid_cell_without_one_contact_term()
                 changed,
                 [format!("env.rewards.{dropped}"), "run.output_dir".into()]
             );
+            // A null in the config drops the term from the resolved set.
             let rewards = &g.experiment.env.rewards;
-            assert!(rewards[dropped].is_none(), "{grid}: {dropped}");
+            assert!(rewards.get(dropped).is_none_or(Option::is_none), "{grid}");
+            assert!(t.experiment.env.rewards[dropped].is_some(), "{grid}");
             assert_eq!(
                 rewards[kept], t.experiment.env.rewards[kept],
                 "{grid}: {kept}"
