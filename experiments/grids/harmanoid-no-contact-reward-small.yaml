@@ -19,7 +19,7 @@ set:
   - run.checkpoint_every=100
   - run.eval_episodes=16
   - run.output_dir=runs/harmanoid-no-contact-reward-small
-  # The reward's weight is 0.5 in base.yaml; the paper gives none (paper.md §3.3).
+  # The paper gives the reward no weight (paper.md §3.3); base.yaml's is ours.
   - env.rewards.contact=null
 report:
   title: "Harmanoid without the contact reward (small scale)"

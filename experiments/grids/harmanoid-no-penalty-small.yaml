@@ -1,8 +1,8 @@
 # An experiment beyond the paper's text (docs/reproduction.md, "The contact reward or the
 # penalty"): Table 1's Harmanoid cell without the unexpected-contact penalty; the expected-
 # contact reward, the interaction reward, the observations and the curriculum stay. The rows
-# with both contact terms are the ones with seeds that get stuck, and the stuck seeds carry
-# twice the others' penalty; harmanoid-no-contact-reward-small.yaml drops the other term.
+# with both contact terms are the ones with seeds that get stuck;
+# harmanoid-no-contact-reward-small.yaml drops the other term.
 #
 #   interplay grid experiments/grids/harmanoid-no-penalty-small.yaml --workers 2
 #   interplay report experiments/grids/harmanoid-no-penalty-small.yaml
@@ -20,7 +20,7 @@ set:
   - run.checkpoint_every=100
   - run.eval_episodes=16
   - run.output_dir=runs/harmanoid-no-penalty-small
-  # The penalty's weight is -0.5 in base.yaml; the paper gives none (paper.md §3.3).
+  # The paper gives the penalty no weight (paper.md §3.3); base.yaml's is ours.
   - env.rewards.contact_penalty=null
 report:
   title: "Harmanoid without the contact penalty (small scale)"
