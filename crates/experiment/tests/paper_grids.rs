@@ -433,3 +433,43 @@ fn diff(prefix: &str, a: &serde_json::Value, b: &serde_json::Value, out: &mut Ve
         _ => {}
     }
 }
+
+/// table1-hug.yaml is Table 1's Harmanoid and HOVER cells, seed by seed, on the hug
+/// category: the benchmark task Hug-H1-v1's train clips, its test split held out, trained
+/// longer. Nothing else of a row's recipe changes.
+#[test]
+fn the_hug_grid_is_table1s_harmanoid_and_hover_cells_on_hug_h1_v1s_clips() {
+    let task = interplay_experiment::load(&grid_file("../tasks/Hug-H1-v1"), &[]).unwrap();
+    let task_clips = &task.config.value()["data"]["clips"];
+    assert_eq!(task_clips.as_array().map(Vec::len), Some(5), "{task_clips}");
+    for prefix in ["harmanoid/", "hover/"] {
+        let small = five_seeds_of("table1-small", prefix);
+        let hug = five_seeds_of("table1-hug", prefix);
+        for ((id, t), (hug_id, h)) in small.into_iter().zip(hug) {
+            assert_eq!(id, hug_id);
+            let changed = changed_keys(t.config.value(), h.config.value());
+            assert_eq!(
+                changed,
+                [
+                    "data.clips",
+                    "data.test_clips",
+                    "run.eval_episodes",
+                    "run.iterations",
+                    "run.output_dir"
+                ],
+                "{id}"
+            );
+            let data = &h.config.value()["data"];
+            assert_eq!(&data["clips"], task_clips, "{id}");
+            // Hug-H1-v1's test split in the benchmark registry (crates/benchmark/src/task.rs).
+            assert_eq!(
+                data["test_clips"],
+                serde_json::json!(["hug_05", "hug_06"]),
+                "{id}"
+            );
+            // 2 episodes per training clip, as table1-small's 16 over its 8 clips.
+            assert_eq!(h.experiment.run.eval_episodes, 10, "{id}");
+            assert_eq!(h.experiment.run.iterations, 800, "{id}");
+        }
+    }
+}
