@@ -10,12 +10,14 @@
 # (1.23 M env steps per cell), the order at which the leaderboard's Hug-H1-v1 rows pass hugs.
 # Exbody is left out: its ordering under HOVER already holds in table1-small.
 # A cell checkpoints every 100 iterations, so a grid with more iterations continues it.
+# About 21 min per Harmanoid cell and 17 min per HOVER cell on one core of a 2-core AMD EPYC
+# (two cells at a time): the 10 cells took 100 min.
 name: table1-hug
 description: Dual motion imitation (paper Table 1, Harmanoid and HOVER) on the hug category
 experiments:
   - ../presets/harmanoid.yaml
   - ../baselines/hover.yaml
-seeds: [0, 1, 2]
+seeds: [0, 1, 2, 3, 4]
 set:
   - data.clips=[hug_00, hug_01, hug_02, hug_03, hug_04]
   - data.test_clips=[hug_05, hug_06]
@@ -31,6 +33,7 @@ report:
     eval.success_rate: Succ ↑
     eval.g_mpjpe_mm: E_g-MPJPE ↓
     eval.mpjpe_mm: E_MPJPE ↓
+    eval.contact_f1: Contact F1 ↑
     test.success_rate: test Succ ↑
     test.mpjpe_mm: test E_MPJPE ↓
     test.contact_f1: test Contact F1 ↑
