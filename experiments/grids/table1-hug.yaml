@@ -24,7 +24,8 @@ set:
   - run.iterations=800
   - run.threads=1
   - run.checkpoint_every=100
-  # 2 episodes per clip (the benchmark protocol's count), train and test.
+  # 2 episodes per training clip (the benchmark protocol's count); the same count on the 2
+  # held-out clips is 5 each, one outcome repeated (policy and physics are deterministic).
   - run.eval_episodes=10
   - run.output_dir=runs/reproduction-hug
 report:
